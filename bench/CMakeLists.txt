@@ -1,0 +1,12 @@
+# Benchmarks: run on demand, never timed tests. Each bench_*.cpp is a Google Benchmark program.
+file(GLOB HC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${HC_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE hexconform_core benchmark::benchmark)
+  foreach(lib hexconform_mesher hexconform_convert)
+    if(TARGET ${lib})
+      target_link_libraries(${name} PRIVATE ${lib})
+    endif()
+  endforeach()
+endforeach()

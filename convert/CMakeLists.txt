@@ -1,0 +1,1 @@
+# placeholder target filled by the convert stage

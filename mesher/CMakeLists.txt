@@ -1,0 +1,1 @@
+# placeholder target filled by the mesher stage

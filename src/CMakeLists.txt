@@ -1,0 +1,10 @@
+# The core library: mesh model, topology, file formats, quality and checking.
+add_library(hexconform_core STATIC
+  util/error.cpp
+  util/atomic_file.cpp
+  mesh/mesh.cpp
+  mesh/topology.cpp
+  mesh/geometry.cpp
+)
+target_include_directories(hexconform_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hexconform_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)

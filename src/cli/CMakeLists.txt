@@ -1,0 +1,13 @@
+# The one executable, build/hexconform, with one file per subcommand (cmd_<name>.cpp).
+file(GLOB HEXCONFORM_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(hexconform main.cpp ${HEXCONFORM_CMD_SOURCES})
+target_include_directories(hexconform PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(hexconform PRIVATE hexconform_core CLI11::CLI11)
+foreach(lib hexconform_mesher hexconform_convert hexconform_viewer)
+  if(TARGET ${lib})
+    target_link_libraries(hexconform PRIVATE ${lib})
+  endif()
+endforeach()
+if(TARGET hexconform_viewer)
+  target_compile_definitions(hexconform PRIVATE HEXCONFORM_HAVE_VIEWER=1)
+endif()

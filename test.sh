@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, and runs every test through CTest.
+#   ./test.sh             the suite (under 30 minutes on 2 cores)
+#   ./test.sh --full      also the long sweeps (label "full")
+#   ./test.sh --sanitize  the suite built with AddressSanitizer + UBSan, in build-sanitize/
+set -euo pipefail
+cd "$(dirname "$0")"
+mode=default
+for a in "$@"; do
+  case "$a" in
+    --full) mode=full ;;
+    --sanitize) mode=sanitize ;;
+    -h|--help) sed -n 2,5p "$0"; exit 0 ;;
+    *) echo "unknown option: $a" >&2; exit 2 ;;
+  esac
+done
+if [ "$mode" = sanitize ]; then
+  scripts/setup.sh build-sanitize -DHEXCONFORM_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEXCONFORM_BENCH=OFF
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  exec ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -LE full
+fi
+scripts/setup.sh build
+if [ "$mode" = full ]; then
+  exec ctest --test-dir build --output-on-failure -j "$(nproc)"
+fi
+exec ctest --test-dir build --output-on-failure -j "$(nproc)" -LE full

@@ -1,0 +1,29 @@
+# Every tests/test_*.cpp is one GoogleTest executable, linked with every project library.
+# The tests know where the CLI and the samples are through compile definitions.
+include(GoogleTest)
+set(HC_TEST_LIBS hexconform_core)
+foreach(lib hexconform_mesher hexconform_convert)
+  if(TARGET ${lib})
+    list(APPEND HC_TEST_LIBS ${lib})
+  endif()
+endforeach()
+
+file(GLOB HC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${HC_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE ${HC_TEST_LIBS} GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE
+    HC_EXE="$<TARGET_FILE:hexconform>"
+    HC_SAMPLES="${PROJECT_SOURCE_DIR}/samples"
+    HC_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  add_dependencies(${name} hexconform)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+
+# Script tests (outside readers, CLI contracts) live in tests/scripts/*.cmake.inc, one per topic.
+file(GLOB HC_SCRIPT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*.cmake)
+foreach(inc ${HC_SCRIPT_TESTS})
+  include(${inc})
+endforeach()

@@ -1,0 +1,1 @@
+# hexconform_viewer: the GLFW/OpenGL viewer (issue: viewer). Empty until it lands.
