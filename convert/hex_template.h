@@ -1,0 +1,64 @@
+// Conversion templates for one hex (the paper's H0-H9), as data: reference-cube node coordinates
+// and connectivity, plus the interpreter that places them into a real hex.
+//
+// Reference cube [0,1]^3, hex corner order (Abaqus): 0 (0,0,0) 1 (1,0,0) 2 (1,1,0) 3 (0,1,0)
+// 4 (0,0,1) 5 (1,0,1) 6 (1,1,1) 7 (0,1,1). Faces in element_tables.h order (S1..S6):
+// 0: z=0, 1: z=1, 2: y=0, 3: x=1, 4: y=1, 5: x=0.
+//
+// Template node numbering, shared by every template so that neighbours conform by construction:
+//   0..7    the hex corners
+//   8..19   the midpoints of the 12 hex edges, in tables::kHexEdges order
+//   20..25  the centre node of each of the 6 faces, in face order (the only face-interior node
+//           either pattern has)
+//   26..    interior nodes, template specific
+// A template whose face f is rectangular carries the 4 quads of that face; triangular, its 8
+// triangles (union jack around node 20+f).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "mesh/mesh.h"
+
+namespace hc {
+
+enum class FacePattern : std::uint8_t { Rect = 0, Tri = 1 };
+using FacePatterns = std::array<FacePattern, 6>;
+
+inline constexpr int kTemplateCorner = 0, kTemplateEdge = 8, kTemplateFace = 20, kTemplateInterior = 26;
+
+// Assignment index 0..63: bit f set when face f is triangular.
+int assignment_index(const FacePatterns& p);
+FacePatterns assignment_patterns(int index);
+// "TRRRRR": one letter per face in face order.
+std::string assignment_name(const FacePatterns& p);
+
+struct HexTemplate {
+  FacePatterns patterns{};
+  int class_id = 0;                 // 0..9 = H0..H9
+  std::vector<Vec3> ref_nodes;      // reference-cube coordinates, numbered as above
+  std::vector<ElementBlock> blocks; // element node ids index ref_nodes
+  // For cap suppression: per face, the element indices (block, index) of the cap module on it,
+  // empty for wing faces and for H0/H3/H9. core_axis: 0=x,1=y,2=z, -1 when there is no core.
+  std::array<std::vector<ElemRef>, 6> cap_elements;
+  int core_axis = -1;
+};
+
+// The template of one of the 64 assignments, built once and cached (thread-safe).
+const HexTemplate& hex_template(const FacePatterns& p);
+
+struct PlaceOptions {
+  bool optimise = true;  // move interior nodes to raise the minimum scaled Jacobian; never inverts
+};
+
+// Positions of every template node inside the real hex with these 8 corners (hex order):
+// trilinear map of ref_nodes, then each face centre in face_centre_override (may be empty, or 6
+// entries where NaN means "keep the bilinear centre") replaced, then interior nodes optimised.
+std::vector<Vec3> place_template(const HexTemplate& t, std::span<const Vec3, 8> corners,
+                                 std::span<const Vec3> face_centre_override = {},
+                                 const PlaceOptions& opt = {});
+
+}  // namespace hc

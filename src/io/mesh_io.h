@@ -1,0 +1,58 @@
+// Reading and writing meshes and surfaces; the format is chosen by the file extension.
+// Volume: .msh (Gmsh 4.1 write; 4.1 and 2.2 read), .vtu, .vtk (legacy), .inp (Abaqus), .mesh (Medit).
+// Surface: .stl (ASCII or binary, auto-detected).
+// Every reader throws hc::Error(BadInput) naming file, line/element and what is wrong; every
+// writer writes atomically (util/atomic_file.h).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mesh/mesh.h"
+
+namespace hc {
+
+enum class MeshFormat { Msh41, Msh22, Vtu, VtkLegacy, Abaqus, Medit, Stl };
+
+// From the extension (case-insensitive); throws BadInput for an unknown one. .msh means 4.1 for writing.
+MeshFormat format_from_path(const std::filesystem::path& p);
+const char* to_string(MeshFormat f);
+
+Mesh read_mesh(const std::filesystem::path& p);
+void write_mesh(const std::filesystem::path& p, const Mesh& m);
+
+// What the STL reader found about the surface, with counts and the first few examples.
+struct SurfaceReport {
+  bool binary = false;
+  std::size_t input_triangles = 0;
+  std::size_t merged_vertices = 0;      // after merging coincident vertices
+  double merge_tolerance = 0;           // absolute, = relative tolerance x bounding-box diagonal
+  std::size_t degenerate_triangles = 0; // zero area or repeated vertex after merging (removed)
+  std::size_t duplicate_triangles = 0;  // same vertex set as an earlier triangle (kept)
+  std::size_t open_edges = 0;           // used by one triangle
+  std::size_t nonmanifold_edges = 0;    // used by more than two triangles
+  std::size_t inconsistent_edges = 0;   // used twice in the same direction
+  std::size_t nonmanifold_vertices = 0; // more than one fan of triangles around the vertex
+  std::size_t components = 0;
+  double enclosed_volume = 0;           // signed: positive when normals point outward
+  std::vector<std::string> examples;    // "open edge between vertices 3 (x,y,z) and 7 (...)", first few
+  bool closed() const { return open_edges == 0; }
+  bool manifold() const { return nonmanifold_edges == 0 && nonmanifold_vertices == 0; }
+  bool oriented() const { return inconsistent_edges == 0; }
+};
+
+struct StlReadOptions {
+  double relative_merge_tolerance = 1e-9;  // x bounding-box diagonal
+};
+
+// Reads an STL, merges coincident vertices, drops degenerate triangles, fills report if given.
+Surface read_stl(const std::filesystem::path& p, SurfaceReport* report = nullptr,
+                 const StlReadOptions& opt = {});
+// Binary STL (or ASCII when ascii = true), atomically.
+void write_stl(const std::filesystem::path& p, const Surface& s, bool ascii = false);
+// Recomputes the report's topology and volume figures for a surface already in memory.
+SurfaceReport analyse_surface(const Surface& s);
+
+}  // namespace hc
