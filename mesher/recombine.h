@@ -1,0 +1,35 @@
+// Recombination of a tet mesh into a non-conformal hex-dominant mesh: tets into prisms (three
+// tets forming a prism, best quality first), prism pairs into hexes, and tet groups (5, 6, 7
+// tets) directly into hexes. The result meets the conversion's input requirements (paper
+// section 4): no prism quad touching triangles, no two quads sharing three nodes without the
+// diagonal, prism chains without conflicting ends where avoidable.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+
+#include "mesh/mesh.h"
+
+namespace hc {
+
+struct RecombineOptions {
+  double min_scaled_jacobian = 0.3;  // keep only hexes/prisms at least this good
+  bool make_prisms = true;
+  bool make_hexes = true;
+  std::function<void(const std::string&, double)> progress;  // may be empty
+};
+
+struct RecombineReport {
+  std::size_t input_tets = 0;
+  std::size_t hexes = 0, prisms = 0, tets = 0;
+  double hex_volume_ratio = 0, prism_volume_ratio = 0, tet_volume_ratio = 0;
+  std::size_t hexes_from_prism_pairs = 0, hexes_from_tet_groups = 0;
+  std::size_t rejected_for_requirements = 0;  // candidates dropped to keep section 4 satisfied
+};
+
+// tets: a mesh whose only block is Tet4 (positively oriented). Returns hex8/prism6/tet4 blocks on
+// the same nodes (no node added or moved).
+Mesh recombine(const Mesh& tets, const RecombineOptions& opt = {}, RecombineReport* report = nullptr);
+
+}  // namespace hc
