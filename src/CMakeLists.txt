@@ -5,6 +5,8 @@ add_library(hexconform_core STATIC
   mesh/mesh.cpp
   mesh/topology.cpp
   mesh/geometry.cpp
+  quality/mesh_quality.cpp
+  check/check_mesh.cpp
 )
 target_include_directories(hexconform_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hexconform_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)
