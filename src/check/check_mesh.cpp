@@ -408,45 +408,65 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
   std::vector<std::uint32_t> touch_tri(ng, kNone);  // per quad group: a triangle group touching it
   std::vector<std::uint8_t> touch_kind(ng, 0);      // 0 shares three nodes, 1 coplanar overlap
   {
+    // Entries bucketed by the triple's smallest node (counting sort), then sorted in each
+    // bucket by (other two nodes, triangle before quad, group).
     struct Entry {
-      std::array<std::int32_t, 3> key;
-      std::uint8_t quad;
-      std::uint32_t group;
-      bool operator<(const Entry& o) const {
-        return key != o.key ? key < o.key : (quad != o.quad ? quad < o.quad : group < o.group);
-      }
+      std::uint64_t rest;  // second << 32 | third node
+      std::uint32_t tag;   // quad << 31 | group
     };
+    auto tag_group = [](std::uint32_t tag) { return tag & 0x7FFFFFFFu; };
+    std::vector<std::uint32_t> start(m.nodes.size() + 1, 0);
     std::vector<Entry> e;
-    e.reserve(ng * 2);
-    for (std::size_t i = 0; i < ng; ++i) {
-      const FaceKey k = face_key(first_face(i));
-      const auto gi = static_cast<std::uint32_t>(i);
-      if (first_face(i).size == 3) {
-        e.push_back({{k[0], k[1], k[2]}, 0, gi});
-      } else {
-        e.push_back({{k[1], k[2], k[3]}, 1, gi});
-        e.push_back({{k[0], k[2], k[3]}, 1, gi});
-        e.push_back({{k[0], k[1], k[3]}, 1, gi});
-        e.push_back({{k[0], k[1], k[2]}, 1, gi});
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<std::uint32_t> fill;
+      if (pass == 1) {
+        for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+        e.resize(start.back());
+        fill.assign(start.begin(), start.end() - 1);
       }
-    }
-    std::sort(e.begin(), e.end());
-    for (std::size_t s = 0; s < e.size();) {
-      std::size_t t = s;
-      while (t < e.size() && e[t].key == e[s].key) ++t;
-      const bool has_tri = e[s].quad == 0;
-      const std::size_t q0 = has_tri ? s + 1 : s;
-      for (std::size_t i = q0; i < t; ++i) {
-        if (has_tri && touch_tri[e[i].group] == kNone) touch_tri[e[i].group] = e[s].group;
-        for (std::size_t j = i + 1; j < t; ++j) {
-          const auto ea = gid_of(first_face(e[i].group).elem), eb = gid_of(first_face(e[j].group).elem);
-          Raw r{std::min(ea, eb), std::max(ea, eb)};
-          r.face = ea <= eb ? e[i].group : e[j].group;
-          r.face2 = ea <= eb ? e[j].group : e[i].group;
-          R[rule(CheckRule::QuadSharesThreeNodes)].push_back(r);
+      auto emit = [&](std::int32_t a, std::int32_t b, std::int32_t c, std::uint32_t tag) {
+        if (pass == 0) {
+          ++start[static_cast<std::size_t>(a) + 1];
+        } else {
+          e[fill[static_cast<std::size_t>(a)]++] = {std::uint64_t(std::uint32_t(b)) << 32 | std::uint32_t(c), tag};
+        }
+      };
+      for (std::size_t i = 0; i < ng; ++i) {
+        const FaceKey k = face_key(first_face(i));
+        const auto gi = static_cast<std::uint32_t>(i);
+        if (first_face(i).size == 3) {
+          emit(k[0], k[1], k[2], gi);
+        } else {
+          const std::uint32_t q = gi | 0x80000000u;
+          emit(k[1], k[2], k[3], q);
+          emit(k[0], k[2], k[3], q);
+          emit(k[0], k[1], k[3], q);
+          emit(k[0], k[1], k[2], q);
         }
       }
-      s = t;
+    }
+    for (std::size_t b = 0; b + 1 < start.size(); ++b) {
+      const auto lo = e.begin() + start[b], hi = e.begin() + start[b + 1];
+      if (hi - lo < 2) continue;
+      std::sort(lo, hi, [](const Entry& x, const Entry& y) { return x.rest != y.rest ? x.rest < y.rest : x.tag < y.tag; });
+      for (auto s = lo; s != hi;) {
+        auto t = s;
+        while (t != hi && t->rest == s->rest) ++t;
+        const bool has_tri = (s->tag >> 31) == 0;
+        for (auto i = has_tri ? s + 1 : s; i < t; ++i) {
+          const std::uint32_t gi = tag_group(i->tag);
+          if (has_tri && touch_tri[gi] == kNone) touch_tri[gi] = tag_group(s->tag);
+          for (auto j = i + 1; j < t; ++j) {
+            const std::uint32_t gj = tag_group(j->tag);
+            const auto ea = gid_of(first_face(gi).elem), eb = gid_of(first_face(gj).elem);
+            Raw r{std::min(ea, eb), std::max(ea, eb)};
+            r.face = ea <= eb ? gi : gj;
+            r.face2 = ea <= eb ? gj : gi;
+            R[rule(CheckRule::QuadSharesThreeNodes)].push_back(r);
+          }
+        }
+        s = t;
+      }
     }
   }
 
