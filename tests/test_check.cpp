@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "check/check_mesh.h"
+#include "mesh/element_tables.h"
 #include "mesh/mesh.h"
 #include "util/error.h"
 
@@ -279,6 +281,68 @@ TEST(Check, TriangleInsideAQuadWithoutSharedNodes) {
   const CheckIssue* is = first_issue(r, CheckRule::QuadTouchesTriangles);
   ASSERT_NE(is, nullptr);
   EXPECT_NE(is->detail.find("coplanar"), std::string::npos) << is->detail;
+}
+
+namespace {
+// Hex20 copies of the hex8 elements of m (the first `quadratic` of them), mid-edge nodes shared
+// through a map keyed by the edge unless `share` is false.
+Mesh make_hex20(const Mesh& m, std::size_t quadratic, bool share) {
+  Mesh q;
+  q.nodes = m.nodes;
+  std::map<std::pair<int, int>, std::int32_t> mid;
+  const auto& b = m.blocks[0];
+  for (std::size_t e = 0; e < b.size(); ++e) {
+    const auto n = b.element(e);
+    if (e >= quadratic) {
+      q.block(ElemType::Hex8).add(n);
+      continue;
+    }
+    std::vector<std::int32_t> conn(n.begin(), n.end());
+    for (const auto& ed : element_table(ElemType::Hex8).edges) {
+      const auto key = std::minmax(n[ed[0]], n[ed[1]]);
+      auto it = share ? mid.find(key) : mid.end();
+      if (it == mid.end()) {
+        q.nodes.push_back((m.nodes[n[ed[0]]] + m.nodes[n[ed[1]]]) * 0.5);
+        it = mid.insert_or_assign(key, static_cast<std::int32_t>(q.nodes.size() - 1)).first;
+      }
+      conn.push_back(it->second);
+    }
+    q.block(ElemType::Hex20).add(conn);
+  }
+  return q;
+}
+}  // namespace
+
+TEST(Check, QuadraticHexesSharingMidEdgeNodesPass) {
+  Mesh m;
+  add_box(m, {0, 0, 0}, {1, 1, 1});
+  add_box(m, {1, 0, 0}, {2, 1, 1});
+  const CheckReport r = check_mesh(make_hex20(m, 2, true));
+  EXPECT_TRUE(r.passed()) << format_check_report(r);
+  expect_only(r, {});
+}
+
+TEST(Check, QuadraticHexesWithTheirOwnMidEdgeNodesFail) {
+  // Each hex20 has its own copy of the four mid-edge nodes of the shared face.
+  Mesh m;
+  add_box(m, {0, 0, 0}, {1, 1, 1});
+  add_box(m, {1, 0, 0}, {2, 1, 1});
+  const CheckReport r = check_mesh(make_hex20(m, 2, false));
+  EXPECT_FALSE(r.passed());
+  EXPECT_EQ(count(r, CheckRule::MidsideMismatch), 4u);
+  expect_only(r, {CheckRule::MidsideMismatch});
+}
+
+TEST(Check, LinearNextToQuadraticFails) {
+  Mesh m;
+  add_box(m, {0, 0, 0}, {1, 1, 1});
+  add_box(m, {1, 0, 0}, {2, 1, 1});
+  const CheckReport r = check_mesh(make_hex20(m, 1, true));
+  EXPECT_EQ(count(r, CheckRule::MidsideMismatch), 4u);
+  expect_only(r, {CheckRule::MidsideMismatch});
+  const CheckIssue* is = first_issue(r, CheckRule::MidsideMismatch);
+  ASSERT_NE(is, nullptr);
+  EXPECT_NE(is->detail.find("linear"), std::string::npos) << is->detail;
 }
 
 TEST(Check, EmptyMeshDoesNotPass) {

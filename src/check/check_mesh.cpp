@@ -25,13 +25,15 @@ const char* to_string(CheckRule r) {
     case CheckRule::HangingNode: return "hanging_node";
     case CheckRule::CoincidentNodes: return "coincident_nodes";
     case CheckRule::Orientation: return "orientation";
+    case CheckRule::MidsideMismatch: return "midside_mismatch";
   }
   return "?";
 }
 
 bool CheckReport::conformal() const {
   for (CheckRule r : {CheckRule::NonmanifoldFace, CheckRule::QuadTouchesTriangles, CheckRule::QuadSharesThreeNodes,
-                      CheckRule::HangingNode, CheckRule::CoincidentNodes, CheckRule::Orientation})
+                      CheckRule::HangingNode, CheckRule::CoincidentNodes, CheckRule::Orientation,
+                      CheckRule::MidsideMismatch})
     if (count(r) > 0) return false;
   return true;
 }
@@ -123,17 +125,21 @@ class FaceGrid {
  public:
   FaceGrid(const std::vector<UFace>& faces) {
     BoundingBox box;
-    double sum = 0;
+    double sum = 0, biggest = 0;
     for (const auto& f : faces) {
       box.add(f.lo - Vec3{f.tol, f.tol, f.tol});
       box.add(f.hi + Vec3{f.tol, f.tol, f.tol});
-      sum += std::max({f.hi.x - f.lo.x, f.hi.y - f.lo.y, f.hi.z - f.lo.z});
+      const double e = std::max({f.hi.x - f.lo.x, f.hi.y - f.lo.y, f.hi.z - f.lo.z});
+      sum += e;
+      biggest = std::max(biggest, e);
     }
     if (box.empty) return;
     origin_ = box.min;
     const Vec3 ext = box.max - box.min;
     const double emax = std::max({ext.x, ext.y, ext.z});
-    h_ = faces.empty() ? 1.0 : sum / static_cast<double>(faces.size());
+    // Cells about the mean face size, but never so small that the biggest face spans more
+    // than ~32 cells per axis (strongly graded meshes).
+    h_ = std::max(sum / static_cast<double>(faces.size()), biggest / 32.0);
     h_ = std::max(h_, emax / double(kAxis - 2));
     if (!(h_ > 0)) h_ = 1.0;
     for (std::uint32_t i = 0; i < faces.size(); ++i) {
@@ -544,6 +550,44 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
     R[rule(CheckRule::QuadTouchesTriangles)].push_back(r);
   }
 
+  // Quadratic meshes: every element on an edge must use the same mid-edge node (-1 = linear).
+  if (std::any_of(m.blocks.begin(), m.blocks.end(), [](const ElementBlock& b) { return is_quadratic(b.type) && b.size(); })) {
+    struct EdgeUse {
+      std::int32_t a, b, mid;
+      std::int64_t elem;
+    };
+    std::vector<EdgeUse> uses;
+    for_each_element(m, [&](ElemRef r, std::span<const std::int32_t> nodes, ElemType t) {
+      const auto& edges = element_table(t).edges;
+      const int nc = corners_per_element(t);
+      for (std::size_t k = 0; k < edges.size(); ++k) {
+        std::int32_t a = nodes[edges[k][0]], b = nodes[edges[k][1]];
+        if (a > b) std::swap(a, b);
+        uses.push_back({a, b, is_quadratic(t) ? nodes[static_cast<std::size_t>(nc) + k] : -1, gid_of(r)});
+      }
+    });
+    std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
+      if (x.a != y.a) return x.a < y.a;
+      if (x.b != y.b) return x.b < y.b;
+      return x.elem < y.elem;
+    });
+    for (std::size_t s = 0; s < uses.size();) {
+      std::size_t t = s;
+      while (t < uses.size() && uses[t].a == uses[s].a && uses[t].b == uses[s].b) ++t;
+      for (std::size_t i = s + 1; i < t; ++i)
+        if (uses[i].mid != uses[s].mid) {
+          Raw r{uses[s].elem, uses[i].elem};
+          r.a = uses[s].a;
+          r.b = uses[s].b;
+          r.face = static_cast<std::uint32_t>(uses[s].mid);
+          r.face2 = static_cast<std::uint32_t>(uses[i].mid);
+          R[rule(CheckRule::MidsideMismatch)].push_back(r);
+          break;
+        }
+      s = t;
+    }
+  }
+
   // Counts, then the first examples of each rule with their descriptions.
   auto nodes_str = [](const ElementFace& f) {
     std::string s = "(";
@@ -599,6 +643,14 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
           is.detail = fmt::format("{} is wound the same way (or its nodes ordered differently) by elements {} and {}",
                                   face_str(r.face), r.element, r.other);
           break;
+        case CheckRule::MidsideMismatch: {
+          auto mid = [](std::uint32_t v) {
+            return v == kNone ? std::string("no mid-edge node (linear)") : "mid-edge node " + std::to_string(v);
+          };
+          is.detail = fmt::format("edge ({} {}) has {} here but {} in element {}", r.a, r.b, mid(r.face),
+                                  mid(r.face2), r.other);
+          break;
+        }
       }
       rep.issues.push_back(std::move(is));
     }

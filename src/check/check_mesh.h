@@ -17,8 +17,10 @@
 // - coincident_nodes: two distinct nodes closer than tolerance x the local edge length (a crack).
 // - orientation: an interior face whose two elements do not wind it in opposite directions
 //   (the elements fold over each other), or whose two quads order the four nodes differently.
+// - midside_mismatch (quadratic meshes): an edge whose elements do not all share one mid-edge
+//   node, or that a linear and a quadratic element both use.
 // conformal() is: no nonmanifold face, no quad/triangle contact, no three-node quad pair, no
-// hanging or coincident node, no orientation mismatch. passed() adds: no pyramid, no inverted,
+// hanging or coincident node, no orientation mismatch, no midside mismatch. passed() adds: no pyramid, no inverted,
 // and at least one element (an empty mesh is no valid result).
 #pragma once
 
@@ -43,8 +45,9 @@ enum class CheckRule : std::uint8_t {
   HangingNode,
   CoincidentNodes,
   Orientation,
+  MidsideMismatch,
 };
-inline constexpr int kNumCheckRules = 8;
+inline constexpr int kNumCheckRules = 9;
 const char* to_string(CheckRule r);  // "pyramid", "inverted", ... (the JSON keys)
 
 // One offence: the element (global id, 0-based) that breaks the rule, and what else is involved.
@@ -76,7 +79,8 @@ struct CheckReport {
 
   // Number of offences per rule: elements for pyramid/inverted, faces for the face rules
   // (quad_touches_triangles counts quad faces, quad_shares_three_nodes counts quad pairs),
-  // nodes for hanging/coincident nodes (coincident: nodes that have a twin).
+  // nodes for hanging/coincident nodes (coincident: nodes that have a twin), edges for
+  // midside mismatches.
   std::array<std::size_t, kNumCheckRules> counts{};
   // The first max_examples offences of each rule, in element (then node) order.
   std::vector<CheckIssue> issues;
