@@ -5,6 +5,7 @@ add_library(hexconform_core STATIC
   mesh/mesh.cpp
   mesh/topology.cpp
   mesh/geometry.cpp
+  mesh/validate_references.cpp
   quality/mesh_quality.cpp
   check/check_mesh.cpp
 )

@@ -403,3 +403,16 @@ TEST(Check, LargeGridIsFastAndPasses) {
   EXPECT_EQ(r.interior_faces, std::size_t(3 * n * n * (n - 1)));
   EXPECT_LT(s, 20.0);
 }
+
+TEST(Check, NonFiniteCoordinateIsBadInput) {
+  Mesh m;
+  m.nodes = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, std::nan("")}};
+  m.block(ElemType::Tet4).add({0, 1, 2, 3});
+  try {
+    check_mesh(m);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::BadInput);
+    EXPECT_NE(std::string(e.what()).find("node 3"), std::string::npos) << e.what();
+  }
+}

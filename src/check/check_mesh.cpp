@@ -10,7 +10,7 @@
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
-#include "util/error.h"
+#include "mesh/validate_references.h"
 #include "util/parallel_chunks.h"
 
 namespace hc {
@@ -308,30 +308,19 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
   CheckReport rep;
   rep.nodes = m.nodes.size();
   rep.elements = m.num_elements();
-  const auto num_nodes = static_cast<std::int64_t>(m.nodes.size());
   std::array<std::vector<Raw>, kNumCheckRules> raws;
   auto& R = raws;
   auto rule = [](CheckRule r) { return static_cast<int>(r); };
 
-  // Node references and unused nodes.
+  validate_references(m);
   std::vector<std::uint32_t> block_offset(m.blocks.size(), 0);
   {
     std::vector<char> used(m.nodes.size(), 0);
     std::size_t gid = 0;
     for (std::uint32_t b = 0; b < m.blocks.size(); ++b) {
       block_offset[b] = static_cast<std::uint32_t>(gid);
-      const auto& blk = m.blocks[b];
-      const std::size_t npe = static_cast<std::size_t>(nodes_per_element(blk.type));
-      for (std::size_t i = 0; i < blk.conn.size(); ++i) {
-        const std::int32_t v = blk.conn[i];
-        if (v < 0 || v >= num_nodes)
-          throw Error(ErrorKind::BadInput,
-                      fmt::format("element refers to node {} but the mesh has {} nodes", v, num_nodes),
-                      Location{{}, -1, static_cast<std::int64_t>(gid + i / npe)},
-                      "the mesh file is inconsistent; re-export it");
-        used[static_cast<std::size_t>(v)] = 1;
-      }
-      gid += blk.size();
+      for (const std::int32_t v : m.blocks[b].conn) used[static_cast<std::size_t>(v)] = 1;
+      gid += m.blocks[b].size();
     }
     rep.unused_nodes = static_cast<std::size_t>(std::count(used.begin(), used.end(), 0));
   }

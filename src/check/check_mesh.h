@@ -92,7 +92,7 @@ struct CheckReport {
   }
 };
 
-// Throws Error(BadInput) if an element refers to a node that does not exist.
+// Throws Error(BadInput) on a missing or non-finite node (validate_references).
 CheckReport check_mesh(const Mesh& m, const CheckOptions& opt = {});
 
 // Human summary: verdict, counts, boundary faces, then the first offending elements by rule.

@@ -10,7 +10,7 @@
 
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
-#include "util/error.h"
+#include "mesh/validate_references.h"
 #include "util/parallel_chunks.h"
 
 namespace hc {
@@ -126,6 +126,7 @@ struct Task {
 }  // namespace
 
 QualityReport measure_quality(const Mesh& m) {
+  validate_references(m);
   constexpr std::size_t kChunk = 8192;
   std::vector<Task> tasks;
   std::size_t offset = 0;
@@ -136,7 +137,6 @@ QualityReport measure_quality(const Mesh& m) {
   }
   std::vector<Acc> acc(tasks.size());
   const std::span<const Vec3> xyz(m.nodes);
-  const auto num_nodes = static_cast<std::int64_t>(m.nodes.size());
 
   parallel_chunks(tasks.size(), 1, [&](std::size_t ti, std::size_t, std::size_t) {
     const Task& task = tasks[ti];
@@ -149,11 +149,6 @@ QualityReport measure_quality(const Mesh& m) {
     for (std::size_t i = task.begin; i < task.end; ++i) {
       const auto id = static_cast<std::int64_t>(task.global_offset + (i - task.begin));
       const auto nodes = blk.element(i);
-      for (const std::int32_t v : nodes)
-        if (v < 0 || v >= num_nodes)
-          throw Error(ErrorKind::BadInput,
-                      fmt::format("element refers to node {} but the mesh has {} nodes", v, num_nodes),
-                      Location{{}, -1, id}, "the mesh file is inconsistent; re-export it");
       ++fa.count;
       if (is_quadratic(t)) ++fa.quadratic;
       fa.volume += element_volume(t, nodes, xyz);

@@ -74,7 +74,7 @@ struct QualityReport {
 };
 
 // Measures every element. Parallel over fixed chunks, so the result is identical on any
-// number of threads. Throws Error(BadInput) if an element refers to a node that does not exist.
+// number of threads. Throws Error(BadInput) on a missing or non-finite node (validate_references).
 QualityReport measure_quality(const Mesh& m);
 
 // Per-element figures, exposed for tests and for other stages that rank elements.
