@@ -5,6 +5,14 @@ add_library(hexconform_core STATIC
   mesh/mesh.cpp
   mesh/topology.cpp
   mesh/geometry.cpp
+  io/text_reader.cpp
+  io/read_support.cpp
+  io/mesh_io.cpp
+  io/stl.cpp
+  io/msh.cpp
+  io/vtk.cpp
+  io/abaqus.cpp
+  io/medit.cpp
 )
 target_include_directories(hexconform_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hexconform_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mesh/mesh.h"
@@ -22,6 +23,11 @@ const char* to_string(MeshFormat f);
 
 Mesh read_mesh(const std::filesystem::path& p);
 void write_mesh(const std::filesystem::path& p, const Mesh& m);
+// The same readers on bytes already in memory (fuzzers, tests); name appears in error messages.
+// f must be a volume format (not Stl).
+Mesh read_mesh_from_memory(std::string_view data, MeshFormat f, const std::string& name = "<memory>");
+// Which element types a format can hold (pyramids: not Abaqus; quadratic: not Medit).
+bool format_supports(MeshFormat f, ElemType t);
 
 // What the STL reader found about the surface, with counts and the first few examples.
 struct SurfaceReport {
@@ -50,6 +56,8 @@ struct StlReadOptions {
 // Reads an STL, merges coincident vertices, drops degenerate triangles, fills report if given.
 Surface read_stl(const std::filesystem::path& p, SurfaceReport* report = nullptr,
                  const StlReadOptions& opt = {});
+Surface read_stl_from_memory(std::string_view data, const std::string& name, SurfaceReport* report = nullptr,
+                             const StlReadOptions& opt = {});
 // Binary STL (or ASCII when ascii = true), atomically.
 void write_stl(const std::filesystem::path& p, const Surface& s, bool ascii = false);
 // Recomputes the report's topology and volume figures for a surface already in memory.

@@ -1,0 +1,445 @@
+// VTK unstructured grids: XML .vtu (ASCII DataArrays) and legacy .vtk (ASCII, 4.2 layout written,
+// 4.2 and 5.1 read). Region ids travel as the cell data array "region".
+#include <algorithm>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "io/formats.h"
+#include "io/node_order.h"
+#include "io/out_buffer.h"
+#include "io/text_reader.h"
+#include "util/error.h"
+
+namespace hc::io {
+
+namespace {
+
+int vtk_type(ElemType t) {
+  switch (t) {
+    case ElemType::Tet4: return 10;
+    case ElemType::Hex8: return 12;
+    case ElemType::Prism6: return 13;
+    case ElemType::Pyramid5: return 14;
+    case ElemType::Tet10: return 24;
+    case ElemType::Hex20: return 25;
+    case ElemType::Prism15: return 26;
+  }
+  return 0;
+}
+
+bool from_vtk_type(std::int64_t v, ElemType& t) {
+  switch (v) {
+    case 10: t = ElemType::Tet4; return true;
+    case 12: t = ElemType::Hex8; return true;
+    case 13: t = ElemType::Prism6; return true;
+    case 14: t = ElemType::Pyramid5; return true;
+    case 24: t = ElemType::Tet10; return true;
+    case 25: t = ElemType::Hex20; return true;
+    case 26: t = ElemType::Prism15; return true;
+    default: return false;
+  }
+}
+
+// Builds the mesh from flat VTK arrays (connectivity in VTK order), checking everything.
+Mesh assemble(std::vector<Vec3> points, const std::vector<std::int64_t>& conn, const std::vector<std::int64_t>& offsets,
+              const std::vector<std::int64_t>& types, const std::vector<std::int64_t>* region, const TextReader& r) {
+  if (offsets.size() != types.size())
+    r.fail(fmt::format("{} cell offsets but {} cell types", offsets.size(), types.size()));
+  if (region && region->size() != types.size())
+    r.fail(fmt::format("cell data 'region' has {} values for {} cells", region->size(), types.size()));
+  const auto np = static_cast<std::int64_t>(points.size());
+  ElementCollector col;
+  std::int64_t begin = 0;
+  std::int32_t f[20], ours[20];
+  for (std::size_t c = 0; c < types.size(); ++c) {
+    ElemType t{};
+    if (!from_vtk_type(types[c], t))
+      r.fail(fmt::format("cell {} has VTK cell type {}, which is not supported", c, types[c]),
+             "hexconform reads VTK types 10, 12, 13, 14, 24, 25, 26 (tet, hex, wedge, pyramid, quadratic tet/hex/wedge)");
+    const std::int64_t end = offsets[c];
+    const int npe = nodes_per_element(t);
+    if (end - begin != npe || end > static_cast<std::int64_t>(conn.size()))
+      r.fail(fmt::format("cell {} ({}) has {} points, expected {}", c, to_string(t), end - begin, npe));
+    for (int k = 0; k < npe; ++k) {
+      const auto v = conn[static_cast<std::size_t>(begin + k)];
+      if (v < 0 || v >= np) r.fail(fmt::format("cell {} names point {}, but there are {} points", c, v, np));
+      f[k] = static_cast<std::int32_t>(v);
+    }
+    from_file_order(vtk_order(t), std::span<const std::int32_t>(f, static_cast<std::size_t>(npe)), ours);
+    std::int32_t reg = -1;
+    if (region) reg = static_cast<std::int32_t>(std::clamp<std::int64_t>((*region)[c], 0, 0x7fffffff));
+    col.add(t, ours, static_cast<std::int64_t>(c), reg);
+    begin = end;
+  }
+  if (begin != static_cast<std::int64_t>(conn.size()))
+    r.fail(fmt::format("the connectivity has {} entries but the cells use {}", conn.size(), begin));
+  Mesh m;
+  m.nodes = std::move(points);
+  col.finish(m);
+  return m;
+}
+
+// ---- XML ----
+
+struct XmlTag {
+  std::string_view name;
+  std::string_view attrs;
+  std::size_t begin = 0, end = 0;  // offsets of '<' and one past '>'
+  bool self_closing = false;
+  std::optional<std::string_view> attr(std::string_view key) const {
+    std::size_t p = 0;
+    while ((p = attrs.find(key, p)) != std::string_view::npos) {
+      const bool word_start = p == 0 || attrs[p - 1] == ' ' || attrs[p - 1] == '\t' || attrs[p - 1] == '\n' || attrs[p - 1] == '\r';
+      std::size_t q = p + key.size();
+      while (q < attrs.size() && attrs[q] == ' ') ++q;
+      if (word_start && q < attrs.size() && attrs[q] == '=') {
+        ++q;
+        while (q < attrs.size() && attrs[q] == ' ') ++q;
+        if (q < attrs.size() && (attrs[q] == '"' || attrs[q] == '\'')) {
+          const char quote = attrs[q];
+          const auto e = attrs.find(quote, q + 1);
+          if (e == std::string_view::npos) return std::nullopt;
+          return attrs.substr(q + 1, e - q - 1);
+        }
+      }
+      p += key.size();
+    }
+    return std::nullopt;
+  }
+};
+
+class XmlScanner {
+ public:
+  XmlScanner(std::string_view d, const std::string& name) : d_(d), name_(name) {}
+  std::int64_t line_at(std::size_t off) const {
+    return 1 + std::count(d_.begin(), d_.begin() + static_cast<std::ptrdiff_t>(std::min(off, d_.size())), '\n');
+  }
+  [[noreturn]] void fail(std::size_t off, const std::string& what, const std::string& hint = {}) const {
+    throw Error(ErrorKind::BadInput, what, Location{name_, line_at(off), -1}, hint);
+  }
+  // Next element tag (not a closing tag, comment, or declaration) named name, from pos; nullopt if none
+  // before the limit.
+  std::optional<XmlTag> find(std::string_view tag, std::size_t from, std::size_t limit) const {
+    std::size_t p = from;
+    while (true) {
+      p = d_.find('<', p);
+      if (p == std::string_view::npos || p >= limit) return std::nullopt;
+      if (d_.compare(p + 1, tag.size(), tag) == 0 && p + 1 + tag.size() < d_.size()) {
+        const char c = d_[p + 1 + tag.size()];
+        if (c == ' ' || c == '>' || c == '/' || c == '\n' || c == '\t' || c == '\r') {
+          const auto e = d_.find('>', p);
+          if (e == std::string_view::npos) fail(p, fmt::format("unterminated <{}> tag", tag), "the file is truncated");
+          XmlTag t;
+          t.name = tag;
+          t.begin = p;
+          t.end = e + 1;
+          t.self_closing = d_[e - 1] == '/';
+          t.attrs = d_.substr(p + 1 + tag.size(), e - (p + 1 + tag.size()) - (t.self_closing ? 1 : 0));
+          return t;
+        }
+      }
+      ++p;
+    }
+  }
+  // Offset of the closing tag </tag> after from.
+  std::size_t close(std::string_view tag, std::size_t from, std::size_t open_at) const {
+    const auto p = d_.find(fmt::format("</{}", tag), from);
+    if (p == std::string_view::npos) fail(open_at, fmt::format("<{}> is never closed", tag), "the file is truncated");
+    return p;
+  }
+  std::string_view data() const { return d_; }
+  const std::string& name() const { return name_; }
+
+ private:
+  std::string_view d_;
+  const std::string& name_;
+};
+
+struct DataArray {
+  XmlTag tag;
+  std::size_t content_begin = 0, content_end = 0;
+};
+
+std::vector<DataArray> data_arrays(const XmlScanner& x, std::size_t from, std::size_t limit) {
+  std::vector<DataArray> out;
+  std::size_t p = from;
+  while (auto t = x.find("DataArray", p, limit)) {
+    DataArray a{*t, t->end, t->end};
+    if (!t->self_closing) {
+      a.content_end = x.close("DataArray", t->end, t->begin);
+      p = a.content_end;
+    } else {
+      p = t->end;
+    }
+    const auto fmt_attr = t->attr("format");
+    if (fmt_attr && *fmt_attr != "ascii")
+      x.fail(t->begin, fmt::format("DataArray format '{}' is not supported", show(*fmt_attr)),
+             "hexconform reads ASCII .vtu; convert with meshio-convert --ascii or write legacy .vtk");
+    out.push_back(a);
+  }
+  return out;
+}
+
+template <class T, class F>
+std::vector<T> parse_values(const XmlScanner& x, const DataArray& a, std::size_t expected, F&& parse) {
+  TextReader r(x.data().substr(a.content_begin, a.content_end - a.content_begin), x.name(), x.line_at(a.content_begin));
+  std::vector<T> v;
+  v.reserve(std::min(expected, (a.content_end - a.content_begin) / 2 + 1));
+  while (!r.at_end()) v.push_back(parse(r));
+  return v;
+}
+
+std::vector<std::int64_t> ints(const XmlScanner& x, const DataArray& a, std::size_t expected) {
+  return parse_values<std::int64_t>(x, a, expected, [](TextReader& r) { return r.integer("integer value"); });
+}
+
+}  // namespace
+
+Mesh read_vtu(std::string_view data, const std::string& name) {
+  XmlScanner x(data, name);
+  const auto file = x.find("VTKFile", 0, data.size());
+  if (!file) x.fail(0, "no <VTKFile> element", "not a VTK XML file");
+  if (file->attr("type") != std::optional<std::string_view>("UnstructuredGrid"))
+    x.fail(file->begin, "the VTK file is not an UnstructuredGrid");
+  if (auto c = file->attr("compressor"); c && !c->empty())
+    x.fail(file->begin, "compressed .vtu is not supported", "write it with ASCII data arrays");
+  if (auto ad = x.find("AppendedData", 0, data.size()))
+    x.fail(ad->begin, "appended (raw binary) .vtu data is not supported", "write it with ASCII data arrays");
+  const auto piece = x.find("Piece", file->end, data.size());
+  if (!piece) x.fail(file->end, "no <Piece> element");
+  std::int64_t np = -1, nc = -1;
+  if (auto a = piece->attr("NumberOfPoints")) parse_int(*a, np);
+  if (auto a = piece->attr("NumberOfCells")) parse_int(*a, nc);
+  if (np < 0 || nc < 0) x.fail(piece->begin, "<Piece> lacks a valid NumberOfPoints / NumberOfCells");
+  const std::size_t piece_end = x.close("Piece", piece->end, piece->begin);
+  if (x.find("Piece", piece->end, piece_end) || x.find("Piece", piece_end + 1, data.size()))
+    x.fail(piece_end, "several <Piece> elements are not supported");
+
+  std::vector<Vec3> points;
+  {
+    const auto pts = x.find("Points", piece->end, piece_end);
+    if (!pts) x.fail(piece->begin, "no <Points> in the piece");
+    const auto arrays = data_arrays(x, pts->end, x.close("Points", pts->end, pts->begin));
+    if (arrays.empty()) x.fail(pts->begin, "<Points> has no DataArray");
+    const auto& a = arrays.front();
+    if (auto nc3 = a.tag.attr("NumberOfComponents"); !nc3 || *nc3 != "3")
+      x.fail(a.tag.begin, "points must have NumberOfComponents=\"3\"");
+    TextReader r(data.substr(a.content_begin, a.content_end - a.content_begin), name, x.line_at(a.content_begin));
+    points.reserve(static_cast<std::size_t>(std::min<std::int64_t>(np, static_cast<std::int64_t>(data.size() / 6))));
+    while (!r.at_end()) {
+      Vec3 p;
+      p.x = r.real("x coordinate");
+      p.y = r.real("y coordinate");
+      p.z = r.real("z coordinate");
+      points.push_back(p);
+    }
+    if (static_cast<std::int64_t>(points.size()) != np)
+      x.fail(a.tag.begin, fmt::format("NumberOfPoints is {} but the points array holds {}", np, points.size()));
+  }
+  const auto cells = x.find("Cells", piece->end, piece_end);
+  if (!cells) x.fail(piece->begin, "no <Cells> in the piece");
+  std::vector<std::int64_t> conn, offsets, types, region;
+  bool have[3] = {false, false, false};
+  for (const auto& a : data_arrays(x, cells->end, x.close("Cells", cells->end, cells->begin))) {
+    const auto nm = a.tag.attr("Name");
+    if (!nm) continue;
+    if (*nm == "connectivity") conn = ints(x, a, 8 * static_cast<std::size_t>(nc)), have[0] = true;
+    else if (*nm == "offsets") offsets = ints(x, a, static_cast<std::size_t>(nc)), have[1] = true;
+    else if (*nm == "types") types = ints(x, a, static_cast<std::size_t>(nc)), have[2] = true;
+  }
+  if (!have[0] || !have[1] || !have[2]) x.fail(cells->begin, "<Cells> needs connectivity, offsets and types arrays");
+  if (static_cast<std::int64_t>(types.size()) != nc)
+    x.fail(cells->begin, fmt::format("NumberOfCells is {} but there are {} cell types", nc, types.size()));
+  bool have_region = false;
+  if (const auto cd = x.find("CellData", piece->end, piece_end); cd && !cd->self_closing) {
+    for (const auto& a : data_arrays(x, cd->end, x.close("CellData", cd->end, cd->begin)))
+      if (a.tag.attr("Name") == std::optional<std::string_view>("region")) {
+        region = ints(x, a, static_cast<std::size_t>(nc));
+        have_region = true;
+      }
+  }
+  TextReader ctx(data, name, x.line_at(cells->begin));
+  return assemble(std::move(points), conn, offsets, types, have_region ? &region : nullptr, ctx);
+}
+
+void write_vtu(std::ostream& os, const Mesh& m) {
+  OutBuffer out(os);
+  const std::size_t ne = m.num_elements();
+  out.print("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n");
+  out.print("<UnstructuredGrid>\n<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", m.nodes.size(), ne);
+  out.print("<Points>\n<DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+  for (const auto& p : m.nodes) out.print("{} {} {}\n", p.x, p.y, p.z);
+  out.print("</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+  std::int32_t f[20];
+  for (const auto& b : m.blocks) {
+    const auto perm = vtk_order(b.type);
+    const int npe = nodes_per_element(b.type);
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      to_file_order(perm, b.element(i), f);
+      out.print("{}", f[0]);
+      for (int k = 1; k < npe; ++k) out.print(" {}", f[k]);
+      out.put('\n');
+    }
+  }
+  out.print("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+  std::int64_t off = 0;
+  for (const auto& b : m.blocks)
+    for (std::size_t i = 0; i < b.size(); ++i) out.print("{}\n", off += nodes_per_element(b.type));
+  out.print("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+  for (const auto& b : m.blocks)
+    for (std::size_t i = 0; i < b.size(); ++i) out.print("{}\n", vtk_type(b.type));
+  out.print("</DataArray>\n</Cells>\n");
+  if (m.has_regions()) {
+    out.print("<CellData Scalars=\"region\">\n<DataArray type=\"Int32\" Name=\"region\" format=\"ascii\">\n");
+    for (const auto& b : m.blocks)
+      for (std::size_t i = 0; i < b.size(); ++i) out.print("{}\n", b.region.empty() ? 0 : b.region[i]);
+    out.print("</DataArray>\n</CellData>\n");
+  }
+  out.print("</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+}
+
+// ---- legacy ----
+
+Mesh read_vtk_legacy(std::string_view data, const std::string& name) {
+  TextReader r(data, name);
+  const auto head = r.rest_of_line();
+  if (head.rfind("# vtk DataFile Version", 0) != 0) r.fail("the first line is not '# vtk DataFile Version x.y'", "not a legacy VTK file");
+  r.rest_of_line();  // title
+  const auto enc = lower(r.token("ASCII or BINARY"));
+  if (enc == "binary") r.fail("binary legacy VTK is not supported", "write it as ASCII or as .vtu");
+  if (enc != "ascii") r.fail(fmt::format("expected ASCII or BINARY, found '{}'", show(enc)));
+  if (lower(r.token("DATASET")) != "dataset" || lower(r.token("dataset type")) != "unstructured_grid")
+    r.fail("expected 'DATASET UNSTRUCTURED_GRID'", "only unstructured grids hold volume meshes");
+  const auto bounded = [&](std::int64_t n, const char* what) {
+    if (n < 0 || static_cast<std::uint64_t>(n) > data.size()) r.fail(fmt::format("implausible {} {}", what, n));
+    return static_cast<std::size_t>(n);
+  };
+  std::vector<Vec3> points;
+  std::vector<std::int64_t> conn, offsets, types, region;
+  bool have_points = false, have_cells = false, have_types = false, have_region = false;
+  std::size_t ncells = 0;
+  while (!r.at_end()) {
+    const auto kw = lower(r.token("keyword"));
+    if (kw == "points") {
+      const std::size_t n = bounded(r.integer("number of points"), "point count");
+      r.token("point data type");
+      points.resize(n);
+      for (auto& p : points) {
+        p.x = r.real("x coordinate");
+        p.y = r.real("y coordinate");
+        p.z = r.real("z coordinate");
+      }
+      have_points = true;
+    } else if (kw == "cells") {
+      const std::size_t a = bounded(r.integer("number of cells"), "cell count");
+      const std::size_t b = bounded(r.integer("cell list size"), "cell list size");
+      if (lower(r.peek()) == "offsets") {  // 5.1 layout: a = cells + 1 offsets, b = connectivity size
+        r.token("OFFSETS");
+        r.token("offset type");
+        std::vector<std::int64_t> o(a);
+        for (auto& v : o) v = r.integer("offset");
+        if (lower(r.token("CONNECTIVITY")) != "connectivity") r.fail("expected CONNECTIVITY after OFFSETS");
+        r.token("connectivity type");
+        conn.resize(b);
+        for (auto& v : conn) v = r.integer("point index");
+        if (o.empty() || o.front() != 0) r.fail("OFFSETS must start with 0");
+        offsets.assign(o.begin() + 1, o.end());
+        ncells = a - 1;
+      } else {
+        ncells = a;
+        conn.reserve(b);
+        offsets.reserve(a);
+        for (std::size_t c = 0; c < a; ++c) {
+          const auto k = r.integer("point count of a cell");
+          if (k < 0 || k > 64) r.fail(fmt::format("cell {} claims {} points", c, k));
+          for (std::int64_t i = 0; i < k; ++i) conn.push_back(r.integer("point index"));
+          offsets.push_back(static_cast<std::int64_t>(conn.size()));
+        }
+        if (conn.size() + a != b) r.fail(fmt::format("CELLS announces a list size of {} but holds {}", b, conn.size() + a));
+      }
+      have_cells = true;
+    } else if (kw == "cell_types") {
+      const std::size_t n = bounded(r.integer("number of cell types"), "cell type count");
+      types.resize(n);
+      for (auto& v : types) v = r.integer("cell type");
+      have_types = true;
+    } else if (kw == "cell_data") {
+      const std::size_t n = bounded(r.integer("number of cell values"), "cell data count");
+      // SCALARS / FIELD arrays until POINT_DATA or the end; only "region" is kept.
+      while (!r.at_end()) {
+        const auto k2 = lower(r.peek());
+        if (k2 == "scalars") {
+          r.token("SCALARS");
+          const std::string nm(r.token("array name"));
+          r.token("data type");
+          std::int64_t comps = 1;
+          if (lower(r.peek()) != "lookup_table") comps = r.integer("number of components");
+          if (lower(r.token("LOOKUP_TABLE")) != "lookup_table") r.fail("expected LOOKUP_TABLE");
+          r.token("table name");
+          if (comps < 1 || comps > 9) r.fail("implausible component count");
+          std::vector<std::int64_t> vals;
+          for (std::size_t i = 0; i < n * static_cast<std::size_t>(comps); ++i) {
+            double v = r.real("cell value");
+            if (comps == 1) vals.push_back(static_cast<std::int64_t>(v));
+          }
+          if (nm == "region" && comps == 1) region = std::move(vals), have_region = true;
+        } else if (k2 == "field") {
+          r.token("FIELD");
+          r.token("field name");
+          const std::size_t na = bounded(r.integer("number of arrays"), "array count");
+          for (std::size_t a = 0; a < na; ++a) {
+            const std::string nm(r.token("array name"));
+            const std::size_t comps = bounded(r.integer("components"), "component count");
+            const std::size_t tuples = bounded(r.integer("tuples"), "tuple count");
+            r.token("data type");
+            std::vector<std::int64_t> vals;
+            for (std::size_t i = 0; i < comps * tuples; ++i) vals.push_back(static_cast<std::int64_t>(r.real("field value")));
+            if (nm == "region" && comps == 1) region = std::move(vals), have_region = true;
+          }
+        } else {
+          break;
+        }
+      }
+    } else if (kw == "point_data" || kw == "metadata") {
+      break;  // nothing more we need
+    } else {
+      r.fail(fmt::format("unexpected keyword '{}'", show(kw)));
+    }
+  }
+  if (!have_points) r.fail("no POINTS section");
+  if (!have_cells || !have_types) r.fail("no CELLS / CELL_TYPES sections");
+  if (types.size() != ncells) r.fail(fmt::format("CELLS has {} cells but CELL_TYPES {}", ncells, types.size()));
+  return assemble(std::move(points), conn, offsets, types, have_region ? &region : nullptr, r);
+}
+
+void write_vtk_legacy(std::ostream& os, const Mesh& m) {
+  OutBuffer out(os);
+  const std::size_t ne = m.num_elements();
+  out.print("# vtk DataFile Version 4.2\nhexconform mesh\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS {} double\n", m.nodes.size());
+  for (const auto& p : m.nodes) out.print("{} {} {}\n", p.x, p.y, p.z);
+  std::size_t size = 0;
+  for (const auto& b : m.blocks) size += b.size() * static_cast<std::size_t>(nodes_per_element(b.type) + 1);
+  out.print("CELLS {} {}\n", ne, size);
+  std::int32_t f[20];
+  for (const auto& b : m.blocks) {
+    const auto perm = vtk_order(b.type);
+    const int npe = nodes_per_element(b.type);
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      to_file_order(perm, b.element(i), f);
+      out.print("{}", npe);
+      for (int k = 0; k < npe; ++k) out.print(" {}", f[k]);
+      out.put('\n');
+    }
+  }
+  out.print("CELL_TYPES {}\n", ne);
+  for (const auto& b : m.blocks)
+    for (std::size_t i = 0; i < b.size(); ++i) out.print("{}\n", vtk_type(b.type));
+  if (m.has_regions()) {
+    out.print("CELL_DATA {}\nSCALARS region int 1\nLOOKUP_TABLE default\n", ne);
+    for (const auto& b : m.blocks)
+      for (std::size_t i = 0; i < b.size(); ++i) out.print("{}\n", b.region.empty() ? 0 : b.region[i]);
+  }
+}
+
+}  // namespace hc::io
