@@ -390,3 +390,34 @@ TEST(StlIo, BadInputsThrowBadInputNamingTheFile) {
     }
   }
 }
+
+// Writes the files tests/io_outside_readers.py (meshio) and gmsh read; run as a CTest fixture.
+TEST(OutsideReaders, WriteFiles) {
+  const fs::path dir = tmp("outside");
+  fs::create_directories(dir);
+  for (const auto& fc : kFormats) {
+    if (fc.f == MeshFormat::Medit) continue;
+    const Mesh m = iotest::every_type_mesh(types_for(fc.f));
+    write_mesh(dir / (std::string("every_type") + fc.ext), m);
+  }
+}
+
+// Broken inputs for the CLI tests in tests/scripts/io.cmake, each alone in its folder.
+TEST(OutsideReaders, WriteBadInputs) {
+  const fs::path dir = tmp("bad");
+  const auto put = [&](const std::string& name, const std::string& data) {
+    fs::remove_all(dir / name);
+    fs::create_directories(dir / name);
+    write_text(dir / name / name, data);
+  };
+  const std::string elephant = read_text(fs::path(HC_SAMPLES) / "elephant.stl");
+  ASSERT_GT(elephant.size(), 1000u);
+  put("empty.stl", "");
+  put("truncated.stl", elephant.substr(0, elephant.size() / 2));
+  put("garbage.stl", "solid x\nfacet normal 0 0 1\n  outer loop\n    vertex 0 0 1..5\n");
+  put("nan.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex NaN 1 0\nendloop\nendfacet\nendsolid x\n");
+  put("missing_node.msh",
+      "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 4 1 4\n3 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n$EndNodes\n"
+      "$Elements\n1 1 1 1\n3 1 4 1\n1 1 2 3 7\n$EndElements\n");
+  put("mesh.xyz", "1 2 3\n");
+}

@@ -1,0 +1,23 @@
+# Runs `hexconform info FILE [--json]` and checks its exit code, that its output matches every
+# regex in MATCH (stdout and stderr together), and that it left no file beside FILE.
+# cmake -DEXE=... -DFILE=... -DRC=0 "-DMATCH=re1;re2" [-DJSON=1] -P io_cli_check.cmake
+get_filename_component(dir "${FILE}" DIRECTORY)
+file(GLOB before LIST_DIRECTORIES true "${dir}/*" "${dir}/.*")
+set(args info "${FILE}")
+if(JSON)
+  list(APPEND args --json)
+endif()
+execute_process(COMMAND "${EXE}" ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+message("${out}${err}")
+if(NOT rc EQUAL RC)
+  message(FATAL_ERROR "exit code ${rc}, expected ${RC}")
+endif()
+foreach(re IN LISTS MATCH)
+  if(NOT "${out}${err}" MATCHES "${re}")
+    message(FATAL_ERROR "output does not match '${re}'")
+  endif()
+endforeach()
+file(GLOB after LIST_DIRECTORIES true "${dir}/*" "${dir}/.*")
+if(NOT "${before}" STREQUAL "${after}")
+  message(FATAL_ERROR "files appeared beside the input: ${after}")
+endif()

@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""Outside reader check: meshio (Debian python3-meshio) reads the .msh, .vtu, .vtk and .inp files
+that test_io's OutsideReaders.WriteFiles wrote, and must find the same points and cells in each.
+
+meshio converts every format to its own node order (VTK's, with Gmsh's wedge), so equal cells
+across the four files cross-check our Gmsh and VTK permutations against an independent
+implementation; the geometric checks (positive corner triple products, mid-edge nodes on edge
+midpoints, in meshio/VTK order) check the orientation. Usage: io_outside_readers.py DIR
+"""
+import sys
+import os
+import numpy as np
+import meshio
+import meshio._mesh
+
+# meshio 5.0.0 (Debian bookworm) lacks wedge15 in this table and raises KeyError on any file
+# holding one; later meshio versions have it.
+meshio._mesh.topological_dimension.setdefault("wedge15", 3)
+
+d = sys.argv[1]
+# The test mesh (tests/io_test_mesh.h): two elements of each type, no shared nodes.
+per_type_nodes = {"tetra": 4, "pyramid": 5, "wedge": 6, "hexahedron": 8, "tetra10": 10, "wedge15": 15, "hexahedron20": 20}
+expected = {
+    ".msh": list(per_type_nodes),
+    ".vtu": list(per_type_nodes),
+    ".vtk": list(per_type_nodes),
+    ".inp": [t for t in per_type_nodes if t != "pyramid"],
+}
+# Corner triples (corner, three neighbours) whose triple product is positive, in meshio order.
+corner = {
+    "tetra": (0, 1, 2, 3), "tetra10": (0, 1, 2, 3),
+    "hexahedron": (0, 1, 3, 4), "hexahedron20": (0, 1, 3, 4),
+    "wedge": (0, 1, 2, 3), "wedge15": (0, 1, 2, 3),
+    "pyramid": (0, 1, 3, 4),
+}
+edges = {
+    "tetra10": [(0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3)],
+    "hexahedron20": [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5), (2, 6), (3, 7)],
+    "wedge15": [(0, 1), (1, 2), (2, 0), (3, 4), (4, 5), (5, 3), (0, 3), (1, 4), (2, 5)],
+}
+failures = []
+cells_by_file = {}
+for ext, types in expected.items():
+    path = os.path.join(d, "every_type" + ext)
+    m = meshio.read(path)
+    npts = sum(2 * per_type_nodes[t] for t in types)
+    if len(m.points) != npts:
+        failures.append(f"{path}: {len(m.points)} points, expected {npts}")
+    got = {}
+    for block in m.cells:
+        got.setdefault(block.type, []).append(block.data)
+    got = {t: np.concatenate(v) for t, v in got.items()}
+    if sorted(got) != sorted(types):
+        failures.append(f"{path}: cell types {sorted(got)}, expected {sorted(types)}")
+    for t in types:
+        c = got.get(t)
+        if c is None:
+            continue
+        if c.shape != (2, per_type_nodes[t]):
+            failures.append(f"{path}: {t} cells have shape {c.shape}, expected (2, {per_type_nodes[t]})")
+            continue
+        for e in c:
+            p = m.points[e]
+            a, b, cc, dd = corner[t]
+            vol = np.dot(np.cross(p[b] - p[a], p[cc] - p[a]), p[dd] - p[a])
+            if not vol > 0:
+                failures.append(f"{path}: a {t} cell is inverted in meshio's order (triple product {vol})")
+            if t in edges:
+                ncorner = per_type_nodes[t] - len(edges[t])
+                for k, (i, j) in enumerate(edges[t]):
+                    if np.linalg.norm(p[ncorner + k] - 0.5 * (p[i] + p[j])) > 1e-9:
+                        failures.append(f"{path}: {t} node {ncorner + k} is not the midpoint of edge {i}-{j}")
+                        break
+    cells_by_file[ext] = {t: m.points[c] for t, c in got.items()}
+    print(f"{path}: {len(m.points)} points, " + ", ".join(f"{t} {len(v)}" for t, v in sorted(got.items())))
+
+# The same cells, node by node, through the three readers of the same mesh (the .inp holds a
+# mesh without pyramids, checked by the geometric tests above).
+for t in per_type_nodes:
+    ref = cells_by_file[".vtu"].get(t)
+    for ext in (".msh", ".vtk"):
+        c = cells_by_file[ext].get(t)
+        if c is not None and ref is not None and not np.allclose(c, ref, rtol=0, atol=1e-12):
+            failures.append(f"every_type{ext}: {t} cells differ from the .vtu's in meshio's order")
+
+if failures:
+    print("\n".join(failures), file=sys.stderr)
+    sys.exit(1)
+print("meshio reads every file with the expected cells and orientation")
