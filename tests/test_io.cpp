@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include <fmt/format.h>
 
@@ -420,4 +421,57 @@ TEST(OutsideReaders, WriteBadInputs) {
       "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 4 1 4\n3 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n$EndNodes\n"
       "$Elements\n1 1 1 1\n3 1 4 1\n1 1 2 3 7\n$EndElements\n");
   put("mesh.xyz", "1 2 3\n");
+}
+
+// Readers meet damaged files: truncated anywhere, bytes flipped, digits replaced. Each read must
+// either succeed or throw hc::Error (BadInput) - never crash, hang or throw anything else.
+TEST(MeshIo, DamagedFilesOnlyThrowBadInput) {
+  std::uint64_t seed = 12345;
+  auto rnd = [&]() {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<std::size_t>(seed >> 33);
+  };
+  const char noise[] = "0123456789-+.eE \n$*,<>\"=/abcXYZ\x01\xff";
+  std::size_t accepted = 0, refused = 0;
+  auto attempt = [&](const std::string& data, const std::function<void(const std::string&)>& read) {
+    try {
+      read(data);
+      ++accepted;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::BadInput) << e.what();
+      ++refused;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not an hc::Error: " << e.what();
+    }
+  };
+  for (const auto& fc : kFormats) {
+    const auto p = tmp(std::string("fuzz_src") + fc.ext);
+    write_mesh(p, iotest::every_type_mesh(types_for(fc.f)));
+    const std::string good = read_text(p);
+    const auto read = [&](const std::string& d) { read_mesh_from_memory(d, fc.f, "damaged"); };
+    for (std::size_t cut = 0; cut < good.size(); cut += 1 + good.size() / 300) attempt(good.substr(0, cut), read);
+    for (int k = 0; k < 600; ++k) {
+      std::string d = good;
+      for (int j = 0, n = 1 + static_cast<int>(rnd() % 4); j < n; ++j) d[rnd() % d.size()] = noise[rnd() % (sizeof noise - 1)];
+      attempt(d, read);
+    }
+  }
+  // STL, binary and ASCII.
+  for (bool ascii : {false, true}) {
+    Surface s;
+    s.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    s.triangles = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {2, 0, 3}};
+    const auto p = tmp(ascii ? "fuzz_a.stl" : "fuzz_b.stl");
+    write_stl(p, s, ascii);
+    const std::string good = read_text(p);
+    const auto read = [&](const std::string& d) { read_stl_from_memory(d, "damaged", nullptr); };
+    for (std::size_t cut = 0; cut < good.size(); cut += 1 + good.size() / 200) attempt(good.substr(0, cut), read);
+    for (int k = 0; k < 600; ++k) {
+      std::string d = good;
+      for (int j = 0, n = 1 + static_cast<int>(rnd() % 4); j < n; ++j) d[rnd() % d.size()] = noise[rnd() % (sizeof noise - 1)];
+      attempt(d, read);
+    }
+  }
+  EXPECT_GT(refused, 1000u);
+  EXPECT_GT(accepted, 10u);  // flipped digits often leave a valid file
 }
