@@ -1,14 +1,19 @@
 #!/usr/bin/env python3
 """Outside reader check: meshio (Debian python3-meshio) reads the .msh, .vtu, .vtk and .inp files
-that test_io's OutsideReaders.WriteFiles wrote, and must find the same points and cells in each.
+that test_io's OutsideReaders.WriteFiles wrote, and must find the same points and cells in each;
+then meshio writes the mesh as ASCII .vtu, MSH 2.2 and Medit, and `hexconform info --json` must read
+those back with every element.
 
 meshio converts every format to its own node order (VTK's, with Gmsh's wedge), so equal cells
 across the four files cross-check our Gmsh and VTK permutations against an independent
 implementation; the geometric checks (positive corner triple products, mid-edge nodes on edge
-midpoints, in meshio/VTK order) check the orientation. Usage: io_outside_readers.py DIR
+midpoints, in meshio/VTK order) check the orientation.
+Usage: io_outside_readers.py DIR HEXCONFORM_EXE
 """
-import sys
+import json
 import os
+import subprocess
+import sys
 import numpy as np
 import meshio
 import meshio._mesh
@@ -82,6 +87,30 @@ for t in per_type_nodes:
         c = cells_by_file[ext].get(t)
         if c is not None and ref is not None and not np.allclose(c, ref, rtol=0, atol=1e-12):
             failures.append(f"every_type{ext}: {t} cells differ from the .vtu's in meshio's order")
+
+# Files meshio writes, read by us (in a folder of their own: other tests watch DIR).
+out_dir = os.path.join(os.path.dirname(os.path.abspath(d)), "meshio_written")
+os.makedirs(out_dir, exist_ok=True)
+ours = {"tetra": "tet4", "pyramid": "pyramid5", "wedge": "prism6", "hexahedron": "hex8",
+        "tetra10": "tet10", "wedge15": "prism15", "hexahedron20": "hex20"}
+m = meshio.read(os.path.join(d, "every_type.vtu"))
+linear = meshio.Mesh(m.points, [c for c in m.cells if c.type in ("tetra", "pyramid", "wedge", "hexahedron")])
+for name, mesh, kw in [("meshio_ascii.vtu", m, dict(binary=False)),
+                       ("meshio_22.msh", m, dict(file_format="gmsh22", binary=False)),
+                       ("meshio.mesh", linear, {})]:
+    path = os.path.join(out_dir, name)
+    meshio.write(path, mesh, **kw)
+    run = subprocess.run([sys.argv[2], "info", path, "--json"], capture_output=True, text=True)
+    if run.returncode != 0:
+        failures.append(f"hexconform info {name}: exit {run.returncode}: {run.stderr.strip()}")
+        continue
+    j = json.loads(run.stdout)
+    want = {ours[c.type]: len(c.data) for c in mesh.cells}
+    if j["elements_by_type"] != want or j["nodes"] != len(mesh.points) or j["inverted_elements"] != 0:
+        failures.append(f"hexconform info {name}: {j['nodes']} nodes, {j['elements_by_type']}, "
+                        f"{j['inverted_elements']} inverted; meshio wrote {len(mesh.points)} nodes, {want}")
+    else:
+        print(f"hexconform reads meshio's {name}: {j['nodes']} nodes, {j['elements']} elements, none inverted")
 
 if failures:
     print("\n".join(failures), file=sys.stderr)

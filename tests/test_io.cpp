@@ -198,6 +198,8 @@ TEST(MeshIo, BadVolumeInputsThrowBadInputWithFileAndLine) {
       {"truncated.msh", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 4 1 4\n3 1 0 4\n1\n2\n", "truncated"},
       {"dup.inp", "*NODE\n1, 0, 0, 0\n1, 1, 0, 0\n", "twice"},
       {"missing.inp", "*NODE\n1, 0, 0, 0\n*ELEMENT, TYPE=C3D4\n1, 1, 2, 3, 4\n", "node 2"},
+      {"dup_elem.inp", "*NODE\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 0, 0, 1\n*ELEMENT, TYPE=C3D4\n1, 1, 2, 3, 4\n1, 1, 2, 4, 3\n",
+       "twice"},
       {"shell.inp", "*NODE\n1, 0, 0, 0\n*ELEMENT, TYPE=S4R\n1, 1, 1, 1, 1\n", "S4R"},
       {"nan.inp", "*NODE\n1, 0, inf, 0\n", "non-finite"},
       {"garbage.vtu", "<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid><Piece NumberOfPoints=\"1\" NumberOfCells=\"0\">"

@@ -84,6 +84,11 @@ int info_volume(const std::string& file, bool as_json) {
   std::map<std::string, std::size_t> by_type;
   for (const auto& b : m.blocks)
     if (b.size()) by_type[hc::to_string(b.type)] += b.size();
+  // Elements whose corner volume is not positive: inverted or flat (wrong node order, bad mesh).
+  std::size_t inverted = 0;
+  hc::for_each_element(m, [&](hc::ElemRef, std::span<const std::int32_t> e, hc::ElemType t) {
+    inverted += !(hc::element_volume(t, e, m.nodes) > 0);
+  });
   std::map<std::int32_t, std::size_t> regions;
   for (const auto& b : m.blocks)
     for (auto r : b.region) ++regions[r];
@@ -97,6 +102,7 @@ int info_volume(const std::string& file, bool as_json) {
               {"elements", m.num_elements()},
               {"elements_by_type", by_type},
               {"regions", reg},
+              {"inverted_elements", inverted},
               {"bounding_box", box_json(box)}};
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -111,6 +117,7 @@ int info_volume(const std::string& file, bool as_json) {
     for (auto [r, n] : regions) std::cout << fmt::format("    region {:<5} {} elements\n", r, n);
   }
   std::cout << fmt::format("  bounding box   {}\n", box_text(box));
+  std::cout << fmt::format("  inverted       {} elements with non-positive volume\n", inverted);
   return 0;
 }
 

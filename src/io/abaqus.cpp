@@ -309,8 +309,11 @@ Mesh read_abaqus_text(std::string_view data, const std::string& name) {
     for (auto id : ids) region_of[id] = static_cast<std::int32_t>(rv);
   }
   ElementCollector col;
+  IdMap elem_ids(raw.size());
   std::int32_t e[20];
   for (const auto& el : raw) {
+    if (!elem_ids.add(el.id, 0))
+      throw Error(ErrorKind::BadInput, fmt::format("element id {} is defined twice", el.id), Location{name, el.line});
     const int n = nodes_per_element(el.type);
     for (int k = 0; k < n; ++k) {
       const auto id = raw_conn[el.conn + static_cast<std::size_t>(k)];

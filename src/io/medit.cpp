@@ -38,11 +38,7 @@ Mesh read_medit(std::string_view data, const std::string& name) {
   static const std::map<std::string, ElemType> cells = {
       {"tetrahedra", ElemType::Tet4}, {"prisms", ElemType::Prism6}, {"hexahedra", ElemType::Hex8},
       {"pyramids", ElemType::Pyramid5}};
-  auto count = [&](const char* what) {
-    const auto n = r.integer(what);
-    if (n < 0 || static_cast<std::uint64_t>(n) > data.size()) r.fail(fmt::format("implausible {} {}", what, n));
-    return static_cast<std::size_t>(n);
-  };
+
   Mesh m;
   ElementCollector col;
   bool have_version = false, have_vertices = false, any_ref = false;
@@ -58,7 +54,7 @@ Mesh read_medit(std::string_view data, const std::string& name) {
       if (d != 3) r.fail(fmt::format("Dimension {}: only 3D meshes are volume meshes", d));
     } else if (kw == "vertices") {
       if (!have_version) r.fail("Vertices before MeshVersionFormatted", "not a Medit file");
-      const std::size_t n = count("number of vertices");
+      const std::size_t n = r.count("number of vertices", 8);
       m.nodes.resize(n);
       for (auto& p : m.nodes) {
         p.x = r.real("x coordinate");
@@ -69,7 +65,7 @@ Mesh read_medit(std::string_view data, const std::string& name) {
       have_vertices = true;
     } else if (auto c = cells.find(kw); c != cells.end()) {
       if (!have_vertices) r.fail(fmt::format("{} before Vertices", kw));
-      const std::size_t n = count("number of elements");
+      const std::size_t n = r.count("number of elements", 2 * static_cast<std::size_t>(nodes_per_element(c->second) + 1));
       const int npe = nodes_per_element(c->second);
       std::int32_t e[8];
       for (std::size_t i = 0; i < n; ++i) {
@@ -88,7 +84,7 @@ Mesh read_medit(std::string_view data, const std::string& name) {
         r.skip_line();
         continue;
       }
-      const std::size_t n = count("number of entries");
+      const std::size_t n = r.count("number of entries", 2 * static_cast<std::size_t>(s->second));
       for (std::size_t i = 0; i < n * static_cast<std::size_t>(s->second); ++i) r.token("entry");
     } else if (kw == "end") {
       break;

@@ -72,14 +72,7 @@ struct MshReader {
 
   MshReader(std::string_view d, const std::string& name) : r(d, name), ids(0) {}
 
-  // A count read from the file, bounded by what the remaining bytes could hold.
-  std::size_t count(const char* what, std::size_t min_bytes_each = 2) {
-    const std::int64_t n = r.integer(what);
-    if (n < 0) r.fail(fmt::format("{} is negative ({})", what, n));
-    if (static_cast<std::uint64_t>(n) > (r.data().size() - r.offset()) / min_bytes_each + 1)
-      r.fail(fmt::format("{} = {} is more than the rest of the file can hold", what, n), "the file is truncated or garbled");
-    return static_cast<std::size_t>(n);
-  }
+  std::size_t count(const char* what, std::size_t min_bytes_each = 2) { return r.count(what, min_bytes_each); }
 
   void end_section(std::string_view name) {
     const auto t = r.token("end of section");
@@ -337,6 +330,9 @@ struct MshReader {
     Mesh m;
     m.nodes = std::move(nodes);
     ElementCollector col;
+    IdMap elem_ids(elems.size());
+    for (const auto& e : elems)
+      if (!elem_ids.add(e.id, 0)) r.fail(fmt::format("element tag {} appears twice", e.id));
     for (const auto& e : elems) {
       std::int32_t reg = -1;
       if (e.phys == -2) reg = static_cast<std::int32_t>(std::clamp<std::int64_t>(e.entity, 0, 0x7fffffff));

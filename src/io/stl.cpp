@@ -355,10 +355,12 @@ Surface read_stl_from_memory(std::string_view d, const std::string& name, Surfac
     std::memcpy(&n, d.data() + 80, 4);
     binary_size = 84 + 50ull * n;
   }
+  // Size first (84 + 50 n), then content: binary files may start with "solid" too, and some
+  // exporters pad binary files at the end.
   if (binary_size == d.size() && binary_size > 0)
     binary = !(starts_with_solid(d) && looks_like_ascii(d));
   else
-    binary = !starts_with_solid(d);
+    binary = !starts_with_solid(d) || (binary_size > 0 && d.size() > binary_size && !looks_like_ascii(d));
   if (binary) read_binary(d, name, soup);
   else read_ascii(d, name, soup);
   if (soup.corners.empty()) throw_bad_input(name, -1, "the STL has no triangles");

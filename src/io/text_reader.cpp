@@ -1,5 +1,6 @@
 #include "io/text_reader.h"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -77,6 +78,14 @@ double TextReader::real(const char* what) {
   if (!parse_real(t, v)) fail(fmt::format("expected {} (a number), found '{}'", what, show(t)));
   if (!std::isfinite(v)) fail(fmt::format("{} is not finite: '{}'", what, show(t)), "NaN or infinite coordinates");
   return v;
+}
+
+std::size_t TextReader::count(const char* what, std::size_t min_bytes_each) {
+  const std::int64_t n = integer(what);
+  if (n < 0) fail(fmt::format("{} is negative ({})", what, n));
+  if (static_cast<std::uint64_t>(n) > (d_.size() - pos_) / std::max<std::size_t>(min_bytes_each, 1) + 1)
+    fail(fmt::format("{} = {} is more than the rest of the file can hold", what, n), "the file is truncated or garbled");
+  return static_cast<std::size_t>(n);
 }
 
 std::string_view TextReader::rest_of_line() {

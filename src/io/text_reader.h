@@ -25,6 +25,9 @@ class TextReader {
   std::string_view peek();
   std::int64_t integer(const char* what);
   double real(const char* what);  // finite only
+  // A count of entries that follow, each at least min_bytes_each long: refuses negative counts
+  // and counts the rest of the file cannot hold (no huge allocations from garbled headers).
+  std::size_t count(const char* what, std::size_t min_bytes_each);
   // The rest of the current line (without the newline), consumed with it.
   std::string_view rest_of_line();
   // Skips to the start of the next line.

@@ -311,10 +311,6 @@ Mesh read_vtk_legacy(std::string_view data, const std::string& name) {
   if (enc != "ascii") r.fail(fmt::format("expected ASCII or BINARY, found '{}'", show(enc)));
   if (lower(r.token("DATASET")) != "dataset" || lower(r.token("dataset type")) != "unstructured_grid")
     r.fail("expected 'DATASET UNSTRUCTURED_GRID'", "only unstructured grids hold volume meshes");
-  const auto bounded = [&](std::int64_t n, const char* what) {
-    if (n < 0 || static_cast<std::uint64_t>(n) > data.size()) r.fail(fmt::format("implausible {} {}", what, n));
-    return static_cast<std::size_t>(n);
-  };
   std::vector<Vec3> points;
   std::vector<std::int64_t> conn, offsets, types, region;
   bool have_points = false, have_cells = false, have_types = false, have_region = false;
@@ -322,7 +318,7 @@ Mesh read_vtk_legacy(std::string_view data, const std::string& name) {
   while (!r.at_end()) {
     const auto kw = lower(r.token("keyword"));
     if (kw == "points") {
-      const std::size_t n = bounded(r.integer("number of points"), "point count");
+      const std::size_t n = r.count("number of points", 6);
       r.token("point data type");
       points.resize(n);
       for (auto& p : points) {
@@ -332,8 +328,8 @@ Mesh read_vtk_legacy(std::string_view data, const std::string& name) {
       }
       have_points = true;
     } else if (kw == "cells") {
-      const std::size_t a = bounded(r.integer("number of cells"), "cell count");
-      const std::size_t b = bounded(r.integer("cell list size"), "cell list size");
+      const std::size_t a = r.count("number of cells", 2);
+      const std::size_t b = r.count("cell list size", 2);
       if (lower(r.peek()) == "offsets") {  // 5.1 layout: a = cells + 1 offsets, b = connectivity size
         r.token("OFFSETS");
         r.token("offset type");
@@ -360,12 +356,12 @@ Mesh read_vtk_legacy(std::string_view data, const std::string& name) {
       }
       have_cells = true;
     } else if (kw == "cell_types") {
-      const std::size_t n = bounded(r.integer("number of cell types"), "cell type count");
+      const std::size_t n = r.count("number of cell types", 2);
       types.resize(n);
       for (auto& v : types) v = r.integer("cell type");
       have_types = true;
     } else if (kw == "cell_data") {
-      const std::size_t n = bounded(r.integer("number of cell values"), "cell data count");
+      const std::size_t n = r.count("number of cell values", 2);
       // SCALARS / FIELD arrays until POINT_DATA or the end; only "region" is kept.
       while (!r.at_end()) {
         const auto k2 = lower(r.peek());
@@ -380,21 +376,22 @@ Mesh read_vtk_legacy(std::string_view data, const std::string& name) {
           if (comps < 1 || comps > 9) r.fail("implausible component count");
           std::vector<std::int64_t> vals;
           for (std::size_t i = 0; i < n * static_cast<std::size_t>(comps); ++i) {
-            double v = r.real("cell value");
+            const double v = std::clamp(r.real("cell value"), -1e15, 1e15);
             if (comps == 1) vals.push_back(static_cast<std::int64_t>(v));
           }
           if (nm == "region" && comps == 1) region = std::move(vals), have_region = true;
         } else if (k2 == "field") {
           r.token("FIELD");
           r.token("field name");
-          const std::size_t na = bounded(r.integer("number of arrays"), "array count");
+          const std::size_t na = r.count("number of arrays", 2);
           for (std::size_t a = 0; a < na; ++a) {
             const std::string nm(r.token("array name"));
-            const std::size_t comps = bounded(r.integer("components"), "component count");
-            const std::size_t tuples = bounded(r.integer("tuples"), "tuple count");
+            const std::size_t comps = r.count("components", 1);
+            const std::size_t tuples = r.count("tuples", 1);
             r.token("data type");
             std::vector<std::int64_t> vals;
-            for (std::size_t i = 0; i < comps * tuples; ++i) vals.push_back(static_cast<std::int64_t>(r.real("field value")));
+            for (std::size_t i = 0; i < comps * tuples; ++i)
+              vals.push_back(static_cast<std::int64_t>(std::clamp(r.real("field value"), -1e15, 1e15)));
             if (nm == "region" && comps == 1) region = std::move(vals), have_region = true;
           }
         } else {

@@ -10,7 +10,8 @@ if(NOT HC_SYSTEM_PYTHON3)
   find_program(HC_SYSTEM_PYTHON3 python3 REQUIRED)
 endif()
 add_test(NAME io_meshio_reads_our_files
-         COMMAND ${HC_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/io_outside_readers.py ${HC_IO_TMP}/outside)
+         COMMAND ${HC_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/io_outside_readers.py ${HC_IO_TMP}/outside
+                 $<TARGET_FILE:hexconform>)
 set_tests_properties(io_meshio_reads_our_files PROPERTIES FIXTURES_REQUIRED io_outside TIMEOUT 120)
 
 find_program(HC_GMSH gmsh REQUIRED)
@@ -31,6 +32,30 @@ set_tests_properties(io_gmsh_jacobians_of_our_msh PROPERTIES FIXTURES_REQUIRED i
   PASS_REGULAR_EXPRESSION "minJ/maxJ = +1, +1, +1 "
   FAIL_REGULAR_EXPRESSION "Error|minJ += +-|non-constant")
 
+# Files Gmsh itself writes from ours (MSH 4.1, MSH 2.2, legacy VTK 2.0) read back by us with every
+# element, region and orientation intact.
+foreach(out g41.msh g22.msh g.vtk)
+  file(MAKE_DIRECTORY ${HC_IO_TMP}/gmsh_${out})  # one folder each: info checks nothing appears beside
+  if(out STREQUAL "g41.msh")
+    set(gfmt msh41)
+  elseif(out STREQUAL "g22.msh")
+    set(gfmt msh22)
+  else()
+    set(gfmt vtk)
+  endif()
+  add_test(NAME io_gmsh_writes_${out} COMMAND ${HC_GMSH} ${HC_IO_TMP}/outside/every_type.msh -0 -format ${gfmt}
+           -o ${HC_IO_TMP}/gmsh_${out}/${out})
+  set_tests_properties(io_gmsh_writes_${out} PROPERTIES FIXTURES_REQUIRED io_outside FIXTURES_SETUP io_gmsh_${out}
+    FAIL_REGULAR_EXPRESSION "Error")
+  set(match "nodes +136;elements +14;hex20 +2;prism15 +2;tet10 +2;pyramid5 +2;inverted +0 ")
+  if(NOT out STREQUAL "g.vtk")
+    string(APPEND match ";regions +4")
+  endif()
+  add_test(NAME io_info_reads_gmsh_${out} COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:hexconform>
+           -DFILE=${HC_IO_TMP}/gmsh_${out}/${out} -DRC=0 "-DMATCH=${match}" -P ${CMAKE_CURRENT_SOURCE_DIR}/io_cli_check.cmake)
+  set_tests_properties(io_info_reads_gmsh_${out} PROPERTIES FIXTURES_REQUIRED io_gmsh_${out})
+endforeach()
+
 # `hexconform info` on every sample: closed, manifold, oriented, outward.
 file(GLOB HC_IO_SAMPLES ${PROJECT_SOURCE_DIR}/samples/*.stl)
 foreach(stl ${HC_IO_SAMPLES})
@@ -45,7 +70,7 @@ add_test(NAME io_info_json COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:hexconfo
          -P ${CMAKE_CURRENT_SOURCE_DIR}/io_cli_check.cmake)
 add_test(NAME io_info_volume_mesh COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:hexconform>
          -DFILE=${HC_IO_TMP}/outside/every_type.msh -DRC=0
-         "-DMATCH=nodes +136;elements +14;hex20 +2;pyramid5 +2;regions +4"
+         "-DMATCH=nodes +136;elements +14;hex20 +2;pyramid5 +2;regions +4;inverted +0 "
          -P ${CMAKE_CURRENT_SOURCE_DIR}/io_cli_check.cmake)
 set_tests_properties(io_info_volume_mesh PROPERTIES FIXTURES_REQUIRED io_outside)
 
