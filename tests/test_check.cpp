@@ -283,6 +283,24 @@ TEST(Check, TriangleInsideAQuadWithoutSharedNodes) {
   EXPECT_NE(is->detail.find("coplanar"), std::string::npos) << is->detail;
 }
 
+TEST(Check, CoplanarTriangleCrossingAQuadWithNoNodeInside) {
+  // The tet's base triangle lies in the plane of the hex's top face and overlaps it, but no node
+  // of either lies inside the other (their edges cross): only the overlap test can see it.
+  Mesh m;
+  add_box(m, {0, 0, 0}, {1, 1, 1});
+  const auto a = node(m, {0.5, -0.3, 1}), b = node(m, {1.3, 0.5, 1}), c = node(m, {-0.3, 0.5, 1});
+  const auto apex = node(m, {0.5, 0.2, 1.5});
+  m.block(ElemType::Tet4).add({a, b, c, apex});
+  const CheckReport r = check_mesh(m);
+  EXPECT_FALSE(r.passed());
+  EXPECT_EQ(count(r, CheckRule::QuadTouchesTriangles), 1u);
+  expect_only(r, {CheckRule::QuadTouchesTriangles});
+  // Lifted off the plane by far more than the tolerance it is no contact.
+  m.nodes[static_cast<std::size_t>(a)].z = m.nodes[static_cast<std::size_t>(b)].z =
+      m.nodes[static_cast<std::size_t>(c)].z = 1.01;
+  EXPECT_TRUE(check_mesh(m).passed());
+}
+
 namespace {
 // Hex20 copies of the hex8 elements of m (the first `quadratic` of them), mid-edge nodes shared
 // through a map keyed by the edge unless `share` is false.

@@ -112,7 +112,9 @@ TEST(Quality, QuadWarpOfPlanarAndTwistedQuads) {
 
 TEST(Quality, TetRadiusRatio) {
   // Regular tet: the convention R / (3 r) gives exactly its ideal value 1.
-  EXPECT_DOUBLE_EQ(tet_radius_ratio({1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}), 1.0);
+  EXPECT_EQ(tet_radius_ratio({1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}), 1.0);
+  // Rotated and scaled copies agree to rounding.
+  EXPECT_DOUBLE_EQ(tet_radius_ratio({2, 0, -std::sqrt(2.0)}, {-2, 0, -std::sqrt(2.0)}, {0, 2, std::sqrt(2.0)}, {0, -2, std::sqrt(2.0)}), 1.0);
   // Corner tet (0,0,0) (1,0,0) (0,1,0) (0,0,1): R = sqrt3/2, V = 1/6, faces 3 x 1/2 + sqrt3/2,
   // r = 3V/S = 1/(3+sqrt3); R/(3r) = sqrt3 (3+sqrt3) / 6 = (1+sqrt3)/2.
   EXPECT_DOUBLE_EQ(tet_radius_ratio({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}), (1 + std::numbers::sqrt3) / 2);

@@ -40,9 +40,12 @@ double tet_radius_ratio(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Ve
   if (t == 0) return std::numeric_limits<double>::infinity();
   // Circumcentre offset from p0 is n / (2 t), so R = |n| / (2|t|); inradius r = 3V / S = |t| / (2 S).
   const Vec3 n = norm2(a) * cross(b, c) + norm2(b) * cross(c, a) + norm2(c) * cross(a, b);
-  const double s = 0.5 * (norm(cross(a, b)) + norm(cross(b, c)) + norm(cross(c, a)) + norm(cross(b - a, c - a)));
-  // R / (3 r) = |n| S / (3 t^2)
-  return norm(n) * s / (3.0 * t * t);
+  // R / (3 r) = |n| S / (3 t^2) with S = sum of the face areas |f_i| / 2. Taking each
+  // sqrt(|n|^2 |f_i|^2) as one root keeps integer-coordinate cases exact (the regular tet gives 1).
+  const double n2 = norm2(n);
+  double sum = 0;
+  for (const Vec3& f : {cross(a, b), cross(b, c), cross(c, a), cross(b - a, c - a)}) sum += std::sqrt(n2 * norm2(f));
+  return sum / (6.0 * t * t);
 }
 
 static double angle_deg(const Vec3& u, const Vec3& v) {
