@@ -209,7 +209,7 @@ UFace make_uface(const ElementFace& ef, std::uint32_t group, std::int64_t elem, 
   f.tol = rel * f.len;
   const Vec3 nn = f.size == 4 ? cross(P(2) - P(0), P(3) - P(1)) : cross(P(1) - P(0), P(2) - P(0));
   f.normal = normalized(nn);
-  // In-plane basis from the longest direction orthogonal to the normal.
+  // In-plane basis: edge 0-1 made orthogonal to the normal (an axis if that edge is degenerate).
   Vec3 e = P(1) - P(0);
   e -= f.normal * dot(e, f.normal);
   if (norm2(e) == 0) e = std::fabs(f.normal.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
