@@ -45,20 +45,54 @@ struct HexTemplate {
   // empty for wing faces and for H0/H3/H9. core_axis: 0=x,1=y,2=z, -1 when there is no core.
   std::array<std::vector<ElemRef>, 6> cap_elements;
   int core_axis = -1;
+
+  // Closed-form construction (design note sections 2-4) before the reference optimisation;
+  // same numbering as ref_nodes. Kept for reporting.
+  std::vector<Vec3> ref_nodes_initial;
+  // Derived once for fast placement: every element corner as (corner, nbr0, nbr1, nbr2) node ids
+  // (element_tables.h corner triples), and for each node the corners that use it (CSR).
+  std::vector<std::array<std::int32_t, 4>> corners;
+  std::vector<std::int32_t> node_corner_begin, node_corners;
+  double ref_min_sj = 0;  // minimum scaled Jacobian of ref_nodes
 };
+
+// Class of an assignment by invariants (number of triangular faces, opposite pairs):
+// 0 none T, 1 one, 2 two adjacent, 3 two opposite, 4 three with an opposite pair, 5 three at a
+// corner, 6 four with the R faces opposite, 7 four with the R faces adjacent, 8 five, 9 six.
+int template_class(const FacePatterns& p);
+// "H0".."H9"
+std::string class_name(int class_id);
 
 // The template of one of the 64 assignments, built once and cached (thread-safe).
 const HexTemplate& hex_template(const FacePatterns& p);
 
 struct PlaceOptions {
   bool optimise = true;  // move interior nodes to raise the minimum scaled Jacobian; never inverts
+  int max_sweeps = 6;    // local node-move sweeps at most
+  // Skip the optimisation when the mapped template already reaches this fraction of the
+  // reference template's minimum scaled Jacobian (a near-parallelepiped hex).
+  double skip_fraction = 0.9;
+};
+
+// What placement achieved (optional out-parameter).
+struct PlaceReport {
+  double min_sj_mapped = 0;  // after the trilinear map and the face-centre overrides
+  double min_sj = 0;         // of the returned positions
+  bool optimised = false;    // the node optimisation ran
+  bool valid = false;        // every corner Jacobian of the returned positions is > 0
 };
 
 // Positions of every template node inside the real hex with these 8 corners (hex order):
 // trilinear map of ref_nodes, then each face centre in face_centre_override (may be empty, or 6
 // entries where NaN means "keep the bilinear centre") replaced, then interior nodes optimised.
+// Boundary nodes are computed symmetrically (edge midpoint (a+b)/2, face centre
+// ((a+c)+(b+d))/4) so neighbours built independently get bit-identical shared nodes. Interior
+// nodes first follow the face-centre overrides (a displacement that fades towards the opposite
+// face), then move by local sweeps that never lower the minimum scaled Jacobian. When the result
+// still has a corner Jacobian <= 0: report->valid is false, or, without a report, throws
+// hc::Error(Validation) naming the template.
 std::vector<Vec3> place_template(const HexTemplate& t, std::span<const Vec3, 8> corners,
                                  std::span<const Vec3> face_centre_override = {},
-                                 const PlaceOptions& opt = {});
+                                 const PlaceOptions& opt = {}, PlaceReport* report = nullptr);
 
 }  // namespace hc
