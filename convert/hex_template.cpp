@@ -90,8 +90,9 @@ const HexTemplate& class_template(int c) {
     t->ref_nodes_initial = t->ref_nodes;
     std::vector<char> is_free(t->ref_nodes.size(), 0);
     for (std::size_t i = kTemplateInterior; i < is_free.size(); ++i) is_free[i] = 1;
-    const auto corners = element_corners(t->blocks);
-    maximise_min_sj(t->ref_nodes, corners, is_free);
+    ReferenceTargets tg;
+    if (c == 5) tg.warp_start_deg = 55;  // the double hoop cannot be flat (paper: 62 degrees)
+    maximise_min_sj(t->ref_nodes, t->blocks, is_free, tg);
     derive(*t);
     cache[c] = std::move(t);
   });

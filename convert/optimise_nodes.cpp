@@ -73,44 +73,41 @@ double min_corner_sj(std::span<const CornerIds> corners, std::span<const Vec3> x
   return m;
 }
 
-double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corners, const NodeCorners& nc,
-                           std::span<const char> is_free, double target, int max_sweeps) {
-  constexpr double kSoft = 40;  // soft-min sharpness, in scaled-Jacobian units
+namespace {
+
+// Local sweeps over free nodes for any set of "quality terms" (value(j), grad(j, node)); a move
+// is kept only when it raises the minimum of the node's terms. nt: node -> terms (CSR).
+template <class Value, class Grad>
+double local_sweeps(std::vector<Vec3>& x, const NodeCorners& nt, std::span<const char> is_free, double target,
+                    int max_sweeps, const Value& value, const Grad& grad_of) {
+  constexpr double kSoft = 40;  // soft-min sharpness, in quality units
   std::vector<double> step(x.size(), 0.0);
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     bool moved = false;
     for (std::size_t i = 0; i < x.size(); ++i) {
       if (!is_free[i]) continue;
-      const auto b = static_cast<std::size_t>(nc.begin[i]), e = static_cast<std::size_t>(nc.begin[i + 1]);
+      const auto b = static_cast<std::size_t>(nt.begin[i]), e = static_cast<std::size_t>(nt.begin[i + 1]);
       if (b == e) continue;
-      double m = std::numeric_limits<double>::infinity(), lmin = std::numeric_limits<double>::infinity();
-      for (std::size_t j = b; j < e; ++j) {
-        const CornerIds& c = corners[static_cast<std::size_t>(nc.items[j])];
-        m = std::min(m, corner_sj(c, x));
-        for (int k = 1; k < 4; ++k) lmin = std::min(lmin, norm2(at(x, c[static_cast<std::size_t>(k)]) - at(x, c[0])));
-      }
+      double m = std::numeric_limits<double>::infinity();
+      for (std::size_t j = b; j < e; ++j) m = std::min(m, value(nt.items[j], x));
       if (m >= target) continue;
       Vec3 grad{};
       double wsum = 0;
       for (std::size_t j = b; j < e; ++j) {
-        const CornerIds& c = corners[static_cast<std::size_t>(nc.items[j])];
-        Vec3 g[4];
-        const double s = sj_and_grad(c, x, g);
-        const double w = std::exp(-kSoft * (s - m));
-        for (int k = 0; k < 4; ++k)
-          if (c[static_cast<std::size_t>(k)] == static_cast<std::int32_t>(i)) grad += g[k] * w;
+        const double w = std::exp(-kSoft * (value(nt.items[j], x) - m));
+        if (w > 1e-12) grad += grad_of(nt.items[j], x, static_cast<std::int32_t>(i)) * w;
         wsum += w;
       }
       grad /= wsum;
       const double gn = norm(grad);
       if (!(gn > 0)) continue;
-      if (step[i] == 0) step[i] = 0.1 * std::sqrt(lmin);
+      if (step[i] == 0) step[i] = 0.05 / gn;  // a first move worth about 0.05 in quality
       const Vec3 dir = grad / gn, old = x[i];
       bool ok = false;
       for (int t = 0; t < 6 && !ok; ++t) {
         x[i] = old + dir * step[i];
         double nm = std::numeric_limits<double>::infinity();
-        for (std::size_t j = b; j < e; ++j) nm = std::min(nm, corner_sj(corners[static_cast<std::size_t>(nc.items[j])], x));
+        for (std::size_t j = b; j < e && nm > m; ++j) nm = std::min(nm, value(nt.items[j], x));
         if (nm > m + 1e-12) ok = true;
         else step[i] *= 0.5;
       }
@@ -123,47 +120,123 @@ double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corn
     }
     if (!moved) break;
   }
+  double m = std::numeric_limits<double>::infinity();
+  for (std::int32_t j : nt.items) m = std::min(m, value(j, x));
+  return m;
+}
+
+}  // namespace
+
+double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corners, const NodeCorners& nc,
+                           std::span<const char> is_free, double target, int max_sweeps) {
+  auto value = [&](std::int32_t j, std::span<const Vec3> p) { return corner_sj(corners[static_cast<std::size_t>(j)], p); };
+  auto grad = [&](std::int32_t j, std::span<const Vec3> p, std::int32_t node) {
+    const CornerIds& c = corners[static_cast<std::size_t>(j)];
+    Vec3 g[4], r{};
+    sj_and_grad(c, p, g);
+    for (int k = 0; k < 4; ++k)
+      if (c[static_cast<std::size_t>(k)] == node) r += g[k];
+    return r;
+  };
+  local_sweeps(x, nc, is_free, target, max_sweeps, value, grad);
   return min_corner_sj(corners, x);
 }
 
 namespace {
 
-// Soft minimum of all corners' scaled Jacobians and its gradient over the free variables.
-struct SoftMin {
-  std::span<const CornerIds> corners;
-  std::span<const std::int32_t> var_of_node;  // -1 for fixed nodes
-  double p = 10;
+// A quality term of the reference optimisation (ReferenceTargets): a corner scaled Jacobian, a
+// corner edge-ratio, or one diagonal split of a quad's warp.
+enum class TermKind : std::uint8_t { CornerSJ, CornerRatio, WarpSplit02, WarpSplit13 };
+struct Term {
+  TermKind kind;
+  CornerIds n;
+};
 
-  // Returns -softmin (to minimise); min_out gets the true minimum.
-  double eval(std::span<const Vec3> x, Eigen::VectorXd* grad, double* min_out) const {
-    std::vector<double> s(corners.size());
-    double m = std::numeric_limits<double>::infinity();
-    for (std::size_t j = 0; j < corners.size(); ++j) m = std::min(m, s[j] = corner_sj(corners[j], x));
-    if (min_out) *min_out = m;
-    double sum = 0;
-    for (double v : s) sum += std::exp(-p * (v - m));
-    const double f = -(m - std::log(sum) / p);
-    if (grad) {
-      grad->setZero();
-      for (std::size_t j = 0; j < corners.size(); ++j) {
-        const double w = std::exp(-p * (s[j] - m)) / sum;
-        if (w < 1e-14) continue;
-        Vec3 g[4];
-        sj_and_grad(corners[j], x, g);
-        for (int k = 0; k < 4; ++k) {
-          const auto v = var_of_node[static_cast<std::size_t>(corners[j][static_cast<std::size_t>(k)])];
-          if (v < 0) continue;
-          for (int d = 0; d < 3; ++d) (*grad)[3 * v + d] -= w * g[k][d];
-        }
+struct Terms {
+  std::vector<Term> terms;
+  ReferenceTargets tg;
+
+  double value(std::size_t j, std::span<const Vec3> x) const {
+    const Term& t = terms[j];
+    switch (t.kind) {
+      case TermKind::CornerSJ: return corner_sj(t.n, x);
+      case TermKind::CornerRatio: {
+        const Vec3& o = at(x, t.n[0]);
+        const double l1 = norm(at(x, t.n[1]) - o), l2 = norm(at(x, t.n[2]) - o), l3 = norm(at(x, t.n[3]) - o);
+        const double hi = std::max({l1, l2, l3});
+        return hi > 0 ? tg.ratio_weight * std::min({l1, l2, l3}) / hi : 0.0;
+      }
+      default: {
+        const int s = t.kind == TermKind::WarpSplit02 ? 0 : 1;
+        const Vec3 &a = at(x, t.n[static_cast<std::size_t>(s)]), &b = at(x, t.n[static_cast<std::size_t>(s + 1)]),
+                   &c = at(x, t.n[static_cast<std::size_t>(s + 2)]), &d = at(x, t.n[static_cast<std::size_t>((s + 3) % 4)]);
+        const Vec3 n1 = cross(b - a, c - a), n2 = cross(c - a, d - a);
+        const double cs = dot(n1, n2) / std::max(norm(n1) * norm(n2), 1e-300);
+        const double deg = std::acos(std::clamp(cs, -1.0, 1.0)) * (180.0 / 3.14159265358979323846);
+        return tg.warp_level - tg.warp_slope * std::max(0.0, deg - tg.warp_start_deg);
       }
     }
-    return f;
+  }
+
+  // Gradient with respect to one node: analytic for the scaled Jacobian, central differences
+  // for the others (a handful of evaluations; offline only).
+  Vec3 grad(std::size_t j, std::vector<Vec3>& x, std::int32_t node) const {
+    const Term& t = terms[j];
+    Vec3 r{};
+    if (t.kind == TermKind::CornerSJ) {
+      Vec3 g[4];
+      sj_and_grad(t.n, x, g);
+      for (int k = 0; k < 4; ++k)
+        if (t.n[static_cast<std::size_t>(k)] == node) r += g[k];
+      return r;
+    }
+    Vec3& p = x[static_cast<std::size_t>(node)];
+    for (int d = 0; d < 3; ++d) {
+      const double keep = p[d], h = 1e-7;
+      p[d] = keep + h;
+      const double vp = value(j, x);
+      p[d] = keep - h;
+      const double vm = value(j, x);
+      p[d] = keep;
+      r[d] = (vp - vm) / (2 * h);
+    }
+    return r;
   }
 };
 
 }  // namespace
 
-double maximise_min_sj(std::vector<Vec3>& x, std::span<const CornerIds> corners, std::span<const char> is_free) {
+double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> blocks, std::span<const char> is_free,
+                       const ReferenceTargets& targets) {
+  Terms T;
+  T.tg = targets;
+  const auto corners = element_corners(blocks);
+  for (const auto& c : corners) T.terms.push_back({TermKind::CornerSJ, c});
+  if (targets.ratio_weight > 0)
+    for (const auto& c : corners) T.terms.push_back({TermKind::CornerRatio, c});
+  if (targets.warp_slope > 0) {
+    std::vector<std::array<std::int32_t, 4>> seen;
+    for (const auto& blk : blocks)
+      for (std::size_t i = 0; i < blk.size(); ++i) {
+        const auto e = blk.element(i);
+        for (const auto& f : element_table(blk.type).faces) {
+          if (f.size != 4) continue;
+          CornerIds q{e[f.v[0]], e[f.v[1]], e[f.v[2]], e[f.v[3]]};
+          if (std::none_of(q.begin(), q.end(), [&](std::int32_t n) { return is_free[static_cast<std::size_t>(n)]; }))
+            continue;
+          auto key = q;
+          std::sort(key.begin(), key.end());
+          if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
+          seen.push_back(key);
+          T.terms.push_back({TermKind::WarpSplit02, q});
+          T.terms.push_back({TermKind::WarpSplit13, q});
+        }
+      }
+  }
+  std::vector<CornerIds> term_nodes;
+  for (const auto& t : T.terms) term_nodes.push_back(t.n);
+  const NodeCorners nt = node_corners(term_nodes, x.size());
+
   std::vector<std::int32_t> var(x.size(), -1);
   std::vector<std::size_t> free_nodes;
   for (std::size_t i = 0; i < x.size(); ++i)
@@ -182,13 +255,38 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const CornerIds> corners,
     for (std::size_t k = 0; k < free_nodes.size(); ++k)
       for (int d = 0; d < 3; ++d) pos[free_nodes[k]][d] = v[static_cast<Eigen::Index>(3 * k) + d];
   };
+  // -softmin_p of all terms and its gradient; mjac gets the minimum corner scaled Jacobian
+  // (the validity guard).
+  std::vector<double> val(T.terms.size());
+  auto eval = [&](std::vector<Vec3>& pos, double p, Eigen::VectorXd& g, double& mjac) {
+    double m = std::numeric_limits<double>::infinity();
+    mjac = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < T.terms.size(); ++j) {
+      val[j] = T.value(j, pos);
+      m = std::min(m, val[j]);
+      if (T.terms[j].kind == TermKind::CornerSJ) mjac = std::min(mjac, val[j]);
+    }
+    double sum = 0;
+    for (double v : val) sum += std::exp(-p * (v - m));
+    g.setZero();
+    for (std::size_t j = 0; j < T.terms.size(); ++j) {
+      const double w = std::exp(-p * (val[j] - m)) / sum;
+      if (w < 1e-14) continue;
+      for (std::int32_t node : T.terms[j].n) {
+        const auto v = var[static_cast<std::size_t>(node)];
+        if (v < 0) continue;
+        const Vec3 gr = T.grad(j, pos, node);
+        for (int d = 0; d < 3; ++d) g[3 * v + d] -= w * gr[d];
+      }
+    }
+    return -(m - std::log(sum) / p);
+  };
   if (n > 0) {
     std::vector<Vec3> trial = x;
     for (double p : {10.0, 20.0, 40.0, 80.0, 160.0, 320.0}) {
-      const SoftMin obj{corners, var, p};
       Eigen::VectorXd v = pack(x), g(n), gnew(n);
-      double mcur = 0;
-      double f = obj.eval(x, &g, &mcur);
+      double mjac = 0;
+      double f = eval(x, p, g, mjac);
       std::deque<std::pair<Eigen::VectorXd, Eigen::VectorXd>> hist;  // (s, y) pairs, L-BFGS memory
       for (int it = 0; it < 300; ++it) {
         // L-BFGS two-loop recursion.
@@ -215,7 +313,7 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const CornerIds> corners,
         bool ok = false;
         for (int ls = 0; ls < 30; ++ls, a *= 0.5) {
           unpack(v + a * d, trial);
-          fnew = obj.eval(trial, &gnew, &mnew);
+          fnew = eval(trial, p, gnew, mnew);
           if (mnew > 0 && fnew <= f + 1e-4 * a * slope) {
             ok = true;
             break;
@@ -236,8 +334,11 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const CornerIds> corners,
       }
     }
   }
-  const NodeCorners nc = node_corners(corners, x.size());
-  return improve_nodes_local(x, corners, nc, is_free, 2.0, 400);
+  // Polish the true minimum of all terms; a corner scaled Jacobian is a term, so validity holds.
+  auto value = [&](std::int32_t j, std::span<const Vec3>) { return T.value(static_cast<std::size_t>(j), x); };
+  auto grad = [&](std::int32_t j, std::span<const Vec3>, std::int32_t node) { return T.grad(static_cast<std::size_t>(j), x, node); };
+  local_sweeps(x, nt, is_free, 2.0, 400, value, grad);
+  return min_corner_sj(corners, x);
 }
 
 }  // namespace hc

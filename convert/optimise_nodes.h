@@ -33,9 +33,21 @@ double min_corner_sj(std::span<const CornerIds> corners, std::span<const Vec3> x
 double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corners, const NodeCorners& nc,
                            std::span<const char> is_free, double target, int max_sweeps);
 
+// What the reference optimisation balances against the scaled Jacobian: every term below is a
+// "quality" compared with corner scaled Jacobians, and the minimum of all of them is maximised.
+struct ReferenceTargets {
+  // Corner edge-length ratio term: ratio_weight * (shortest / longest edge at the corner);
+  // keeps edges from collapsing (the scaled Jacobian alone is blind to edge lengths).
+  double ratio_weight = 4.0;
+  // Quad warp term, for each diagonal split of each quad face with a free node:
+  // warp_level - warp_slope * (angle_deg - warp_start_deg), so it binds only past warp_start_deg.
+  double warp_start_deg = 24, warp_slope = 0.02, warp_level = 0.5;
+};
+
 // Offline optimisation of a reference template: soft-min continuation with L-BFGS and a line
 // search that rejects any step making a corner Jacobian <= 0, then local polishing of the true
 // minimum. x must be valid on entry. Returns the final minimum scaled Jacobian.
-double maximise_min_sj(std::vector<Vec3>& x, std::span<const CornerIds> corners, std::span<const char> is_free);
+double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> blocks, std::span<const char> is_free,
+                       const ReferenceTargets& targets = {});
 
 }  // namespace hc

@@ -195,15 +195,91 @@ TEST(Templates, AllAssignmentsOnUnitCube) {
     EXPECT_EQ(m.nodes.size(), c[3]);
     // The cube placement reproduces the reference template.
     for (std::size_t k = 0; k < m.nodes.size(); ++k) ASSERT_LT(norm(m.nodes[k] - t.ref_nodes[k]), 1e-12);
-    // Cap lists: caps exactly on the faces around the core axis, 10 or 18 elements each.
+    EXPECT_NEAR(boundary_volume(m), 1.0, 1e-12);
+    // Cap lists: a cap (18 or 10 elements, touching its face) on each face around the core axis.
+    constexpr int kFaceAxis[6] = {2, 2, 1, 0, 1, 0};
     for (int f = 0; f < 6; ++f) {
       const auto& caps = t.cap_elements[static_cast<std::size_t>(f)];
-      const bool capped = t.core_axis >= 0 && f % 3 != 0 ? true : false;
-      (void)capped;
-      if (caps.empty()) continue;
+      const bool capped = t.core_axis >= 0 && kFaceAxis[f] != t.core_axis;
+      if (!capped) {
+        EXPECT_TRUE(caps.empty());
+        continue;
+      }
       EXPECT_EQ(caps.size(), p[static_cast<std::size_t>(f)] == FacePattern::Tri ? 18u : 10u);
+      const auto fn = face_patterns::template_face_nodes(f);
+      std::size_t touching = 0;
+      for (ElemRef r : caps) {
+        const auto e = m.element(r);
+        touching += std::any_of(e.begin(), e.end(), [&](std::int32_t n) { return n == fn[8]; });
+      }
+      EXPECT_GE(touching, 4u);
     }
+    if (t.class_id == 0 || t.class_id == 3 || t.class_id == 9) EXPECT_EQ(t.core_axis, -1);
+    else EXPECT_GE(t.core_axis, 0);
   }
+}
+
+namespace {
+
+// A random convex-ish hex: unit-cube corners moved by up to `amount` (fraction of the edge),
+// then rotated and scaled so nothing relies on axis alignment.
+std::array<Vec3, 8> distorted_hex(std::mt19937& rng, double amount) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::array<Vec3, 8> c = unit_cube();
+  for (auto& p : c) {
+    Vec3 d;
+    do d = {u(rng), u(rng), u(rng)};
+    while (norm(d) > 1);
+    p += d * amount;
+  }
+  const double a = u(rng) * 3, s = 1 + 0.5 * u(rng);
+  for (auto& p : c) p = Vec3{std::cos(a) * p.x - std::sin(a) * p.y, std::sin(a) * p.x + std::cos(a) * p.y, p.z} * s;
+  return c;
+}
+
+// Face-centre overrides as the convert stage passes them: on T faces the midpoint of one
+// diagonal (chosen at random), NaN elsewhere.
+std::vector<Vec3> diagonal_overrides(const FacePatterns& p, std::span<const Vec3, 8> c, std::mt19937& rng) {
+  std::vector<Vec3> ov(6, Vec3{NAN, NAN, NAN});
+  for (int f = 0; f < 6; ++f) {
+    if (p[static_cast<std::size_t>(f)] != FacePattern::Tri) continue;
+    const auto& v = tables::kHexFaces[static_cast<std::size_t>(f)].v;
+    const int d = static_cast<int>(rng() % 2);
+    ov[static_cast<std::size_t>(f)] = (c[v[static_cast<std::size_t>(d)]] + c[v[static_cast<std::size_t>(d + 2)]]) * 0.5;
+  }
+  return ov;
+}
+
+}  // namespace
+
+TEST(Templates, DistortedHexesStayValidAndClosed) {
+  std::mt19937 rng(20090601);
+  int failures = 0, optimised = 0;
+  std::array<double, 10> worst;
+  worst.fill(1.0);
+  for (int k = 0; k < 1000; ++k) {
+    const FacePatterns p = assignment_patterns(k % 64);
+    const HexTemplate& t = hex_template(p);
+    const auto c = distorted_hex(rng, 0.2);
+    const auto ov = diagonal_overrides(p, c, rng);
+    PlaceReport rep;
+    Mesh m = as_mesh(t, place_template(t, c, ov, {}, &rep));
+    SCOPED_TRACE(assignment_name(p) + " sample " + std::to_string(k));
+    ASSERT_EQ(check_topology(t, m), "");
+    const double v = total_volume(m);
+    EXPECT_NEAR(v, boundary_volume(m), 1e-12 * std::abs(v));
+    const bool valid = min_jacobian(m) > 0;
+    EXPECT_EQ(valid, rep.valid);
+    EXPECT_GE(rep.min_sj, rep.min_sj_mapped);
+    failures += !valid;
+    optimised += rep.optimised;
+    worst[static_cast<std::size_t>(t.class_id)] = std::min(worst[static_cast<std::size_t>(t.class_id)], rep.min_sj);
+  }
+  std::printf("1000 distorted hexes: %d optimised, %d with a non-positive element; worst min SJ per class:", optimised,
+              failures);
+  for (int c = 0; c < 10; ++c) std::printf(" H%d %.3f", c, worst[static_cast<std::size_t>(c)]);
+  std::printf("\n");
+  EXPECT_EQ(failures, 0);
 }
 
 // Paper's Table 3 levels (min SJ >= 0.34, H5 0.20; warp <= 28.2 deg, H5 62.3) on the unit cube.
@@ -223,4 +299,134 @@ TEST(Templates, ReferenceQualityMeetsTable3) {
     EXPECT_GE(q.min_sj, c == 5 ? 0.20 : 0.34) << class_name(c);
     EXPECT_LE(q.max_warp_deg, c == 5 ? 62.3 : 28.2) << class_name(c);
   }
+}
+
+// Two hexes sharing a face with the same pattern, each built on its own, for every positively
+// oriented labelling of both (24 x 24: every local face pairing and every realisable corner
+// correspondence), on distorted shared geometry: the shared nodes coincide bit for bit and the
+// shared face is interior in the union.
+TEST(Templates, NeighboursConformInEveryOrientation) {
+  const auto& rots = [] {
+    // The 24 proper rotations as corner permutations of the reference cube.
+    std::vector<std::array<int, 8>> r;
+    std::array<int, 3> perm{0, 1, 2};
+    do {
+      for (int signs = 0; signs < 8; ++signs) {
+        int m[3][3] = {};
+        for (int i = 0; i < 3; ++i) m[i][perm[static_cast<std::size_t>(i)]] = (signs >> i) & 1 ? -1 : 1;
+        const int det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                        m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        if (det != 1) continue;
+        std::array<int, 8> img{};
+        for (int l = 0; l < 8; ++l) {
+          int q[3];
+          for (int i = 0; i < 3; ++i) {
+            int s = 0;
+            for (int j = 0; j < 3; ++j) s += m[i][j] * (2 * kCube[l][j] - 1);
+            q[i] = (s + 1) / 2;
+          }
+          for (int w = 0; w < 8; ++w)
+            if (kCube[w][0] == q[0] && kCube[w][1] == q[1] && kCube[w][2] == q[2]) img[static_cast<std::size_t>(l)] = w;
+        }
+        r.push_back(img);
+      }
+    } while (std::next_permutation(perm.begin(), perm.end()));
+    return r;
+  }();
+  ASSERT_EQ(rots.size(), 24u);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.12, 0.12);
+  std::set<std::array<int, 4>> correspondences;
+  int pairs = 0;
+  for (FacePattern shared : {FacePattern::Rect, FacePattern::Tri})
+    for (std::size_t ga = 0; ga < 24; ++ga)
+      for (std::size_t gb = 0; gb < 24; ++gb) {
+        // World grid points (i, j, k), i in 0..2, perturbed; A spans i 0..1, B spans i 1..2.
+        Vec3 grid[3][2][2];
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 2; ++j)
+            for (int k = 0; k < 2; ++k) grid[i][j][k] = {i + u(rng), j + u(rng), k + u(rng)};
+        auto corners_of = [&](const std::array<int, 8>& g, int i0) {
+          std::array<Vec3, 8> c{};
+          for (int l = 0; l < 8; ++l) {
+            const int w = g[static_cast<std::size_t>(l)];
+            c[static_cast<std::size_t>(l)] = grid[i0 + kCube[w][0]][kCube[w][1]][kCube[w][2]];
+          }
+          return c;
+        };
+        // The local face of a labelling that lands on world face `world_face`.
+        auto local_face = [&](const std::array<int, 8>& g, int world_face) {
+          std::set<int> want(tables::kHexFaces[static_cast<std::size_t>(world_face)].v.begin(),
+                             tables::kHexFaces[static_cast<std::size_t>(world_face)].v.end());
+          for (int f = 0; f < 6; ++f) {
+            std::set<int> img;
+            for (auto l : tables::kHexFaces[static_cast<std::size_t>(f)].v) img.insert(g[l]);
+            if (img == want) return f;
+          }
+          return -1;
+        };
+        const auto ca = corners_of(rots[ga], 0), cb = corners_of(rots[gb], 1);
+        const int fa = local_face(rots[ga], 3), fb = local_face(rots[gb], 5);
+        FacePatterns pa = assignment_patterns(static_cast<int>(rng() % 64)), pb = assignment_patterns(static_cast<int>(rng() % 64));
+        pa[static_cast<std::size_t>(fa)] = pb[static_cast<std::size_t>(fb)] = shared;
+        auto ova = diagonal_overrides(pa, ca, rng), ovb = diagonal_overrides(pb, cb, rng);
+        if (shared == FacePattern::Tri) ovb[static_cast<std::size_t>(fb)] = ova[static_cast<std::size_t>(fa)];
+        const HexTemplate &ta = hex_template(pa), &tb = hex_template(pb);
+        PlaceReport ra, rb;
+        const auto xa = place_template(ta, ca, ova, {}, &ra), xb = place_template(tb, cb, ovb, {}, &rb);
+        ASSERT_TRUE(ra.valid && rb.valid);
+        // Corner correspondence of the two local faces.
+        std::array<int, 4> corr{};
+        for (int i = 0; i < 4; ++i)
+          for (int j = 0; j < 4; ++j)
+            if (ca[tables::kHexFaces[static_cast<std::size_t>(fa)].v[static_cast<std::size_t>(i)]] ==
+                cb[tables::kHexFaces[static_cast<std::size_t>(fb)].v[static_cast<std::size_t>(j)]])
+              corr[static_cast<std::size_t>(i)] = j;
+        correspondences.insert(corr);
+        // Union, nodes merged by exact position.
+        Mesh u2;
+        std::map<std::array<double, 3>, std::int32_t> ids;
+        auto add = [&](const HexTemplate& t, const std::vector<Vec3>& x) {
+          std::vector<std::int32_t> map(x.size());
+          for (std::size_t k = 0; k < x.size(); ++k) {
+            auto [it, fresh] = ids.try_emplace({x[k].x, x[k].y, x[k].z}, static_cast<std::int32_t>(u2.nodes.size()));
+            if (fresh) u2.nodes.push_back(x[k]);
+            map[k] = it->second;
+          }
+          for (const auto& b : t.blocks)
+            for (std::size_t i = 0; i < b.size(); ++i) {
+              std::vector<std::int32_t> e;
+              for (auto n : b.element(i)) e.push_back(map[static_cast<std::size_t>(n)]);
+              u2.block(b.type).add(e);
+            }
+          return map;
+        };
+        const auto ma = add(ta, xa);
+        const auto mb = add(tb, xb);
+        std::set<std::int32_t> face_a, face_b;
+        for (auto n : face_patterns::template_face_nodes(fa)) face_a.insert(ma[static_cast<std::size_t>(n)]);
+        for (auto n : face_patterns::template_face_nodes(fb)) face_b.insert(mb[static_cast<std::size_t>(n)]);
+        ASSERT_EQ(face_a, face_b) << "shared face nodes differ";
+        ASSERT_EQ(u2.nodes.size(), xa.size() + xb.size() - 9);
+        const FaceGroups g = group_faces(u2);
+        std::size_t on_shared = 0;
+        for (std::size_t k = 0; k < g.num_groups(); ++k) {
+          const auto n = g.group_begin[k + 1] - g.group_begin[k];
+          ASSERT_LE(n, 2u);
+          const ElementFace& f = g.faces[g.group_begin[k]];
+          if (n == 2) {
+            ASSERT_TRUE(opposite_winding(f, g.faces[g.group_begin[k] + 1]));
+          } else {
+            bool all = true;
+            for (int i = 0; i < f.size; ++i) all = all && face_a.count(f.nodes[static_cast<std::size_t>(i)]);
+            on_shared += all;
+          }
+        }
+        ASSERT_EQ(on_shared, 0u) << "a face on the shared face is not interior";
+        ++pairs;
+      }
+  EXPECT_EQ(pairs, 2 * 24 * 24);
+  // Both hexes positive: the shared face is wound oppositely from the two sides, so exactly the 4
+  // orientation-reversing correspondences of the square occur.
+  EXPECT_EQ(correspondences.size(), 4u);
 }
