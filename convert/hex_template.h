@@ -63,8 +63,17 @@ int template_class(const FacePatterns& p);
 // "H0".."H9"
 std::string class_name(int class_id);
 
-// The template of one of the 64 assignments, built once and cached (thread-safe).
+// The template of one of the 64 assignments, built once and cached (thread-safe). Every
+// assignment is a cube rotation of its class's template, so all share their class's quality.
+// The reference node positions come from the embedded table (template_reference_nodes.inc);
+// a class whose table no longer fits its construction is optimised at first use instead.
 const HexTemplate& hex_template(const FacePatterns& p);
+
+// True when every class's reference nodes were taken from the embedded table.
+bool reference_tables_in_use();
+// Developer use: optimises every class's reference template from its closed form (ignoring
+// the table) and returns the C++ source of convert/template_reference_nodes.inc.
+std::string reference_nodes_source();
 
 struct PlaceOptions {
   bool optimise = true;  // move interior nodes to raise the minimum scaled Jacobian; never inverts

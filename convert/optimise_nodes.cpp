@@ -281,6 +281,13 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> block
     }
     return -(m - std::log(sum) / p);
   };
+  auto min_all = [&](std::span<const Vec3> pos) {
+    double m = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < T.terms.size(); ++j) m = std::min(m, T.value(j, pos));
+    return m;
+  };
+  const std::vector<Vec3> start = x;
+  const double start_min = min_all(x);
   if (n > 0) {
     std::vector<Vec3> trial = x;
     for (double p : {10.0, 20.0, 40.0, 80.0, 160.0, 320.0}) {
@@ -338,6 +345,8 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> block
   auto value = [&](std::int32_t j, std::span<const Vec3>) { return T.value(static_cast<std::size_t>(j), x); };
   auto grad = [&](std::int32_t j, std::span<const Vec3>, std::int32_t node) { return T.grad(static_cast<std::size_t>(j), x, node); };
   local_sweeps(x, nt, is_free, 2.0, 400, value, grad);
+  // The soft-min phase may trade the true minimum for the rest; never end below the start.
+  if (min_all(x) < start_min) x = start;
   return min_corner_sj(corners, x);
 }
 

@@ -430,3 +430,6 @@ TEST(Templates, NeighboursConformInEveryOrientation) {
   // orientation-reversing correspondences of the square occur.
   EXPECT_EQ(correspondences.size(), 4u);
 }
+
+// The embedded reference table matches the construction (else every process re-optimises).
+TEST(Templates, EmbeddedReferenceTableInUse) { EXPECT_TRUE(reference_tables_in_use()); }
