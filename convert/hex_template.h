@@ -78,6 +78,7 @@ std::string reference_nodes_source();
 struct PlaceOptions {
   bool optimise = true;  // move interior nodes to raise the minimum scaled Jacobian; never inverts
   int max_sweeps = 6;    // local node-move sweeps at most
+  double focus = 0.03;    // each sweep moves only nodes within this of the current minimum SJ
   // Skip the optimisation when the mapped template already reaches this fraction of the
   // reference template's minimum scaled Jacobian (a near-parallelepiped hex).
   double skip_fraction = 0.9;

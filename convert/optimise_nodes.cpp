@@ -76,26 +76,36 @@ double min_corner_sj(std::span<const CornerIds> corners, std::span<const Vec3> x
 namespace {
 
 // Local sweeps over free nodes for any set of "quality terms" (value(j), grad(j, node)); a move
-// is kept only when it raises the minimum of the node's terms. nt: node -> terms (CSR).
+// is kept only when it raises the minimum of the node's terms. nt: node -> terms (CSR). Each
+// sweep only visits nodes whose terms fall below min(target, global minimum + focus), so the
+// work goes where the minimum is.
 template <class Value, class Grad>
 double local_sweeps(std::vector<Vec3>& x, const NodeCorners& nt, std::span<const char> is_free, double target,
-                    int max_sweeps, const Value& value, const Grad& grad_of) {
+                    double focus, int max_sweeps, const Value& value, const Grad& grad_of) {
   constexpr double kSoft = 40;  // soft-min sharpness, in quality units
-  std::vector<double> step(x.size(), 0.0);
+  auto global_min = [&] {
+    double m = std::numeric_limits<double>::infinity();
+    for (std::int32_t j : nt.items) m = std::min(m, value(j, x));
+    return m;
+  };
+  std::vector<double> step(x.size(), 0.0), val;
+  double gmin = global_min();
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
+    const double bar = std::min(target, gmin + focus);
     bool moved = false;
     for (std::size_t i = 0; i < x.size(); ++i) {
       if (!is_free[i]) continue;
       const auto b = static_cast<std::size_t>(nt.begin[i]), e = static_cast<std::size_t>(nt.begin[i + 1]);
       if (b == e) continue;
+      val.resize(e - b);
       double m = std::numeric_limits<double>::infinity();
-      for (std::size_t j = b; j < e; ++j) m = std::min(m, value(nt.items[j], x));
-      if (m >= target) continue;
+      for (std::size_t j = b; j < e; ++j) m = std::min(m, val[j - b] = value(nt.items[j], x));
+      if (m >= bar) continue;
       Vec3 grad{};
       double wsum = 0;
       for (std::size_t j = b; j < e; ++j) {
-        const double w = std::exp(-kSoft * (value(nt.items[j], x) - m));
-        if (w > 1e-12) grad += grad_of(nt.items[j], x, static_cast<std::int32_t>(i)) * w;
+        const double w = std::exp(-kSoft * (val[j - b] - m));
+        if (w > 1e-4) grad += grad_of(nt.items[j], x, static_cast<std::int32_t>(i)) * w;
         wsum += w;
       }
       grad /= wsum;
@@ -118,17 +128,16 @@ double local_sweeps(std::vector<Vec3>& x, const NodeCorners& nt, std::span<const
         x[i] = old;
       }
     }
+    gmin = global_min();
     if (!moved) break;
   }
-  double m = std::numeric_limits<double>::infinity();
-  for (std::int32_t j : nt.items) m = std::min(m, value(j, x));
-  return m;
+  return gmin;
 }
 
 }  // namespace
 
 double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corners, const NodeCorners& nc,
-                           std::span<const char> is_free, double target, int max_sweeps) {
+                           std::span<const char> is_free, double target, double focus, int max_sweeps) {
   auto value = [&](std::int32_t j, std::span<const Vec3> p) { return corner_sj(corners[static_cast<std::size_t>(j)], p); };
   auto grad = [&](std::int32_t j, std::span<const Vec3> p, std::int32_t node) {
     const CornerIds& c = corners[static_cast<std::size_t>(j)];
@@ -138,7 +147,7 @@ double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corn
       if (c[static_cast<std::size_t>(k)] == node) r += g[k];
     return r;
   };
-  local_sweeps(x, nc, is_free, target, max_sweeps, value, grad);
+  local_sweeps(x, nc, is_free, target, focus, max_sweeps, value, grad);
   return min_corner_sj(corners, x);
 }
 
@@ -344,7 +353,7 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> block
   // Polish the true minimum of all terms; a corner scaled Jacobian is a term, so validity holds.
   auto value = [&](std::int32_t j, std::span<const Vec3>) { return T.value(static_cast<std::size_t>(j), x); };
   auto grad = [&](std::int32_t j, std::span<const Vec3>, std::int32_t node) { return T.grad(static_cast<std::size_t>(j), x, node); };
-  local_sweeps(x, nt, is_free, 2.0, 400, value, grad);
+  local_sweeps(x, nt, is_free, 2.0, 2.0, 400, value, grad);
   // The soft-min phase may trade the true minimum for the rest; never end below the start.
   if (min_all(x) < start_min) x = start;
   return min_corner_sj(corners, x);

@@ -26,12 +26,13 @@ NodeCorners node_corners(std::span<const CornerIds> corners, std::size_t num_nod
 double corner_sj(const CornerIds& c, std::span<const Vec3> x);
 double min_corner_sj(std::span<const CornerIds> corners, std::span<const Vec3> x);
 
-// Local sweeps: each free node whose corners fall below `target` moves along the gradient of a
+// Local sweeps: each free node whose corners fall below min(target, current global minimum +
+// focus) moves along the gradient of a
 // soft minimum of its corners' scaled Jacobians; a move is kept only when it raises the true
 // minimum over those corners. So the global minimum never decreases, and a valid set stays valid
 // (an invalid one is untangled as far as the moves allow). Returns the final minimum.
 double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corners, const NodeCorners& nc,
-                           std::span<const char> is_free, double target, int max_sweeps);
+                           std::span<const char> is_free, double target, double focus, int max_sweeps);
 
 // What the reference optimisation balances against the scaled Jacobian: every term below is a
 // "quality" compared with corner scaled Jacobians, and the minimum of all of them is maximised.
