@@ -66,6 +66,20 @@ std::string class_name(int class_id) { return "H" + std::to_string(class_id); }
 namespace {
 
 void derive(HexTemplate& t) {
+  for (int f = 0; f < 6; ++f) {
+    const auto& caps = t.cap_elements[static_cast<std::size_t>(f)];
+    auto& out = t.cap_interface_nodes[static_cast<std::size_t>(f)];
+    out.clear();
+    if (caps.empty()) continue;
+    std::vector<char> in_cap(t.ref_nodes.size(), 0), outside(t.ref_nodes.size(), 0);
+    for (std::uint32_t b = 0; b < t.blocks.size(); ++b)
+      for (std::uint32_t i = 0; i < t.blocks[b].size(); ++i) {
+        const bool cap = std::binary_search(caps.begin(), caps.end(), ElemRef{b, i});
+        for (auto n : t.blocks[b].element(i)) (cap ? in_cap : outside)[static_cast<std::size_t>(n)] = 1;
+      }
+    for (std::size_t n = 0; n < in_cap.size(); ++n)
+      if (in_cap[n] && outside[n]) out.push_back(static_cast<std::int32_t>(n));
+  }
   t.corners = element_corners(t.blocks);
   const NodeCorners nc = node_corners(t.corners, t.ref_nodes.size());
   t.node_corner_begin = nc.begin;

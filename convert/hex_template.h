@@ -45,6 +45,10 @@ struct HexTemplate {
   // empty for wing faces and for H0/H3/H9. core_axis: 0=x,1=y,2=z, -1 when there is no core.
   std::array<std::vector<ElemRef>, 6> cap_elements;
   int core_axis = -1;
+  // Per face, the nodes (sorted) a cap shares with the rest of its template: its B-face (the
+  // 3x5 core-slot nodes) and F-face nodes, with the face-edge nodes they include. After
+  // suppression these are the nodes to identify with their mirror images in the neighbour.
+  std::array<std::vector<std::int32_t>, 6> cap_interface_nodes;
 
   // Closed-form construction (design note sections 2-4) before the reference optimisation;
   // same numbering as ref_nodes. Kept for reporting.

@@ -139,10 +139,35 @@ std::string check_topology(const HexTemplate& t, const Mesh& m) {
   return "";
 }
 
-double hex_volume(std::span<const Vec3, 8> c) {
-  std::vector<Vec3> x(c.begin(), c.end());
-  const std::int32_t ids[8] = {0, 1, 2, 3, 4, 5, 6, 7};
-  return element_volume(ElemType::Hex8, ids, x);
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  // Inside the prism over the triangle: distance to the plane; else distance to the edges.
+  const Vec3 n = normalized(cross(b - a, c - a));
+  const bool inside = dot(cross(b - a, p - a), n) >= 0 && dot(cross(c - b, p - b), n) >= 0 && dot(cross(a - c, p - c), n) >= 0;
+  if (inside) return std::abs(dot(p - a, n));
+  auto seg = [&](const Vec3& u, const Vec3& v) {
+    const double t = std::clamp(dot(p - u, v - u) / norm2(v - u), 0.0, 1.0);
+    return norm(p - (u + (v - u) * t));
+  };
+  return std::min({seg(a, b), seg(b, c), seg(c, a)});
+}
+
+// A node lying on a face it is not a vertex of (a hanging node: geometric non-conformity, e.g.
+// a triangle whose nodes all lie in one quad). Quads are tested as their two triangles.
+std::string hanging_nodes(const Mesh& m) {
+  const FaceGroups g = group_faces(m);
+  for (std::size_t k = 0; k < g.num_groups(); ++k) {
+    const ElementFace& f = g.faces[g.group_begin[k]];
+    auto P = [&](int i) { return m.nodes[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(i)])]; };
+    for (std::size_t n = 0; n < m.nodes.size(); ++n) {
+      if (std::find(f.nodes.begin(), f.nodes.begin() + f.size, static_cast<std::int32_t>(n)) != f.nodes.begin() + f.size)
+        continue;
+      const Vec3& p = m.nodes[n];
+      double d = point_triangle_distance(p, P(0), P(1), P(2));
+      if (f.size == 4) d = std::min(d, point_triangle_distance(p, P(0), P(2), P(3)));
+      if (d < 1e-9) return "node " + std::to_string(n) + " lies on a face it is not a vertex of";
+    }
+  }
+  return "";
 }
 
 double total_volume(const Mesh& m) {
@@ -185,6 +210,7 @@ TEST(Templates, AllAssignmentsOnUnitCube) {
     EXPECT_EQ(t.patterns, p);
     Mesh m = as_mesh(t, place_template(t, cube, {}, {.optimise = false}));
     EXPECT_EQ(check_topology(t, m), "");
+    EXPECT_EQ(hanging_nodes(m), "");
     EXPECT_NEAR(total_volume(m), 1.0, 1e-12);
     EXPECT_GT(min_jacobian(m), 0);
     const auto q = element_set_quality(m.blocks, m.nodes);
@@ -213,6 +239,11 @@ TEST(Templates, AllAssignmentsOnUnitCube) {
         touching += std::any_of(e.begin(), e.end(), [&](std::int32_t n) { return n == fn[8]; });
       }
       EXPECT_GE(touching, 4u);
+      // Interface: the 15 slot nodes, the 3 inner nodes of each F-face, and the two face-edge
+      // midpoints where the F-faces meet the face; never the face centre.
+      const auto& iface = t.cap_interface_nodes[static_cast<std::size_t>(f)];
+      EXPECT_EQ(iface.size(), 23u);
+      EXPECT_TRUE(std::find(iface.begin(), iface.end(), fn[8]) == iface.end());
     }
     if (t.class_id == 0 || t.class_id == 3 || t.class_id == 9) EXPECT_EQ(t.core_axis, -1);
     else EXPECT_GE(t.core_axis, 0);
