@@ -16,6 +16,7 @@
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
+#include "util/error.h"
 
 using namespace hc;
 
@@ -464,3 +465,41 @@ TEST(Templates, NeighboursConformInEveryOrientation) {
 
 // The embedded reference table matches the construction (else every process re-optimises).
 TEST(Templates, EmbeddedReferenceTableInUse) { EXPECT_TRUE(reference_tables_in_use()); }
+
+// The triangle patterns exported for the prism and tet subdivisions.
+TEST(Templates, TrianglePatterns) {
+  const Vec3 P[6] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.5, 0, 0}, {0.5, 0.5, 0}, {0, 0.5, 0}};
+  auto check = [&](const std::array<face_patterns::Tri, 4>& tris, int hub) {
+    double area = 0;
+    for (const auto& t : tris) {
+      const double a = cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]).z / 2;
+      EXPECT_GT(a, 0);  // same winding as the parent triangle
+      area += a;
+      if (hub >= 0) EXPECT_TRUE(std::find(t.begin(), t.end(), hub) != t.end());
+    }
+    EXPECT_DOUBLE_EQ(area, 0.5);
+  };
+  check(face_patterns::kSymmetricSplit, -1);
+  for (int e = 0; e < 3; ++e) check(face_patterns::fan_split(e), 3 + e);
+  // Each half of a T face (split by a diagonal) is the fan about that diagonal.
+  for (int f = 0; f < 6; ++f) {
+    const auto n = face_patterns::template_face_nodes(f);
+    EXPECT_EQ(n[8], kTemplateFace + f);
+    for (int i = 0; i < 4; ++i) {
+      const auto& e = tables::kHexEdges[static_cast<std::size_t>(n[static_cast<std::size_t>(4 + i)] - kTemplateEdge)];
+      std::set<int> want{n[static_cast<std::size_t>(i)], n[static_cast<std::size_t>((i + 1) % 4)]};
+      EXPECT_EQ((std::set<int>{e[0], e[1]}), want);
+    }
+  }
+}
+
+// A hex no template can fill without inversion is refused, never returned silently.
+TEST(Templates, InvertedHexIsReported) {
+  auto c = unit_cube();
+  std::swap(c[0], c[6]);  // tangled
+  const HexTemplate& t = hex_template(assignment_patterns(1));
+  PlaceReport rep;
+  place_template(t, c, {}, {}, &rep);
+  EXPECT_FALSE(rep.valid);
+  EXPECT_THROW(place_template(t, c), Error);
+}
