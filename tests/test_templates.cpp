@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <numbers>
 #include <random>
@@ -15,6 +18,7 @@
 #include "convert/template_quality.h"
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
+#include "io/mesh_io.h"
 #include "mesh/topology.h"
 #include "util/error.h"
 
@@ -502,4 +506,30 @@ TEST(Templates, InvertedHexIsReported) {
   place_template(t, c, {}, {}, &rep);
   EXPECT_FALSE(rep.valid);
   EXPECT_THROW(place_template(t, c), Error);
+}
+
+// The CLI writes every assignment; the files read back as the same templates.
+TEST(Templates, CliWritesAllAssignments) {
+  const std::string dir = std::string(HC_TEST_TMP) + "/templates_all";
+  std::filesystem::remove_all(dir);
+  const std::string cmd = std::string(HC_EXE) + " templates --all --format msh -o " + dir + " > " + dir + ".txt 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  for (int i = 0; i < 64; ++i) {
+    const HexTemplate& t = hex_template(assignment_patterns(i));
+    const Mesh m = read_mesh(dir + "/hex_" + assignment_name(t.patterns) + ".msh");
+    SCOPED_TRACE(assignment_name(t.patterns));
+    std::size_t n = 0;
+    for (const auto& b : t.blocks) {
+      EXPECT_EQ(m.num_elements(b.type), b.size());
+      n += b.size();
+    }
+    EXPECT_EQ(m.num_elements(), n);
+    EXPECT_EQ(m.nodes.size(), t.ref_nodes.size());
+    EXPECT_NEAR(total_volume(m), 1.0, 1e-9);
+    EXPECT_GT(min_jacobian(m), 0);
+  }
+  std::ifstream table(dir + ".txt");
+  const std::string text((std::istreambuf_iterator<char>(table)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("H5    TRTTRR    108    48    0   155"), std::string::npos) << text;
+  EXPECT_EQ(std::system((std::string(HC_EXE) + " templates --format xyz > /dev/null 2>&1").c_str()) >> 8, 2);
 }
