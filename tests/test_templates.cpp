@@ -533,3 +533,17 @@ TEST(Templates, CliWritesAllAssignments) {
   EXPECT_NE(text.find("H5    TRTTRR    108    48    0   155"), std::string::npos) << text;
   EXPECT_EQ(std::system((std::string(HC_EXE) + " templates --format xyz > /dev/null 2>&1").c_str()) >> 8, 2);
 }
+
+// A rotated, uniformly scaled cube needs no optimisation and keeps the reference quality.
+TEST(Templates, SimilarCubeKeepsReferenceQuality) {
+  auto c = unit_cube();
+  const double a = 0.7;
+  for (auto& p : c) p = Vec3{std::cos(a) * p.x - std::sin(a) * p.y, std::sin(a) * p.x + std::cos(a) * p.y, p.z} * 3.0 + Vec3{5, -2, 1};
+  for (int i = 0; i < 64; ++i) {
+    const HexTemplate& t = hex_template(assignment_patterns(i));
+    PlaceReport rep;
+    place_template(t, c, {}, {}, &rep);
+    EXPECT_FALSE(rep.optimised);
+    EXPECT_NEAR(rep.min_sj, t.ref_min_sj, 1e-9);
+  }
+}
