@@ -254,6 +254,12 @@ std::vector<Vec3> place_template(const HexTemplate& t, std::span<const Vec3, 8> 
     const NodeCorners nc{t.node_corner_begin, t.node_corners};
     rep.min_sj = improve_nodes_local(x, t.corners, nc, is_free, t.ref_min_sj, opt.focus, opt.max_sweeps);
     rep.optimised = true;
+    if (!(rep.min_sj > 0)) {
+      // Rare (a badly distorted hex): escalate to sweeps over every node, then the global
+      // soft-min optimiser on the scaled Jacobian alone.
+      rep.min_sj = improve_nodes_local(x, t.corners, nc, is_free, t.ref_min_sj, 2.0, 50);
+      if (!(rep.min_sj > 0)) rep.min_sj = maximise_min_sj(x, t.blocks, is_free, {.ratio_weight = 0, .warp_slope = 0});
+    }
   }
   rep.valid = rep.min_sj > 0;
   if (report) *report = rep;

@@ -330,7 +330,8 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> block
         for (int ls = 0; ls < 30; ++ls, a *= 0.5) {
           unpack(v + a * d, trial);
           fnew = eval(trial, p, gnew, mnew);
-          if (mnew > 0 && fnew <= f + 1e-4 * a * slope) {
+          // Valid stays valid; a tangled set may never get more tangled.
+          if ((mnew > 0 || mnew >= mjac) && fnew <= f + 1e-4 * a * slope) {
             ok = true;
             break;
           }
@@ -341,6 +342,7 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> block
         x = trial;
         const bool converged = f - fnew < 1e-10;
         f = fnew;
+        mjac = mnew;
         g = gnew;
         if (s.dot(y) > 1e-16) {
           hist.emplace_back(s, y);

@@ -47,7 +47,8 @@ struct ReferenceTargets {
 
 // Offline optimisation of a reference template: soft-min continuation with L-BFGS and a line
 // search that rejects any step making a corner Jacobian <= 0, then local polishing of the true
-// minimum. x must be valid on entry. Returns the final minimum scaled Jacobian.
+// minimum. On a tangled x (some corner <= 0) no step lowers the minimum scaled Jacobian, so it
+// untangles as far as it can. Returns the final minimum scaled Jacobian.
 double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> blocks, std::span<const char> is_free,
                        const ReferenceTargets& targets = {});
 

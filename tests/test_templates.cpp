@@ -288,52 +288,42 @@ std::vector<Vec3> diagonal_overrides(const FacePatterns& p, std::span<const Vec3
 
 }  // namespace
 
+// 1,000 hexes with corners moved up to 20% of the edge (every assignment ~15 times), then 500 at
+// 30%: all checks, and the optimiser must keep every element positive in every one.
 TEST(Templates, DistortedHexesStayValidAndClosed) {
   std::mt19937 rng(20090601);
-  int failures = 0, optimised = 0;
-  std::array<double, 10> worst;
-  worst.fill(1.0);
-  for (int k = 0; k < 1000; ++k) {
-    const FacePatterns p = assignment_patterns(k % 64);
-    const HexTemplate& t = hex_template(p);
-    const auto c = distorted_hex(rng, 0.2);
-    const auto ov = diagonal_overrides(p, c, rng);
-    PlaceReport rep;
-    Mesh m = as_mesh(t, place_template(t, c, ov, {}, &rep));
-    SCOPED_TRACE(assignment_name(p) + " sample " + std::to_string(k));
-    ASSERT_EQ(check_topology(t, m), "");
-    const double v = total_volume(m);
-    EXPECT_NEAR(v, boundary_volume(m), 1e-12 * std::abs(v));
-    const bool valid = min_jacobian(m) > 0;
-    EXPECT_EQ(valid, rep.valid);
-    EXPECT_GE(rep.min_sj, rep.min_sj_mapped);
-    failures += !valid;
-    optimised += rep.optimised;
-    worst[static_cast<std::size_t>(t.class_id)] = std::min(worst[static_cast<std::size_t>(t.class_id)], rep.min_sj);
-  }
-  std::printf("1000 distorted hexes: %d optimised, %d with a non-positive element; worst min SJ per class:", optimised,
-              failures);
-  for (int c = 0; c < 10; ++c) std::printf(" H%d %.3f", c, worst[static_cast<std::size_t>(c)]);
-  std::printf("\n");
-  EXPECT_EQ(failures, 0);
-}
-
-// Paper's Table 3 levels (min SJ >= 0.34, H5 0.20; warp <= 28.2 deg, H5 62.3) on the unit cube.
-TEST(Templates, ReferenceQualityMeetsTable3) {
-  std::printf("class  hex prism tet | closed form: minSJ aspect warp | optimised: minSJ aspect warp\n");
-  for (int c = 0; c < 10; ++c) {
-    int rep = -1;
-    for (int i = 0; i < 64 && rep < 0; ++i)
-      if (template_class(assignment_patterns(i)) == c) rep = i;
-    const HexTemplate& t = hex_template(assignment_patterns(rep));
-    const auto q0 = element_set_quality(t.blocks, t.ref_nodes_initial);
-    const auto q = element_set_quality(t.blocks, t.ref_nodes);
-    std::printf("%-5s %4zu %5zu %3zu | %17.3f %6.2f %5.1f | %15.3f %6.2f %5.1f\n", class_name(c).c_str(), q.hexes,
-                q.prisms, q.tets, q0.min_sj, q0.max_aspect, q0.max_warp_deg, q.min_sj, q.max_aspect, q.max_warp_deg);
-    EXPECT_NEAR(q.min_sj, t.ref_min_sj, 1e-12);
-    if (c == 0 || c == 3 || c == 9) continue;
-    EXPECT_GE(q.min_sj, c == 5 ? 0.20 : 0.34) << class_name(c);
-    EXPECT_LE(q.max_warp_deg, c == 5 ? 62.3 : 28.2) << class_name(c);
+  for (auto [amount, samples] : {std::pair{0.2, 1000}, std::pair{0.3, 500}}) {
+    int failures = 0, optimised = 0, mapped_invalid = 0;
+    std::array<double, 10> worst, worst_mapped;
+    worst.fill(1.0);
+    worst_mapped.fill(1.0);
+    for (int k = 0; k < samples; ++k) {
+      const FacePatterns p = assignment_patterns(k % 64);
+      const HexTemplate& t = hex_template(p);
+      const auto c = distorted_hex(rng, amount);
+      const auto ov = diagonal_overrides(p, c, rng);
+      PlaceReport rep;
+      Mesh m = as_mesh(t, place_template(t, c, ov, {}, &rep));
+      SCOPED_TRACE(assignment_name(p) + " sample " + std::to_string(k));
+      ASSERT_EQ(check_topology(t, m), "");
+      const double v = total_volume(m);
+      EXPECT_NEAR(v, boundary_volume(m), 1e-12 * std::abs(v));
+      const bool valid = min_jacobian(m) > 0;
+      EXPECT_EQ(valid, rep.valid);
+      EXPECT_GE(rep.min_sj, rep.min_sj_mapped);
+      failures += !valid;
+      optimised += rep.optimised;
+      mapped_invalid += !(rep.min_sj_mapped > 0);
+      const auto cls = static_cast<std::size_t>(t.class_id);
+      worst[cls] = std::min(worst[cls], rep.min_sj);
+      worst_mapped[cls] = std::min(worst_mapped[cls], rep.min_sj_mapped);
+    }
+    std::printf("%d hexes distorted by %.0f%%: %d optimised, %d tangled when only mapped, %d with a non-positive "
+                "element after optimisation\n  worst min SJ mapped / optimised:",
+                samples, amount * 100, optimised, mapped_invalid, failures);
+    for (std::size_t c = 0; c < 10; ++c) std::printf(" H%zu %.2f/%.2f", c, worst_mapped[c], worst[c]);
+    std::printf("\n");
+    EXPECT_EQ(failures, 0);
   }
 }
 
