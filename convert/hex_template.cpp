@@ -251,7 +251,7 @@ std::vector<Vec3> place_template(const HexTemplate& t, std::span<const Vec3, 8> 
   if (opt.optimise && rep.min_sj < opt.skip_fraction * t.ref_min_sj && x.size() > kTemplateInterior) {
     std::vector<char> is_free(x.size(), 0);
     std::fill(is_free.begin() + kTemplateInterior, is_free.end(), 1);
-    const NodeCorners nc{t.node_corner_begin, t.node_corners};
+    const NodeCornersView nc(t.node_corner_begin, t.node_corners);
     rep.min_sj = improve_nodes_local(x, t.corners, nc, is_free, t.ref_min_sj, opt.focus, opt.max_sweeps);
     rep.optimised = true;
     if (!(rep.min_sj > 0)) {

@@ -80,7 +80,7 @@ namespace {
 // sweep only visits nodes whose terms fall below min(target, global minimum + focus), so the
 // work goes where the minimum is.
 template <class Value, class Grad>
-double local_sweeps(std::vector<Vec3>& x, const NodeCorners& nt, std::span<const char> is_free, double target,
+double local_sweeps(std::vector<Vec3>& x, NodeCornersView nt, std::span<const char> is_free, double target,
                     double focus, int max_sweeps, const Value& value, const Grad& grad_of) {
   constexpr double kSoft = 40;  // soft-min sharpness, in quality units
   auto global_min = [&] {
@@ -136,7 +136,7 @@ double local_sweeps(std::vector<Vec3>& x, const NodeCorners& nt, std::span<const
 
 }  // namespace
 
-double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corners, const NodeCorners& nc,
+double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corners, NodeCornersView nc,
                            std::span<const char> is_free, double target, double focus, int max_sweeps) {
   auto value = [&](std::int32_t j, std::span<const Vec3> p) { return corner_sj(corners[static_cast<std::size_t>(j)], p); };
   auto grad = [&](std::int32_t j, std::span<const Vec3> p, std::int32_t node) {

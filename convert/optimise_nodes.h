@@ -21,6 +21,11 @@ std::vector<CornerIds> element_corners(std::span<const ElementBlock> blocks);
 struct NodeCorners {
   std::vector<std::int32_t> begin, items;
 };
+struct NodeCornersView {
+  std::span<const std::int32_t> begin, items;
+  NodeCornersView(std::span<const std::int32_t> b, std::span<const std::int32_t> i) : begin(b), items(i) {}
+  NodeCornersView(const NodeCorners& nc) : begin(nc.begin), items(nc.items) {}  // NOLINT: implicit by design
+};
 NodeCorners node_corners(std::span<const CornerIds> corners, std::size_t num_nodes);
 
 double corner_sj(const CornerIds& c, std::span<const Vec3> x);
@@ -31,7 +36,7 @@ double min_corner_sj(std::span<const CornerIds> corners, std::span<const Vec3> x
 // soft minimum of its corners' scaled Jacobians; a move is kept only when it raises the true
 // minimum over those corners. So the global minimum never decreases, and a valid set stays valid
 // (an invalid one is untangled as far as the moves allow). Returns the final minimum.
-double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corners, const NodeCorners& nc,
+double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corners, NodeCornersView nc,
                            std::span<const char> is_free, double target, double focus, int max_sweeps);
 
 // What the reference optimisation balances against the scaled Jacobian: every term below is a
