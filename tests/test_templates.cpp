@@ -250,8 +250,8 @@ TEST(Templates, AllAssignmentsOnUnitCube) {
       EXPECT_EQ(iface.size(), 23u);
       EXPECT_TRUE(std::find(iface.begin(), iface.end(), fn[8]) == iface.end());
     }
-    if (t.class_id == 0 || t.class_id == 3 || t.class_id == 9) EXPECT_EQ(t.core_axis, -1);
-    else EXPECT_GE(t.core_axis, 0);
+    const bool coreless = t.class_id == 0 || t.class_id == 3 || t.class_id == 9;
+    EXPECT_EQ(t.core_axis < 0, coreless);
   }
 }
 
@@ -469,7 +469,9 @@ TEST(Templates, TrianglePatterns) {
       const double a = cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]).z / 2;
       EXPECT_GT(a, 0);  // same winding as the parent triangle
       area += a;
-      if (hub >= 0) EXPECT_TRUE(std::find(t.begin(), t.end(), hub) != t.end());
+      if (hub >= 0) {
+        EXPECT_TRUE(std::find(t.begin(), t.end(), hub) != t.end());
+      }
     }
     EXPECT_DOUBLE_EQ(area, 0.5);
   };
