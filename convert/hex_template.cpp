@@ -109,7 +109,7 @@ void optimise_reference(HexTemplate& t) {
   std::vector<char> is_free(t.ref_nodes.size(), 0);
   for (std::size_t i = kTemplateInterior; i < is_free.size(); ++i) is_free[i] = 1;
   ReferenceTargets tg;
-  if (t.class_id == 5) tg.warp_start_deg = 55;  // the double hoop cannot be flat (paper: 62 degrees)
+  if (t.class_id == 5) tg.warp_start_deg = 50;  // the double hoop cannot be flat (paper: 62 degrees)
   maximise_min_sj(t.ref_nodes, t.blocks, is_free, tg);
 }
 

@@ -44,10 +44,10 @@ double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corn
 struct ReferenceTargets {
   // Corner edge-length ratio term: ratio_weight * (shortest / longest edge at the corner);
   // keeps edges from collapsing (the scaled Jacobian alone is blind to edge lengths).
-  double ratio_weight = 4.0;
+  double ratio_weight = 1.6;
   // Quad warp term, for each diagonal split of each quad face with a free node:
   // warp_level - warp_slope * (angle_deg - warp_start_deg), so it binds only past warp_start_deg.
-  double warp_start_deg = 24, warp_slope = 0.02, warp_level = 0.5;
+  double warp_start_deg = 22, warp_slope = 0.02, warp_level = 0.5;
 };
 
 // Offline optimisation of a reference template: soft-min continuation with L-BFGS and a line
