@@ -18,6 +18,7 @@
 #include "convert/template_quality.h"
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
+#include "check/check_mesh.h"
 #include "io/mesh_io.h"
 #include "mesh/topology.h"
 #include "util/error.h"
@@ -327,6 +328,29 @@ TEST(Templates, DistortedHexesStayValidAndClosed) {
   }
 }
 
+// Paper's Table 3 levels (min SJ >= 0.34, H5 0.20; warp <= 28.2 deg, H5 62.3) on the unit cube.
+TEST(Templates, ReferenceQualityMeetsTable3) {
+  std::printf("class  hex prism tet | closed form: minSJ aspect warp | optimised: minSJ aspect warp\n");
+  for (int c = 0; c < 10; ++c) {
+    int rep = -1;
+    for (int i = 0; i < 64 && rep < 0; ++i)
+      if (template_class(assignment_patterns(i)) == c) rep = i;
+    const HexTemplate& t = hex_template(assignment_patterns(rep));
+    const auto q0 = element_set_quality(t.blocks, t.ref_nodes_initial);
+    const auto q = element_set_quality(t.blocks, t.ref_nodes);
+    std::printf("%-5s %4zu %5zu %3zu | %17.3f %6.2f %5.1f | %15.3f %6.2f %5.1f\n", class_name(c).c_str(), q.hexes,
+                q.prisms, q.tets, q0.min_sj, q0.max_aspect, q0.max_warp_deg, q.min_sj, q.max_aspect, q.max_warp_deg);
+    EXPECT_NEAR(q.min_sj, t.ref_min_sj, 1e-12);
+    if (c == 0 || c == 3 || c == 9) continue;
+    EXPECT_GE(q.min_sj, c == 5 ? 0.20 : 0.34) << class_name(c);
+    EXPECT_LE(q.max_warp_deg, c == 5 ? 62.3 : 28.2) << class_name(c);
+    // Edge-length ratio (the paper's 2.9 uses an aspect ratio it does not define).
+    EXPECT_LE(q.max_aspect, c == 5 ? 7.0 : 6.0) << class_name(c);
+    // Goal beyond Table 3: 0.40 for every standard class, 0.30 for H5.
+    EXPECT_GE(q.min_sj, c == 5 ? 0.30 : 0.40) << class_name(c);
+  }
+}
+
 // Two hexes sharing a face with the same pattern, each built on its own, for every positively
 // oriented labelling of both (24 x 24: every local face pairing and every realisable corner
 // correspondence), on distorted shared geometry: the shared nodes coincide bit for bit and the
@@ -449,6 +473,10 @@ TEST(Templates, NeighboursConformInEveryOrientation) {
           }
         }
         ASSERT_EQ(on_shared, 0u) << "a face on the shared face is not interior";
+        if (pairs % 8 == 0) {  // the project's checker as a second opinion, on a sample
+          const CheckReport cr = check_mesh(u2);
+          ASSERT_TRUE(cr.passed()) << format_check_report(cr);
+        }
         ++pairs;
       }
   EXPECT_EQ(pairs, 2 * 24 * 24);
@@ -519,11 +547,21 @@ TEST(Templates, CliWritesAllAssignments) {
     EXPECT_EQ(m.nodes.size(), t.ref_nodes.size());
     EXPECT_NEAR(total_volume(m), 1.0, 1e-9);
     EXPECT_GT(min_jacobian(m), 0);
+    const CheckReport r = check_mesh(m);
+    EXPECT_TRUE(r.passed()) << format_check_report(r);
   }
   std::ifstream table(dir + ".txt");
   const std::string text((std::istreambuf_iterator<char>(table)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("H5    TRTTRR    108    48    0   155"), std::string::npos) << text;
   EXPECT_EQ(std::system((std::string(HC_EXE) + " templates --format xyz > /dev/null 2>&1").c_str()) >> 8, 2);
+  // One file per class, each accepted by `hexconform check`.
+  const std::string cls = std::string(HC_TEST_TMP) + "/templates_classes";
+  std::filesystem::remove_all(cls);
+  ASSERT_EQ(std::system((std::string(HC_EXE) + " templates -o " + cls + " > /dev/null").c_str()), 0);
+  for (int c = 0; c < 10; ++c) {
+    const std::string f = cls + "/" + class_name(c) + ".vtu";
+    EXPECT_EQ(std::system((std::string(HC_EXE) + " check " + f + " > /dev/null").c_str()), 0) << f;
+  }
 }
 
 // A rotated, uniformly scaled cube needs no optimisation and keeps the reference quality.
