@@ -10,7 +10,7 @@ PACKAGES=(
   libtet1.5-dev tetgen                               # tetrahedralization (and the peer in benchmarks)
   libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libglfw3-dev libgl-dev libgl1-mesa-dri xvfb xauth  # viewer and its headless tests
+  libglfw3-dev libgl-dev libgl1-mesa-dri xvfb xauth zlib1g-dev  # viewer (PNG via zlib) and its headless tests
   python3 python3-meshio python3-numpy python3-matplotlib  # outside reader in tests, plots
   gmsh calculix-ccx                                  # outside reader/peer, FE solver
   clang libclang-rt-14-dev                           # fuzzers

@@ -2,7 +2,7 @@
 # The tests know where the CLI and the samples are through compile definitions.
 include(GoogleTest)
 set(HC_TEST_LIBS hexconform_core)
-foreach(lib hexconform_mesher hexconform_convert)
+foreach(lib hexconform_mesher hexconform_convert hexconform_viewer)
   if(TARGET ${lib})
     list(APPEND HC_TEST_LIBS ${lib})
   endif()
@@ -17,6 +17,9 @@ foreach(src ${HC_TEST_SOURCES})
     HC_EXE="$<TARGET_FILE:hexconform>"
     HC_SAMPLES="${PROJECT_SOURCE_DIR}/samples"
     HC_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  if(TARGET hexconform_viewer)
+    target_compile_definitions(${name} PRIVATE HEXCONFORM_HAVE_VIEWER=1)
+  endif()
   add_dependencies(${name} hexconform)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
