@@ -24,6 +24,12 @@ foreach(src ${HC_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+# The viewer's interactive test sends key presses to its window through Xlib.
+find_package(X11 QUIET)
+if(TARGET test_viewer AND TARGET hexconform_viewer AND X11_FOUND)
+  target_link_libraries(test_viewer PRIVATE X11::X11)
+  target_compile_definitions(test_viewer PRIVATE HC_HAVE_X11=1)
+endif()
 
 # Script tests (outside readers, CLI contracts) live in tests/scripts/*.cmake.inc, one per topic.
 file(GLOB HC_SCRIPT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*.cmake)

@@ -28,6 +28,14 @@
 #include "viewer/view_scene.h"
 #include "viewer/visible_faces.h"
 
+// Last: Xlib's macros (None, Bool, Status) would clash with the headers above.
+#ifdef HC_HAVE_X11
+#include <X11/Xlib.h>
+#include <X11/Xutil.h>
+#include <X11/keysym.h>
+#endif
+
+
 extern char** environ;
 
 using namespace hc;
@@ -374,6 +382,129 @@ TEST_F(Xvfb, ViewDirectionsAndPyramidsRender) {
     }
   }
 }
+
+#ifdef HC_HAVE_X11
+namespace {
+
+// Decodes the PNGs write_png makes (RGB, filter 0 on every row).
+RgbImage read_own_png(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  const std::vector<std::uint8_t> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto u32 = [&](std::size_t at) { return std::uint32_t(b[at]) << 24 | b[at + 1] << 16 | b[at + 2] << 8 | b[at + 3]; };
+  RgbImage img;
+  std::vector<std::uint8_t> z;
+  for (std::size_t at = 8; at + 12 <= b.size();) {
+    const std::uint32_t len = u32(at);
+    const std::string type(b.begin() + at + 4, b.begin() + at + 8);
+    if (type == "IHDR") img.width = int(u32(at + 8)), img.height = int(u32(at + 12));
+    if (type == "IDAT") z.insert(z.end(), b.begin() + at + 8, b.begin() + at + 8 + len);
+    at += 12 + len;
+  }
+  const std::size_t row = std::size_t(img.width) * 3;
+  std::vector<std::uint8_t> raw((row + 1) * img.height);
+  uLongf n = raw.size();
+  if (img.width <= 0 || uncompress(raw.data(), &n, z.data(), z.size()) != Z_OK || n != raw.size()) return {};
+  for (int y = 0; y < img.height; ++y) {
+    if (raw[y * (row + 1)] != 0) return {};
+    img.rgb.insert(img.rgb.end(), raw.begin() + y * (row + 1) + 1, raw.begin() + (y + 1) * (row + 1));
+  }
+  return img;
+}
+
+Window find_window(Display* d, Window w, const std::string& name) {
+  char* got = nullptr;
+  if (XFetchName(d, w, &got) && got) {
+    const bool match = name == got;
+    XFree(got);
+    if (match) return w;
+  }
+  Window root, parent, *kids = nullptr;
+  unsigned n = 0;
+  Window found = 0;
+  if (XQueryTree(d, w, &root, &parent, &kids, &n)) {
+    for (unsigned i = 0; i < n && !found; ++i) found = find_window(d, kids[i], name);
+    if (kids) XFree(kids);
+  }
+  return found;
+}
+
+void send_key(Display* d, Window w, KeySym sym) {
+  for (int type : {KeyPress, KeyRelease}) {
+    XKeyEvent ev{};
+    ev.type = type;
+    ev.display = d;
+    ev.window = w;
+    ev.root = DefaultRootWindow(d);
+    ev.time = CurrentTime;
+    ev.keycode = XKeysymToKeycode(d, sym);
+    ev.same_screen = True;
+    XSendEvent(d, w, True, type == KeyPress ? KeyPressMask : KeyReleaseMask, reinterpret_cast<XEvent*>(&ev));
+  }
+  XFlush(d);
+}
+
+}  // namespace
+
+// The window opens, answers keys (clip along x, colour by quality, save a screenshot) and closes
+// on Escape; the frame it saved shows the interior tets in their quality colour.
+TEST_F(Xvfb, InteractiveWindowAnswersKeys) {
+  const fs::path dir = kTmp / "viewer_interactive";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir);
+  const Mesh m = sample_block();
+  ViewOptions o;
+  o.width = 640;
+  o.height = 480;
+  o.title = "interactive-test";
+  std::string driver_error;
+  std::thread driver([&] {
+    Display* d = XOpenDisplay(nullptr);
+    if (!d) {
+      driver_error = "cannot open the display";
+      return;
+    }
+    Window w = 0;
+    for (int i = 0; i < 400 && !w; ++i) {
+      w = find_window(d, DefaultRootWindow(d), "hexconform view: interactive-test");
+      if (!w) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (!w) {
+      driver_error = "the viewer window never appeared";
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      send_key(d, w, XK_x);
+      send_key(d, w, XK_q);
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      send_key(d, w, XK_s);
+      for (int i = 0; i < 400 && !fs::exists("hexconform-view-1.png"); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      // Escape until the window is gone (the viewer may still be busy drawing).
+      for (int i = 0; i < 100 && find_window(d, DefaultRootWindow(d), "hexconform view: interactive-test"); ++i) {
+        send_key(d, w, XK_Escape);
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    }
+    XCloseDisplay(d);
+  });
+  int rc = -1;
+  try {
+    rc = view_mesh(m, o);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << e.what();
+  }
+  driver.join();
+  fs::current_path(cwd);
+  ASSERT_TRUE(driver_error.empty()) << driver_error;
+  EXPECT_EQ(rc, 0);
+  const RgbImage img = read_own_png(dir / "hexconform-view-1.png");
+  ASSERT_EQ(img.width, 640);
+  ASSERT_EQ(img.height, 480);
+  EXPECT_GT(count_like(img, quality_colour(0.38)), 500u);   // tets seen through the x clip
+  EXPECT_LT(count_like(img, type_colour(ElemType::Tet4)), 20u);  // and no longer in type colours
+}
+#endif
 
 #else
 TEST(Viewer, NotBuilt) { GTEST_SKIP() << "built without the viewer (GLFW or OpenGL not found)"; }

@@ -101,8 +101,8 @@ void draw_legend(const Overlay& o, const FrameStyle& st) {
       char buf[16];
       std::snprintf(buf, sizeof buf, "%.2g", t);
       const double ty = by + bh * (1 - t);
-      glRectd(x + bw, ty - 0.5 * s, x + bw + 2 * s, ty + 0.5 * s);
-      draw_text(buf, x + bw + 4 * s, ty - 3.5 * s, s);
+      glRectd(x + bw, ty - 0.5 * s, x + bw + 1.5 * s, ty + 0.5 * s);
+      draw_text(buf, x + bw + 5 * s, ty - 3.5 * s, s);
     }
     if (std::isfinite(o.threshold) && o.threshold > 0) {
       const double ty = by + bh * (1 - std::min(o.threshold, 1.0));
