@@ -364,6 +364,10 @@ TEST_F(Xvfb, ThresholdShowsOnlyPoorElements) {
   EXPECT_GT(count_like(img, type_colour(ElemType::Tet4)), 1000u);
   EXPECT_LT(count_like(img, type_colour(ElemType::Hex8)), 20u);
   EXPECT_LT(count_like(img, type_colour(ElemType::Prism6)), 20u);
+  // The rest of the mesh is a faint ghost around them: lighter than the background there.
+  const std::uint8_t* corner = img.pixel(img.width * 22 / 100, img.height / 2);
+  const std::uint8_t* outside = img.pixel(img.width / 20, img.height / 2);
+  EXPECT_GT(int(corner[0]) + corner[1] + corner[2], int(outside[0]) + outside[1] + outside[2] + 30);
 }
 
 TEST_F(Xvfb, ViewDirectionsAndPyramidsRender) {

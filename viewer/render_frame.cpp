@@ -176,6 +176,22 @@ void render_frame(const SceneArrays& s, const Camera& cam, double radius, const 
   glEnable(GL_POLYGON_OFFSET_FILL);
   glPolygonOffset(1.0f, 1.0f);
   glEnableClientState(GL_VERTEX_ARRAY);
+  if (!s.ghost_xyz.empty()) {
+    // Front faces only, translucent, drawn first without depth so that the kept elements sit on top.
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_LIGHTING);
+    glColor4f(0.85f, 0.87f, 0.9f, 0.22f);
+    glVertexPointer(3, GL_FLOAT, 0, s.ghost_xyz.data());
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(s.ghost_xyz.size() / 3));
+    glEnable(GL_LIGHTING);
+    glEnable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+  }
   glEnableClientState(GL_COLOR_ARRAY);
   if (!s.tri_xyz.empty()) {
     glEnableClientState(GL_NORMAL_ARRAY);

@@ -56,21 +56,38 @@ SceneArrays build_scene(const ViewData& d, const ElementFilter& f, ColourBy colo
     v.push_back(static_cast<float>(p.z));
   };
   auto put_rgb = [](std::vector<std::uint8_t>& v, const Rgb& c) { v.insert(v.end(), c.begin(), c.end()); };
-  for (const FaceUse& u : vis) {
+  // Corners of a visible face relative to the centre; returns the element's block.
+  auto corners = [&](const FaceUse& u, std::array<Vec3, 4>& p, const LocalFace*& lf) -> const ElementBlock& {
     // The block of a global id: block_start is sorted, and there are only a few blocks.
     const std::size_t b = std::upper_bound(d.block_start.begin(), d.block_start.end(), u.elem) - d.block_start.begin() - 1;
     const auto& blk = m.blocks[b];
     const auto nodes = blk.element(u.elem - d.block_start[b]);
-    const LocalFace& lf = element_table(blk.type).faces[u.local];
+    lf = &element_table(blk.type).faces[u.local];
+    for (int c = 0; c < lf->size; ++c) p[c] = m.nodes[nodes[lf->v[c]]] - d.centre;
+    return blk;
+  };
+  const int tris[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  if (f.below_quality) {
+    const std::vector<std::uint8_t> all(m.num_elements(), 1);
+    for (const FaceUse& u : visible_faces(d.faces, all)) {
+      std::array<Vec3, 4> p;
+      const LocalFace* lf = nullptr;
+      corners(u, p, lf);
+      for (int t = 0; t < lf->size - 2; ++t)
+        for (int k : tris[t]) put(s.ghost_xyz, p[k]);
+    }
+  }
+  for (const FaceUse& u : vis) {
     std::array<Vec3, 4> p;
-    for (int c = 0; c < lf.size; ++c) p[c] = m.nodes[nodes[lf.v[c]]] - d.centre;
+    const LocalFace* lfp = nullptr;
+    const ElementBlock& blk = corners(u, p, lfp);
+    const LocalFace& lf = *lfp;
     // Newell-style normal from the diagonals (a triangle's own normal when size is 3).
     const Vec3 n = normalized(lf.size == 4 ? cross(p[2] - p[0], p[3] - p[1]) : cross(p[1] - p[0], p[2] - p[0]));
     const Rgb c = colour == ColourBy::Type ? type_colour(blk.type) : quality_colour(d.quality[u.elem]);
     // Edges in a darker shade of the face colour, so that dense meshes keep their colours.
     const Rgb ce{static_cast<std::uint8_t>(c[0] * 0.35), static_cast<std::uint8_t>(c[1] * 0.35),
                  static_cast<std::uint8_t>(c[2] * 0.35)};
-    const int tris[2][3] = {{0, 1, 2}, {0, 2, 3}};
     for (int t = 0; t < lf.size - 2; ++t)
       for (int k : tris[t]) {
         put(s.tri_xyz, p[k]);

@@ -34,6 +34,9 @@ struct SceneArrays {
   std::vector<std::uint8_t> tri_rgb;       // 3 bytes per vertex
   std::vector<float> line_xyz;             // 2 vertices per element edge of a visible face
   std::vector<std::uint8_t> line_rgb;
+  // With a quality threshold: the whole mesh's boundary triangles, drawn as a faint ghost so that
+  // the poor elements are seen in place.
+  std::vector<float> ghost_xyz;
   std::size_t faces = 0;                   // visible faces
   std::size_t kept = 0;                    // kept elements
   std::array<std::size_t, kNumElemTypes> kept_count{};  // per type
