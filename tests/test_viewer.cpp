@@ -280,6 +280,31 @@ ViewOptions small(ViewOptions o = {}) {
   return o;
 }
 
+// Decodes the PNGs write_png makes (RGB, filter 0 on every row).
+RgbImage read_own_png(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  const std::vector<std::uint8_t> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto u32 = [&](std::size_t at) { return std::uint32_t(b[at]) << 24 | b[at + 1] << 16 | b[at + 2] << 8 | b[at + 3]; };
+  RgbImage img;
+  std::vector<std::uint8_t> z;
+  for (std::size_t at = 8; at + 12 <= b.size();) {
+    const std::uint32_t len = u32(at);
+    const std::string type(b.begin() + at + 4, b.begin() + at + 8);
+    if (type == "IHDR") img.width = int(u32(at + 8)), img.height = int(u32(at + 12));
+    if (type == "IDAT") z.insert(z.end(), b.begin() + at + 8, b.begin() + at + 8 + len);
+    at += 12 + len;
+  }
+  const std::size_t row = std::size_t(img.width) * 3;
+  std::vector<std::uint8_t> raw((row + 1) * img.height);
+  uLongf n = raw.size();
+  if (img.width <= 0 || uncompress(raw.data(), &n, z.data(), z.size()) != Z_OK || n != raw.size()) return {};
+  for (int y = 0; y < img.height; ++y) {
+    if (raw[y * (row + 1)] != 0) return {};
+    img.rgb.insert(img.rgb.end(), raw.begin() + y * (row + 1) + 1, raw.begin() + (y + 1) * (row + 1));
+  }
+  return img;
+}
+
 const fs::path kTmp = HC_TEST_TMP;
 
 }  // namespace
@@ -389,31 +414,6 @@ TEST_F(Xvfb, ViewDirectionsAndPyramidsRender) {
 
 #ifdef HC_HAVE_X11
 namespace {
-
-// Decodes the PNGs write_png makes (RGB, filter 0 on every row).
-RgbImage read_own_png(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  const std::vector<std::uint8_t> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto u32 = [&](std::size_t at) { return std::uint32_t(b[at]) << 24 | b[at + 1] << 16 | b[at + 2] << 8 | b[at + 3]; };
-  RgbImage img;
-  std::vector<std::uint8_t> z;
-  for (std::size_t at = 8; at + 12 <= b.size();) {
-    const std::uint32_t len = u32(at);
-    const std::string type(b.begin() + at + 4, b.begin() + at + 8);
-    if (type == "IHDR") img.width = int(u32(at + 8)), img.height = int(u32(at + 12));
-    if (type == "IDAT") z.insert(z.end(), b.begin() + at + 8, b.begin() + at + 8 + len);
-    at += 12 + len;
-  }
-  const std::size_t row = std::size_t(img.width) * 3;
-  std::vector<std::uint8_t> raw((row + 1) * img.height);
-  uLongf n = raw.size();
-  if (img.width <= 0 || uncompress(raw.data(), &n, z.data(), z.size()) != Z_OK || n != raw.size()) return {};
-  for (int y = 0; y < img.height; ++y) {
-    if (raw[y * (row + 1)] != 0) return {};
-    img.rgb.insert(img.rgb.end(), raw.begin() + y * (row + 1) + 1, raw.begin() + (y + 1) * (row + 1));
-  }
-  return img;
-}
 
 Window find_window(Display* d, Window w, const std::string& name) {
   char* got = nullptr;
