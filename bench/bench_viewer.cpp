@@ -2,6 +2,9 @@
 // scene rebuilt each time the clip moves. A block of N^3 hexes (N = 100: one million elements).
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+
+#include "viewer/view_mesh.h"
 #include "viewer/view_scene.h"
 
 using namespace hc;
@@ -43,6 +46,22 @@ void BM_RebuildClippedScene(benchmark::State& st) {
   st.counters["faces"] = double(faces);
 }
 BENCHMARK(BM_RebuildClippedScene)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
+
+// A whole screenshot (open, scene, offscreen render at 2x, PNG-ready pixels) under an X server:
+// DISPLAY=:N or xvfb-run -a build/bench_viewer --benchmark_filter=Screenshot.
+void BM_Screenshot(benchmark::State& st) {
+  if (!std::getenv("DISPLAY")) {
+    st.SkipWithError("no DISPLAY: run under xvfb-run -a");
+    return;
+  }
+  const Mesh m = hex_block(int(st.range(0)));
+  ViewOptions o;
+  o.clip = ClipAxis::X;
+  o.colour = ColourBy::Quality;
+  for (auto _ : st) benchmark::DoNotOptimize(render_image(m, o));
+  st.counters["elements"] = double(m.num_elements());
+}
+BENCHMARK(BM_Screenshot)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(2);
 }  // namespace
 
 BENCHMARK_MAIN();
