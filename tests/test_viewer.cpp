@@ -19,6 +19,7 @@
 #include <string>
 #include <thread>
 
+#include "io/mesh_io.h"
 #include "mesh/element_tables.h"
 #include "mesh/topology.h"
 #include "viewer/colour_map.h"
@@ -410,6 +411,51 @@ TEST_F(Xvfb, ViewDirectionsAndPyramidsRender) {
       EXPECT_GT(count_like(img, type_colour(ElemType::Pyramid5)), 100u) << int(v);
     }
   }
+}
+
+// ---- The CLI: hexconform view --------------------------------------------------------------------
+
+namespace {
+int run(const std::string& args) {
+  const int st = std::system((std::string(HC_EXE) + " " + args + " >/dev/null 2>&1").c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+}  // namespace
+
+TEST(ViewCli, BadUsageIsExit2) {
+  const fs::path mesh = kTmp / "viewer_cli_sample.vtu";
+  write_mesh(mesh, sample_block());
+  EXPECT_EQ(run("view " + (kTmp / "no_such_mesh.vtu").string()), 2);
+  EXPECT_EQ(run("view " + mesh.string() + " --clip w --screenshot x.png"), 2);
+  EXPECT_EQ(run("view " + mesh.string() + " --clip x:1.5 --screenshot x.png"), 2);
+  EXPECT_EQ(run("view " + mesh.string() + " --color pink --screenshot x.png"), 2);
+  EXPECT_EQ(run("view " + mesh.string() + " --view diagonal --screenshot x.png"), 2);
+  EXPECT_EQ(run("view " + mesh.string() + " --size 100 --screenshot x.png"), 2);
+  EXPECT_EQ(run("view " + mesh.string() + " --threshold abc --screenshot x.png"), 2);
+  EXPECT_FALSE(fs::exists("x.png"));
+}
+
+// The whole route a script takes: a mesh file in, a PNG out, pixels as asked.
+TEST_F(Xvfb, CliScreenshotOfAMeshFile) {
+  const fs::path mesh = kTmp / "viewer_cli_sample.msh";
+  write_mesh(mesh, sample_block());
+  const fs::path png = kTmp / "viewer_cli_clip.png";
+  fs::remove(png);
+  ASSERT_EQ(run("view " + mesh.string() + " --screenshot " + png.string() +
+                " --color type --clip y:0.5 --view iso --size 480x360 --no-overlay"), 0);
+  const RgbImage img = read_own_png(png);
+  ASSERT_EQ(img.width, 480);
+  ASSERT_EQ(img.height, 360);
+  EXPECT_GT(count_like(img, type_colour(ElemType::Tet4)), 1000u);
+  EXPECT_GT(count_like(img, type_colour(ElemType::Prism6)), 500u);
+  EXPECT_GT(count_like(img, type_colour(ElemType::Hex8)), 3000u);
+  const fs::path q = kTmp / "viewer_cli_quality.png";
+  ASSERT_EQ(run("view " + mesh.string() + " --screenshot " + q.string() +
+                " --color quality --view=-x --threshold 0.5 --size 480x360 --no-overlay"), 0);
+  const RgbImage qi = read_own_png(q);
+  ASSERT_EQ(qi.width, 480);
+  EXPECT_GT(count_like(qi, quality_colour(0.38)), 500u);
+  EXPECT_LT(count_like(qi, quality_colour(1.0)), 20u);
 }
 
 #ifdef HC_HAVE_X11

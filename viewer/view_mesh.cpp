@@ -28,8 +28,8 @@ struct GlfwSession {
     glfwSetErrorCallback(on_glfw_error);
     if (!glfwInit())
       throw Error(ErrorKind::BadInput, "cannot open a window: " + g_glfw_error, {},
-                  "the viewer needs an X display; set DISPLAY, or run headless under xvfb-run "
-                  "(e.g. xvfb-run -a hexconform view MESH --screenshot out.png)");
+                  "the viewer needs an X display: set DISPLAY, or run headless with "
+                  "xvfb-run -a hexconform view MESH --screenshot out.png");
   }
   ~GlfwSession() { glfwTerminate(); }
   GlfwSession(const GlfwSession&) = delete;
