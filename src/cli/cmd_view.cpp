@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -41,7 +42,7 @@ double parse_number(const std::string& s, const char* what) {
 
 ViewOptions to_options(const ViewArgs& a) {
   ViewOptions o;
-  o.title = a.mesh;
+  o.title = std::filesystem::path(a.mesh).filename().string();
   o.screenshot = a.screenshot;
   o.edges = !a.no_edges;
   o.overlay = !a.no_overlay;
