@@ -4,8 +4,10 @@
 
 #ifdef HEXCONFORM_HAVE_VIEWER
 
+#include <poll.h>
 #include <signal.h>
-#include <spawn.h>
+#include <fcntl.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -36,8 +38,6 @@
 #include <X11/keysym.h>
 #endif
 
-
-extern char** environ;
 
 using namespace hc;
 namespace fs = std::filesystem;
@@ -186,38 +186,58 @@ TEST(Png, EncodesWhatZlibDecodes) {
 
 namespace {
 
-// Starts Xvfb on a free display for the whole suite and points DISPLAY at it.
+// Starts a private Xvfb for the whole suite and points DISPLAY at it. Xvfb picks a free display
+// itself (-displayfd), so parallel test processes never share or race for one.
 class Xvfb : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    for (int n = 90; n < 140 && pid_ <= 0; ++n) {
-      if (fs::exists(fmt_lock(n)) || fs::exists("/tmp/.X11-unix/X" + std::to_string(n))) continue;
-      const std::string disp = ":" + std::to_string(n);
-      const char* argv[] = {"Xvfb", disp.c_str(), "-screen", "0", "1280x1024x24", "-nolisten", "tcp", nullptr};
-      pid_t pid = 0;
-      if (posix_spawnp(&pid, "Xvfb", nullptr, nullptr, const_cast<char* const*>(argv), environ) != 0) {
-        why_ = "Xvfb is not installed (apt-get install xvfb)";
-        return;
-      }
-      // Ready when its socket appears; gone when it exits (display taken meanwhile: try the next).
-      for (int i = 0; i < 100; ++i) {
-        if (fs::exists("/tmp/.X11-unix/X" + std::to_string(n))) {
-          pid_ = pid;
-          setenv("DISPLAY", disp.c_str(), 1);
-          setenv("LIBGL_ALWAYS_SOFTWARE", "1", 1);
-          std::this_thread::sleep_for(std::chrono::milliseconds(200));
-          return;
-        }
-        int st = 0;
-        if (waitpid(pid, &st, WNOHANG) == pid) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      }
-      if (pid_ <= 0) {
-        kill(pid, SIGTERM);
-        waitpid(pid, nullptr, 0);
-      }
+    int fd[2];
+    if (pipe(fd) != 0) {
+      why_ = "pipe() failed";
+      return;
     }
-    if (pid_ <= 0 && why_.empty()) why_ = "could not start Xvfb on any display :90..:139";
+    // fork/exec rather than posix_spawn: the child asks to die with this test process (even on a
+    // crash), and its output goes to /dev/null so that an Xvfb can never hold CTest's pipes open.
+    const std::string wfd = std::to_string(fd[1]);
+    const pid_t parent = getpid();
+    const pid_t pid = fork();
+    if (pid == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() != parent) _exit(127);
+      close(fd[0]);
+      const int devnull = open("/dev/null", O_RDWR);
+      dup2(devnull, 0), dup2(devnull, 1), dup2(devnull, 2);
+      execlp("Xvfb", "Xvfb", "-displayfd", wfd.c_str(), "-screen", "0", "1280x1024x24", "-nolisten", "tcp",
+             static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(fd[1]);
+    if (pid < 0) {
+      close(fd[0]);
+      why_ = "fork() failed";
+      return;
+    }
+    // Xvfb writes the display number and a newline once it accepts connections.
+    std::string num;
+    pollfd p{fd[0], POLLIN, 0};
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (num.find('\n') == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+      if (poll(&p, 1, 200) <= 0) continue;
+      char buf[16];
+      const ssize_t n = read(fd[0], buf, sizeof buf);
+      if (n <= 0) break;  // Xvfb exited
+      num.append(buf, std::size_t(n));
+    }
+    close(fd[0]);
+    if (num.find('\n') == std::string::npos) {
+      kill(pid, SIGTERM);
+      waitpid(pid, nullptr, 0);
+      why_ = "Xvfb did not start (is it installed? apt-get install xvfb)";
+      return;
+    }
+    pid_ = pid;
+    setenv("DISPLAY", (":" + num.substr(0, num.find('\n'))).c_str(), 1);
+    setenv("LIBGL_ALWAYS_SOFTWARE", "1", 1);
   }
   static void TearDownTestSuite() {
     if (pid_ > 0) {
@@ -229,7 +249,6 @@ class Xvfb : public ::testing::Test {
   void SetUp() override {
     if (pid_ <= 0) GTEST_SKIP() << "no X server for the screenshot tests: " << why_;
   }
-  static std::string fmt_lock(int n) { return "/tmp/.X" + std::to_string(n) + "-lock"; }
   static inline pid_t pid_ = 0;
   static inline std::string why_;
 };
@@ -496,62 +515,73 @@ void send_key(Display* d, Window w, KeySym sym) {
 }  // namespace
 
 // The window opens, answers keys (clip along x, colour by quality, save a screenshot) and closes
-// on Escape; the frame it saved shows the interior tets in their quality colour.
+// on Escape; the frame it saved shows the interior tets in their quality colour. The viewer runs in
+// a child process so that a window that never closes fails the test instead of hanging it.
 TEST_F(Xvfb, InteractiveWindowAnswersKeys) {
   const fs::path dir = kTmp / "viewer_interactive";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const fs::path cwd = fs::current_path();
-  fs::current_path(dir);
   const Mesh m = sample_block();
   ViewOptions o;
   o.width = 640;
   o.height = 480;
   o.title = "interactive-test";
-  std::string driver_error;
-  std::thread driver([&] {
-    Display* d = XOpenDisplay(nullptr);
-    if (!d) {
-      driver_error = "cannot open the display";
-      return;
+  const pid_t parent = getpid();
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(126);
+    int rc = 125;
+    try {
+      fs::current_path(dir);
+      rc = view_mesh(m, o);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "viewer: %s\n", e.what());
     }
-    Window w = 0;
-    for (int i = 0; i < 400 && !w; ++i) {
-      w = find_window(d, DefaultRootWindow(d), "hexconform view: interactive-test");
-      if (!w) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    if (!w) {
-      driver_error = "the viewer window never appeared";
-    } else {
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
-      send_key(d, w, XK_x);
-      send_key(d, w, XK_q);
-      std::this_thread::sleep_for(std::chrono::milliseconds(300));
-      send_key(d, w, XK_s);
-      for (int i = 0; i < 400 && !fs::exists("hexconform-view-1.png"); ++i)
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      // Escape until the window is gone (the viewer may still be busy drawing).
-      for (int i = 0; i < 100 && find_window(d, DefaultRootWindow(d), "hexconform view: interactive-test"); ++i) {
-        send_key(d, w, XK_Escape);
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      }
-    }
-    XCloseDisplay(d);
-  });
-  int rc = -1;
-  try {
-    rc = view_mesh(m, o);
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << e.what();
+    _exit(rc);
   }
-  driver.join();
-  fs::current_path(cwd);
-  ASSERT_TRUE(driver_error.empty()) << driver_error;
-  EXPECT_EQ(rc, 0);
+  const char* name = "hexconform view: interactive-test";
+  Display* d = XOpenDisplay(nullptr);
+  ASSERT_NE(d, nullptr);
+  Window w = 0;
+  for (int i = 0; i < 600 && !w; ++i) {
+    w = find_window(d, DefaultRootWindow(d), name);
+    if (!w) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_NE(w, Window(0)) << "the viewer window never appeared";
+  if (w) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    send_key(d, w, XK_x);
+    send_key(d, w, XK_q);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    send_key(d, w, XK_s);
+    for (int i = 0; i < 600 && !fs::exists(dir / "hexconform-view-1.png"); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    // Escape until the window is gone (the viewer may still be busy drawing).
+    for (int i = 0; i < 100 && find_window(d, DefaultRootWindow(d), name); ++i) {
+      send_key(d, w, XK_Escape);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  XCloseDisplay(d);
+  int status = 0;
+  pid_t done = 0;
+  for (int i = 0; i < 300 && done == 0; ++i) {
+    done = waitpid(child, &status, WNOHANG);
+    if (done == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (done == 0) {
+    kill(child, SIGKILL);
+    waitpid(child, &status, 0);
+    FAIL() << "the viewer did not close on Escape";
+  }
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
   const RgbImage img = read_own_png(dir / "hexconform-view-1.png");
   ASSERT_EQ(img.width, 640);
   ASSERT_EQ(img.height, 480);
-  EXPECT_GT(count_like(img, quality_colour(0.38)), 500u);   // tets seen through the x clip
+  EXPECT_GT(count_like(img, quality_colour(0.38)), 500u);        // tets seen through the x clip
   EXPECT_LT(count_like(img, type_colour(ElemType::Tet4)), 20u);  // and no longer in type colours
 }
 #endif
