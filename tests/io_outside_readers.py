@@ -30,6 +30,7 @@ expected = {
     ".vtu": list(per_type_nodes),
     ".vtk": list(per_type_nodes),
     ".inp": [t for t in per_type_nodes if t != "pyramid"],
+    ".mesh": ["tetra", "pyramid", "wedge", "hexahedron"],
 }
 # Corner triples (corner, three neighbours) whose triple product is positive, in meshio order.
 corner = {
@@ -80,7 +81,8 @@ for ext, types in expected.items():
     print(f"{path}: {len(m.points)} points, " + ", ".join(f"{t} {len(v)}" for t, v in sorted(got.items())))
 
 # The same cells, node by node, through the three readers of the same mesh (the .inp holds a
-# mesh without pyramids, checked by the geometric tests above).
+# mesh without pyramids, the .mesh one without quadratic elements: both checked by the geometric
+# tests above).
 for t in per_type_nodes:
     ref = cells_by_file[".vtu"].get(t)
     for ext in (".msh", ".vtk"):

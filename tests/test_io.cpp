@@ -399,7 +399,6 @@ TEST(OutsideReaders, WriteFiles) {
   const fs::path dir = tmp("outside");
   fs::create_directories(dir);
   for (const auto& fc : kFormats) {
-    if (fc.f == MeshFormat::Medit) continue;
     const Mesh m = iotest::every_type_mesh(types_for(fc.f));
     write_mesh(dir / (std::string("every_type") + fc.ext), m);
   }
