@@ -78,7 +78,7 @@ int info_surface(const std::string& file, bool as_json) {
 }
 
 int info_volume(const std::string& file, bool as_json) {
-  const auto fmt_kind = hc::format_from_path(file);
+  const auto fmt_kind = hc::detect_format(file);
   const hc::Mesh m = hc::read_mesh(file);
   const auto box = hc::bounding_box(m.nodes);
   std::map<std::string, std::size_t> by_type;

@@ -1,6 +1,10 @@
 // Dispatch by file extension to the per-format readers and writers (formats.h).
 #include "io/mesh_io.h"
 
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+
 #include <fmt/format.h>
 
 #include "io/abaqus.h"
@@ -35,6 +39,20 @@ const char* to_string(MeshFormat f) {
     case MeshFormat::Stl: return "STL";
   }
   return "?";
+}
+
+MeshFormat detect_format(const std::filesystem::path& p) {
+  const MeshFormat f = format_from_path(p);
+  if (f != MeshFormat::Msh41) return f;
+  std::ifstream in(p, std::ios::binary);
+  std::string head(256, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+  const auto at = head.find("$MeshFormat");
+  if (at == std::string::npos) return f;
+  std::size_t v = at + 11;
+  while (v < head.size() && std::isspace(static_cast<unsigned char>(head[v]))) ++v;
+  return head.compare(v, 2, "2.") == 0 || head.compare(v, 2, "2 ") == 0 ? MeshFormat::Msh22 : MeshFormat::Msh41;
 }
 
 bool format_supports(MeshFormat f, ElemType t) {

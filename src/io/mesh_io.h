@@ -20,6 +20,9 @@ enum class MeshFormat { Msh41, Msh22, Vtu, VtkLegacy, Abaqus, Medit, Stl };
 // From the extension (case-insensitive); throws BadInput for an unknown one. .msh means 4.1 for writing.
 MeshFormat format_from_path(const std::filesystem::path& p);
 const char* to_string(MeshFormat f);
+// The format of an existing file: the extension, refined by content where one extension covers
+// several (a .msh file's $MeshFormat version: Msh22 or Msh41). Throws BadInput like format_from_path.
+MeshFormat detect_format(const std::filesystem::path& p);
 
 Mesh read_mesh(const std::filesystem::path& p);
 void write_mesh(const std::filesystem::path& p, const Mesh& m);

@@ -51,6 +51,9 @@ foreach(out g41.msh g22.msh g.vtk)
   if(NOT out STREQUAL "g.vtk")
     string(APPEND match ";regions +4")
   endif()
+  if(out STREQUAL "g22.msh")
+    string(APPEND match ";Gmsh MSH 2.2")
+  endif()
   add_test(NAME io_info_reads_gmsh_${out} COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:hexconform>
            -DFILE=${HC_IO_TMP}/gmsh_${out}/${out} -DRC=0 "-DMATCH=${match}" -P ${CMAKE_CURRENT_SOURCE_DIR}/io_cli_check.cmake)
   set_tests_properties(io_info_reads_gmsh_${out} PROPERTIES FIXTURES_REQUIRED io_gmsh_${out})
@@ -81,3 +84,26 @@ foreach(bad empty.stl truncated.stl garbage.stl nan.stl missing_node.msh mesh.xy
            -P ${CMAKE_CURRENT_SOURCE_DIR}/io_cli_check.cmake)
   set_tests_properties(io_info_bad_${bad} PROPERTIES FIXTURES_REQUIRED io_outside)
 endforeach()
+
+# CalculiX parses our .inp (C3D20 continuation lines, sets of sets) and finds every element's
+# Jacobian positive: a minimal deck around it (all nodes held in x and y, pushed in z).
+find_program(HC_CCX ccx REQUIRED)
+set(HC_IO_CCX_DIR ${CMAKE_CURRENT_BINARY_DIR}/tmp/ccx)
+file(MAKE_DIRECTORY ${HC_IO_CCX_DIR})
+file(WRITE ${HC_IO_CCX_DIR}/deck.inp
+"*INCLUDE, INPUT=${HC_IO_TMP}/outside/every_type.inp
+*MATERIAL, NAME=STEEL
+*ELASTIC
+210000., 0.3
+*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL
+*STEP
+*STATIC
+*BOUNDARY
+NALL, 1, 2, 0.
+*CLOAD
+NALL, 3, 1.
+*END STEP
+")
+add_test(NAME io_calculix_runs_our_inp COMMAND ${HC_CCX} deck WORKING_DIRECTORY ${HC_IO_CCX_DIR})
+set_tests_properties(io_calculix_runs_our_inp PROPERTIES FIXTURES_REQUIRED io_outside TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "Job finished" FAIL_REGULAR_EXPRESSION "ERROR|nonpositive")
