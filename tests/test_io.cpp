@@ -2,6 +2,7 @@
 // orientation after each writer, the STL reader on the samples and on broken inputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -166,6 +167,17 @@ TEST(MeshIo, AbaqusReaderTakesForeignDecks) {
   EXPECT_EQ(m.blocks[0].conn, (std::vector<std::int32_t>{1, 4, 2, 3, 0, 1, 2, 3}));
 }
 
+TEST(MeshIo, AbaqusRegionSetsOnElementLines) {
+  const auto p = tmp("elset_on_element.inp");
+  write_text(p,
+             "*NODE\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 0, 0, 1\n5, 1, 1, 1\n"
+             "*ELEMENT, TYPE=C3D4, ELSET=REGION_7\n1, 1, 2, 3, 4\n*element, type=c3d4\n2, 2, 5, 3, 4\n"
+             "*ELSET, ELSET=REGION_2, GENERATE\n2, 2, 1\n");
+  const Mesh m = read_mesh(p);
+  ASSERT_EQ(m.num_elements(), 2u);
+  EXPECT_EQ(m.blocks[0].region, (std::vector<std::int32_t>{7, 2}));
+}
+
 TEST(MeshIo, Msh22IsRead) {
   const auto p = tmp("old.msh");
   write_text(p,
@@ -267,6 +279,13 @@ Surface unit_cube_surface() {
     s.triangles.push_back({f[0], f[1], f[2]});
     s.triangles.push_back({f[0], f[2], f[3]});
   }
+  return s;
+}
+// The cube with its faces split into two named solids (interleaved).
+Surface unit_cube_surface_for_solids() {
+  Surface s = unit_cube_surface();
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) s.solid.push_back((t / 2) % 2 == 0 ? 0 : 1);
+  s.solid_names = {"even faces", "odd faces"};
   return s;
 }
 }  // namespace
@@ -475,4 +494,16 @@ TEST(MeshIo, DamagedFilesOnlyThrowBadInput) {
   }
   EXPECT_GT(refused, 1000u);
   EXPECT_GT(accepted, 10u);  // flipped digits often leave a valid file
+}
+
+TEST(StlIo, MultiSolidAsciiRoundTrip) {
+  Surface s = unit_cube_surface_for_solids();
+  const auto p = tmp("solids_rt.stl");
+  write_stl(p, s, true);
+  const Surface back = read_stl(p);
+  EXPECT_EQ(back.solid_names, s.solid_names);
+  ASSERT_EQ(back.solid.size(), s.triangles.size());
+  // Triangles come back grouped by solid, each solid's triangles in order.
+  EXPECT_EQ(std::count(back.solid.begin(), back.solid.end(), 1), 6);
+  EXPECT_TRUE(std::is_sorted(back.solid.begin(), back.solid.end()));
 }

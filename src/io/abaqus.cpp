@@ -262,6 +262,7 @@ Mesh read_abaqus_text(std::string_view data, const std::string& name) {
         if (pending_need == 0) {
           if (f.empty()) break;
           raw.push_back({etype, num(f[0], "element id"), raw_conn.size(), lineno});
+          if (!elset_name.empty()) region_sets[elset_name].push_back(raw.back().id);
           pending_need = nodes_per_element(etype);
           k = 1;
         }
