@@ -15,4 +15,6 @@ add_library(hexconform_core STATIC
   io/medit.cpp
 )
 target_include_directories(hexconform_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+find_package(ZLIB REQUIRED)  # compressed .vtu input
 target_link_libraries(hexconform_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)
+target_link_libraries(hexconform_core PRIVATE ZLIB::ZLIB)

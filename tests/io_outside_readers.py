@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Outside reader check: meshio (Debian python3-meshio) reads the .msh, .vtu, .vtk and .inp files
 that test_io's OutsideReaders.WriteFiles wrote, and must find the same points and cells in each;
-then meshio writes the mesh as ASCII .vtu, MSH 2.2 and Medit, and `hexconform info --json` must read
+then meshio writes the mesh as .vtu (ASCII, binary, zlib-compressed), MSH 2.2 and Medit, and `hexconform info --json` must read
 those back with every element.
 
 meshio converts every format to its own node order (VTK's, with Gmsh's wedge), so equal cells
@@ -98,6 +98,8 @@ ours = {"tetra": "tet4", "pyramid": "pyramid5", "wedge": "prism6", "hexahedron":
 m = meshio.read(os.path.join(d, "every_type.vtu"))
 linear = meshio.Mesh(m.points, [c for c in m.cells if c.type in ("tetra", "pyramid", "wedge", "hexahedron")])
 for name, mesh, kw in [("meshio_ascii.vtu", m, dict(binary=False)),
+                       ("meshio_binary_zlib.vtu", m, dict(binary=True)),
+                       ("meshio_binary.vtu", m, dict(binary=True, compression=None)),
                        ("meshio_22.msh", m, dict(file_format="gmsh22", binary=False)),
                        ("meshio.mesh", linear, {})]:
     path = os.path.join(out_dir, name)

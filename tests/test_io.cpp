@@ -178,6 +178,72 @@ TEST(MeshIo, AbaqusRegionSetsOnElementLines) {
   EXPECT_EQ(m.blocks[0].region, (std::vector<std::int32_t>{7, 2}));
 }
 
+namespace {
+std::string base64(const std::string& b) {
+  static const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string o;
+  for (std::size_t i = 0; i < b.size(); i += 3) {
+    unsigned v = static_cast<unsigned char>(b[i]) << 16;
+    if (i + 1 < b.size()) v |= static_cast<unsigned char>(b[i + 1]) << 8;
+    if (i + 2 < b.size()) v |= static_cast<unsigned char>(b[i + 2]);
+    o += a[(v >> 18) & 63];
+    o += a[(v >> 12) & 63];
+    o += i + 1 < b.size() ? a[(v >> 6) & 63] : '=';
+    o += i + 2 < b.size() ? a[v & 63] : '=';
+  }
+  return o;
+}
+template <class T>
+std::string bytes_of(const std::vector<T>& v) {
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+// One tet and one pyramid as a binary .vtu: base64 inline (size and data as separate chunks, as
+// VTK writes) or raw appended (as ParaView writes).
+std::string binary_vtu(bool appended) {
+  const std::vector<double> pts = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 0, 0.5, 0.5, -1};
+  const std::vector<std::int64_t> conn = {0, 1, 2, 3, 0, 2, 4, 1, 5};  // pyramid base wound for apex below
+  const std::vector<std::int64_t> off = {4, 9};
+  const std::vector<std::uint8_t> types = {10, 14};
+  const std::vector<std::int32_t> region = {3, 8};
+  const std::vector<std::string> arrays = {bytes_of(pts), bytes_of(conn), bytes_of(off), bytes_of(types), bytes_of(region)};
+  std::string appended_data;
+  std::vector<std::string> body;
+  for (const auto& a : arrays) {
+    const std::uint32_t n = static_cast<std::uint32_t>(a.size());
+    const std::string head(reinterpret_cast<const char*>(&n), 4);
+    if (appended) {
+      body.push_back(fmt::format("format=\"appended\" offset=\"{}\"/>", appended_data.size()));
+      appended_data += head + a;
+    } else {
+      body.push_back("format=\"binary\">\n" + base64(head) + base64(a) + "\n</DataArray>");
+    }
+  }
+  std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+                  "<UnstructuredGrid>\n<Piece NumberOfPoints=\"6\" NumberOfCells=\"2\">\n<Points>\n"
+                  "<DataArray type=\"Float64\" NumberOfComponents=\"3\" " + body[0] + "\n</Points>\n<Cells>\n"
+                  "<DataArray type=\"Int64\" Name=\"connectivity\" " + body[1] + "\n"
+                  "<DataArray type=\"Int64\" Name=\"offsets\" " + body[2] + "\n"
+                  "<DataArray type=\"UInt8\" Name=\"types\" " + body[3] + "\n</Cells>\n<CellData>\n"
+                  "<DataArray type=\"Int32\" Name=\"region\" " + body[4] + "\n</CellData>\n</Piece>\n</UnstructuredGrid>\n";
+  if (appended) s += "<AppendedData encoding=\"raw\">\n_" + appended_data + "\n</AppendedData>\n";
+  return s + "</VTKFile>\n";
+}
+}  // namespace
+
+TEST(MeshIo, BinaryAndAppendedVtuAreRead) {
+  for (bool appended : {false, true}) {
+    const Mesh m = read_mesh_from_memory(binary_vtu(appended), MeshFormat::Vtu, "binary.vtu");
+    ASSERT_EQ(m.nodes.size(), 6u);
+    ASSERT_EQ(m.blocks.size(), 2u);
+    EXPECT_EQ(m.blocks[0].type, ElemType::Tet4);
+    EXPECT_EQ(m.blocks[1].type, ElemType::Pyramid5);
+    EXPECT_EQ(m.blocks[1].conn, (std::vector<std::int32_t>{0, 2, 4, 1, 5}));
+    EXPECT_EQ(m.blocks[1].region, (std::vector<std::int32_t>{8}));
+    EXPECT_DOUBLE_EQ(m.nodes[5].z, -1);
+    expect_well_formed(m, appended ? "appended vtu" : "binary vtu");
+  }
+}
+
 TEST(MeshIo, Msh22IsRead) {
   const auto p = tmp("old.msh");
   write_text(p,
@@ -469,6 +535,16 @@ TEST(MeshIo, DamagedFilesOnlyThrowBadInput) {
     write_mesh(p, iotest::every_type_mesh(types_for(fc.f)));
     const std::string good = read_text(p);
     const auto read = [&](const std::string& d) { read_mesh_from_memory(d, fc.f, "damaged"); };
+    for (std::size_t cut = 0; cut < good.size(); cut += 1 + good.size() / 300) attempt(good.substr(0, cut), read);
+    for (int k = 0; k < 600; ++k) {
+      std::string d = good;
+      for (int j = 0, n = 1 + static_cast<int>(rnd() % 4); j < n; ++j) d[rnd() % d.size()] = noise[rnd() % (sizeof noise - 1)];
+      attempt(d, read);
+    }
+  }
+  for (bool appended : {false, true}) {
+    const std::string good = binary_vtu(appended);
+    const auto read = [&](const std::string& d) { read_mesh_from_memory(d, MeshFormat::Vtu, "damaged"); };
     for (std::size_t cut = 0; cut < good.size(); cut += 1 + good.size() / 300) attempt(good.substr(0, cut), read);
     for (int k = 0; k < 600; ++k) {
       std::string d = good;

@@ -1,7 +1,12 @@
-// VTK unstructured grids: XML .vtu (ASCII DataArrays) and legacy .vtk (ASCII, 4.2 layout written,
-// 4.2 and 5.1 read). Region ids travel as the cell data array "region".
+// VTK unstructured grids: XML .vtu (written with ASCII DataArrays; read ASCII, base64 binary and
+// raw appended, optionally zlib-compressed) and legacy .vtk (ASCII, 4.2 layout written, 4.2 and 5.1
+// read). Region ids travel as the cell data array "region".
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <optional>
+
+#include <zlib.h>
 
 #include <fmt/format.h>
 
@@ -173,9 +178,8 @@ std::vector<DataArray> data_arrays(const XmlScanner& x, std::size_t from, std::s
       p = t->end;
     }
     const auto fmt_attr = t->attr("format");
-    if (fmt_attr && *fmt_attr != "ascii")
-      x.fail(t->begin, fmt::format("DataArray format '{}' is not supported", show(*fmt_attr)),
-             "hexconform reads ASCII .vtu; convert with meshio-convert --ascii or write legacy .vtk");
+    if (fmt_attr && *fmt_attr != "ascii" && *fmt_attr != "binary" && *fmt_attr != "appended")
+      x.fail(t->begin, fmt::format("DataArray format '{}' is not supported", show(*fmt_attr)));
     out.push_back(a);
   }
   return out;
@@ -190,8 +194,208 @@ std::vector<T> parse_values(const XmlScanner& x, const DataArray& a, std::size_t
   return v;
 }
 
-std::vector<std::int64_t> ints(const XmlScanner& x, const DataArray& a, std::size_t expected) {
-  return parse_values<std::int64_t>(x, a, expected, [](TextReader& r) { return r.integer("integer value"); });
+// How binary DataArrays are stored: header integer size, zlib compression, the appended block.
+struct Encoding {
+  std::size_t header_bytes = 4;  // header_type UInt32 (VTK's default) or UInt64
+  bool zlib = false;
+  std::string_view appended;     // the bytes after '_' in <AppendedData>, if any
+  bool appended_base64 = false;
+  std::size_t appended_at = 0;   // file offset of appended, for messages
+};
+
+int b64(char c) {
+  if (c >= 'A' && c <= 'Z') return c - 'A';
+  if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+  if (c >= '0' && c <= '9') return c - '0' + 52;
+  if (c == '+') return 62;
+  if (c == '/') return 63;
+  return -1;
+}
+
+// Decodes base64 text (whitespace ignored) from chars[pos..) until `bytes` bytes are out or a
+// padded group ends; pos is left after the last group used. False on a bad character or too few.
+bool b64_decode(std::string_view chars, std::size_t& pos, std::size_t bytes, std::string& out) {
+  out.clear();
+  int group[4];
+  int n = 0;
+  while (out.size() < bytes && pos < chars.size()) {
+    const char c = chars[pos++];
+    if (c == ' ' || c == '\n' || c == '\r' || c == '\t') continue;
+    if (c == '=') {
+      group[n++] = 0;
+      if (n < 4) continue;
+      // Padded group: 1 or 2 bytes.
+      const std::size_t keep = chars[pos - 2] == '=' ? 1 : 2;
+      const unsigned v = (unsigned(group[0]) << 18) | (unsigned(group[1]) << 12) | (unsigned(group[2]) << 6) | unsigned(group[3]);
+      out.push_back(static_cast<char>(v >> 16));
+      if (keep == 2) out.push_back(static_cast<char>((v >> 8) & 0xff));
+      n = 0;
+      break;
+    }
+    const int d = b64(c);
+    if (d < 0) return false;
+    group[n++] = d;
+    if (n == 4) {
+      const unsigned v = (unsigned(group[0]) << 18) | (unsigned(group[1]) << 12) | (unsigned(group[2]) << 6) | unsigned(group[3]);
+      out.push_back(static_cast<char>(v >> 16));
+      out.push_back(static_cast<char>((v >> 8) & 0xff));
+      out.push_back(static_cast<char>(v & 0xff));
+      n = 0;
+    }
+  }
+  if (out.size() < bytes) return false;
+  out.resize(bytes);
+  return true;
+}
+
+std::uint64_t read_uint(const char* p, std::size_t bytes) {
+  if (bytes == 8) {
+    std::uint64_t v;
+    std::memcpy(&v, p, 8);
+    return v;
+  }
+  std::uint32_t v;
+  std::memcpy(&v, p, 4);
+  return v;
+}
+
+std::size_t scalar_bytes(std::string_view type) {
+  if (type == "Int8" || type == "UInt8") return 1;
+  if (type == "Int16" || type == "UInt16") return 2;
+  if (type == "Int32" || type == "UInt32" || type == "Float32") return 4;
+  if (type == "Int64" || type == "UInt64" || type == "Float64") return 8;
+  return 0;
+}
+
+double scalar_at(const char* p, std::string_view type) {
+  auto get = [p](auto v) {
+    std::memcpy(&v, p, sizeof v);
+    return static_cast<double>(v);
+  };
+  if (type == "Int8") return get(std::int8_t{});
+  if (type == "UInt8") return get(std::uint8_t{});
+  if (type == "Int16") return get(std::int16_t{});
+  if (type == "UInt16") return get(std::uint16_t{});
+  if (type == "Int32") return get(std::int32_t{});
+  if (type == "UInt32") return get(std::uint32_t{});
+  if (type == "Int64") return get(std::int64_t{});
+  if (type == "UInt64") return get(std::uint64_t{});
+  if (type == "Float32") return get(float{});
+  return get(double{});
+}
+
+// The raw bytes of a binary (base64 inline) or appended DataArray, inflated when compressed.
+std::string binary_bytes(const XmlScanner& x, const DataArray& a, const Encoding& enc) {
+  const bool appended = a.tag.attr("format") == std::optional<std::string_view>("appended");
+  const std::size_t hs = enc.header_bytes;
+  auto bad = [&](const std::string& what) -> std::string {
+    x.fail(a.tag.begin, fmt::format("binary DataArray: {}", what), "the file is truncated or garbled");
+  };
+  // A byte source: raw appended bytes, or base64 text (inline or appended) decoded on demand.
+  std::string_view chars;
+  bool raw = false;
+  if (appended) {
+    std::int64_t off = -1;
+    if (auto o = a.tag.attr("offset")) parse_int(*o, off);
+    if (off < 0 || static_cast<std::size_t>(off) > enc.appended.size()) bad("missing or bad offset");
+    chars = enc.appended.substr(static_cast<std::size_t>(off));
+    raw = !enc.appended_base64;
+  } else {
+    chars = x.data().substr(a.content_begin, a.content_end - a.content_begin);
+  }
+  std::size_t pos = 0;
+  std::string tmp;
+  // Next n bytes of the stream; base64 header and data are encoded as separate chunks.
+  auto take = [&](std::size_t n, bool) -> std::string {
+    if (raw) {
+      if (chars.size() - pos < n) bad("data runs past the end of the file");
+      std::string r(chars.substr(pos, n));
+      pos += n;
+      return r;
+    }
+    if (!b64_decode(chars, pos, n, tmp)) bad("bad or short base64 data");
+    return tmp;
+  };
+  if (!enc.zlib) {
+    const std::uint64_t n = read_uint(take(hs, true).data(), hs);
+    if (n > x.data().size() * 2 + 64) bad(fmt::format("claims {} bytes", n));
+    if (!raw) {
+      // VTK encodes the size and the data as two base64 chunks (the first one padded); meshio
+      // encodes them as one.
+      std::size_t s0 = 0;
+      while (s0 < chars.size() && (chars[s0] == ' ' || chars[s0] == '\n' || chars[s0] == '\r' || chars[s0] == '\t')) ++s0;
+      const std::size_t hchars = 4 * ((hs + 2) / 3);
+      if (s0 + hchars > chars.size() || chars[s0 + hchars - 1] != '=') {
+        pos = s0;
+        return take(static_cast<std::size_t>(hs + n), true).substr(hs);
+      }
+    }
+    return take(static_cast<std::size_t>(n), true);
+  }
+  const std::string h0 = take(3 * hs, true);
+  const std::uint64_t nb = read_uint(h0.data(), hs), bs = read_uint(h0.data() + hs, hs),
+                      last = read_uint(h0.data() + 2 * hs, hs);
+  if (nb > x.data().size() || bs > (1ull << 31) || last > bs) bad("bad compression header");
+  // With base64, the header (3 + nb sizes) is one chunk: decode it again whole.
+  std::vector<std::uint64_t> csize(static_cast<std::size_t>(nb));
+  if (!raw) {
+    pos = 0;
+    const std::string h = take(static_cast<std::size_t>((3 + nb) * hs), true);
+    for (std::size_t i = 0; i < nb; ++i) csize[i] = read_uint(h.data() + (3 + i) * hs, hs);
+  } else {
+    const std::string h = take(static_cast<std::size_t>(nb * hs), true);
+    for (std::size_t i = 0; i < nb; ++i) csize[i] = read_uint(h.data() + i * hs, hs);
+  }
+  std::uint64_t total_c = 0;
+  for (auto c : csize) {
+    if (c > x.data().size()) bad("compressed block larger than the file");
+    total_c += c;
+  }
+  const std::string comp = take(static_cast<std::size_t>(total_c), true);
+  std::string out;
+  std::size_t cpos = 0;
+  for (std::size_t i = 0; i < nb; ++i) {
+    const std::uint64_t want = (i + 1 == nb && last) ? last : bs;
+    const std::size_t at = out.size();
+    out.resize(at + static_cast<std::size_t>(want));
+    uLongf got = static_cast<uLongf>(want);
+    if (uncompress(reinterpret_cast<Bytef*>(out.data() + at), &got, reinterpret_cast<const Bytef*>(comp.data() + cpos),
+                   static_cast<uLong>(csize[i])) != Z_OK || got != want)
+      bad("a zlib block does not inflate");
+    cpos += static_cast<std::size_t>(csize[i]);
+  }
+  return out;
+}
+
+// Values of any DataArray as doubles (ASCII parsed, binary decoded).
+std::vector<double> values(const XmlScanner& x, const DataArray& a, const Encoding& enc, std::size_t expected) {
+  const auto f = a.tag.attr("format");
+  if (!f || *f == "ascii")
+    return parse_values<double>(x, a, expected, [](TextReader& r) { return r.real("value"); });
+  const auto type = a.tag.attr("type").value_or("");
+  const std::size_t sb = scalar_bytes(type);
+  if (!sb) x.fail(a.tag.begin, fmt::format("DataArray type '{}' is not supported", show(type)));
+  const std::string bytes = binary_bytes(x, a, enc);
+  if (bytes.size() % sb) x.fail(a.tag.begin, "binary DataArray size is not a whole number of values");
+  std::vector<double> v(bytes.size() / sb);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    v[i] = scalar_at(bytes.data() + i * sb, type);
+    if (!std::isfinite(v[i])) x.fail(a.tag.begin, "non-finite value in a DataArray", "NaN or infinite coordinates");
+  }
+  return v;
+}
+
+std::vector<std::int64_t> ints(const XmlScanner& x, const DataArray& a, const Encoding& enc, std::size_t expected) {
+  const auto f = a.tag.attr("format");
+  if (!f || *f == "ascii")
+    return parse_values<std::int64_t>(x, a, expected, [](TextReader& r) { return r.integer("integer value"); });
+  const auto v = values(x, a, enc, expected);
+  std::vector<std::int64_t> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (v[i] != std::floor(v[i]) || std::fabs(v[i]) > 9e15) x.fail(a.tag.begin, "an integer array holds a non-integer");
+    out[i] = static_cast<std::int64_t>(v[i]);
+  }
+  return out;
 }
 
 }  // namespace
@@ -202,18 +406,33 @@ Mesh read_vtu(std::string_view data, const std::string& name) {
   if (!file) x.fail(0, "no <VTKFile> element", "not a VTK XML file");
   if (file->attr("type") != std::optional<std::string_view>("UnstructuredGrid"))
     x.fail(file->begin, "the VTK file is not an UnstructuredGrid");
-  if (auto c = file->attr("compressor"); c && !c->empty())
-    x.fail(file->begin, "compressed .vtu is not supported", "write it with ASCII data arrays");
-  if (auto ad = x.find("AppendedData", 0, data.size()))
-    x.fail(ad->begin, "appended (raw binary) .vtu data is not supported", "write it with ASCII data arrays");
-  const auto piece = x.find("Piece", file->end, data.size());
+  Encoding enc;
+  if (auto c = file->attr("compressor"); c && !c->empty()) {
+    if (*c != "vtkZLibDataCompressor")
+      x.fail(file->begin, fmt::format("compressor {} is not supported", show(*c)), "use zlib, or no compression");
+    enc.zlib = true;
+  }
+  if (auto bo = file->attr("byte_order"); bo && *bo != "LittleEndian")
+    x.fail(file->begin, "big-endian .vtu is not supported");
+  if (auto ht = file->attr("header_type"); ht && *ht == "UInt64") enc.header_bytes = 8;
+  // Raw appended data may contain any byte: tags are only searched before it.
+  std::size_t xml_end = data.size();
+  if (auto ad = x.find("AppendedData", 0, data.size())) {
+    xml_end = ad->begin;
+    enc.appended_base64 = ad->attr("encoding") == std::optional<std::string_view>("base64");
+    const auto us = data.find('_', ad->end);
+    if (us == std::string_view::npos) x.fail(ad->begin, "<AppendedData> has no '_' marker");
+    enc.appended = data.substr(us + 1);
+    enc.appended_at = us + 1;
+  }
+  const auto piece = x.find("Piece", file->end, xml_end);
   if (!piece) x.fail(file->end, "no <Piece> element");
   std::int64_t np = -1, nc = -1;
   if (auto a = piece->attr("NumberOfPoints")) parse_int(*a, np);
   if (auto a = piece->attr("NumberOfCells")) parse_int(*a, nc);
   if (np < 0 || nc < 0) x.fail(piece->begin, "<Piece> lacks a valid NumberOfPoints / NumberOfCells");
   const std::size_t piece_end = x.close("Piece", piece->end, piece->begin);
-  if (x.find("Piece", piece->end, piece_end) || x.find("Piece", piece_end + 1, data.size()))
+  if (x.find("Piece", piece->end, piece_end) || x.find("Piece", piece_end + 1, xml_end))
     x.fail(piece_end, "several <Piece> elements are not supported");
 
   std::vector<Vec3> points;
@@ -225,15 +444,10 @@ Mesh read_vtu(std::string_view data, const std::string& name) {
     const auto& a = arrays.front();
     if (auto nc3 = a.tag.attr("NumberOfComponents"); !nc3 || *nc3 != "3")
       x.fail(a.tag.begin, "points must have NumberOfComponents=\"3\"");
-    TextReader r(data.substr(a.content_begin, a.content_end - a.content_begin), name, x.line_at(a.content_begin));
-    points.reserve(static_cast<std::size_t>(std::min<std::int64_t>(np, static_cast<std::int64_t>(data.size() / 6))));
-    while (!r.at_end()) {
-      Vec3 p;
-      p.x = r.real("x coordinate");
-      p.y = r.real("y coordinate");
-      p.z = r.real("z coordinate");
-      points.push_back(p);
-    }
+    const auto v = values(x, a, enc, 3 * static_cast<std::size_t>(np));
+    if (v.size() % 3) x.fail(a.tag.begin, "the points array does not hold whole x y z triples");
+    points.resize(v.size() / 3);
+    for (std::size_t i = 0; i < points.size(); ++i) points[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
     if (static_cast<std::int64_t>(points.size()) != np)
       x.fail(a.tag.begin, fmt::format("NumberOfPoints is {} but the points array holds {}", np, points.size()));
   }
@@ -244,9 +458,9 @@ Mesh read_vtu(std::string_view data, const std::string& name) {
   for (const auto& a : data_arrays(x, cells->end, x.close("Cells", cells->end, cells->begin))) {
     const auto nm = a.tag.attr("Name");
     if (!nm) continue;
-    if (*nm == "connectivity") conn = ints(x, a, 8 * static_cast<std::size_t>(nc)), have[0] = true;
-    else if (*nm == "offsets") offsets = ints(x, a, static_cast<std::size_t>(nc)), have[1] = true;
-    else if (*nm == "types") types = ints(x, a, static_cast<std::size_t>(nc)), have[2] = true;
+    if (*nm == "connectivity") conn = ints(x, a, enc, 8 * static_cast<std::size_t>(nc)), have[0] = true;
+    else if (*nm == "offsets") offsets = ints(x, a, enc, static_cast<std::size_t>(nc)), have[1] = true;
+    else if (*nm == "types") types = ints(x, a, enc, static_cast<std::size_t>(nc)), have[2] = true;
   }
   if (!have[0] || !have[1] || !have[2]) x.fail(cells->begin, "<Cells> needs connectivity, offsets and types arrays");
   if (static_cast<std::int64_t>(types.size()) != nc)
@@ -255,7 +469,7 @@ Mesh read_vtu(std::string_view data, const std::string& name) {
   if (const auto cd = x.find("CellData", piece->end, piece_end); cd && !cd->self_closing) {
     for (const auto& a : data_arrays(x, cd->end, x.close("CellData", cd->end, cd->begin)))
       if (a.tag.attr("Name") == std::optional<std::string_view>("region")) {
-        region = ints(x, a, static_cast<std::size_t>(nc));
+        region = ints(x, a, enc, static_cast<std::size_t>(nc));
         have_region = true;
       }
   }
