@@ -8,7 +8,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev   # surface preparation
   libtet1.5-dev tetgen                               # tetrahedralization (and the peer in benchmarks)
-  libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libtbb-dev
+  libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libtbb-dev zlib1g-dev  # zlib: compressed .vtu input
   libgtest-dev libgmock-dev libbenchmark-dev
   libglfw3-dev libgl-dev libgl1-mesa-dri xvfb xauth  # viewer and its headless tests
   python3 python3-meshio python3-numpy python3-matplotlib  # outside reader in tests, plots
