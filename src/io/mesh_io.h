@@ -1,5 +1,8 @@
 // Reading and writing meshes and surfaces; the format is chosen by the file extension.
-// Volume: .msh (Gmsh 4.1 write; 4.1 and 2.2 read), .vtu, .vtk (legacy), .inp (Abaqus), .mesh (Medit).
+// Volume: .msh (Gmsh, ASCII: 4.1 write; 4.1 and 2.2 read), .vtu (ASCII write; ASCII, binary,
+// appended, zlib read), .vtk (legacy ASCII), .inp (Abaqus; no pyramids), .mesh (Medit; linear only).
+// Region ids travel as Gmsh physical groups "region_<r>" (tag r+1), the VTK cell array "region",
+// Abaqus element sets REGION_<r> and Medit references. Element order within a type is kept.
 // Surface: .stl (ASCII or binary, auto-detected).
 // Every reader throws hc::Error(BadInput) naming file, line/element and what is wrong; every
 // writer writes atomically (util/atomic_file.h).
