@@ -80,12 +80,12 @@ namespace {
 // sweep only visits nodes whose terms fall below min(target, global minimum + focus), so the
 // work goes where the minimum is.
 template <class Value, class Grad>
-double local_sweeps(std::vector<Vec3>& x, NodeCornersView nt, std::span<const char> is_free, double target,
-                    double focus, int max_sweeps, const Value& value, const Grad& grad_of) {
+double local_sweeps(std::vector<Vec3>& x, NodeCornersView nt, std::size_t num_terms, std::span<const char> is_free,
+                    double target, double focus, int max_sweeps, const Value& value, const Grad& grad_of) {
   constexpr double kSoft = 40;  // soft-min sharpness, in quality units
   auto global_min = [&] {
     double m = std::numeric_limits<double>::infinity();
-    for (std::int32_t j : nt.items) m = std::min(m, value(j, x));
+    for (std::size_t j = 0; j < num_terms; ++j) m = std::min(m, value(static_cast<std::int32_t>(j), x));
     return m;
   };
   std::vector<double> step(x.size(), 0.0), val;
@@ -147,8 +147,7 @@ double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corn
       if (c[static_cast<std::size_t>(k)] == node) r += g[k];
     return r;
   };
-  local_sweeps(x, nc, is_free, target, focus, max_sweeps, value, grad);
-  return min_corner_sj(corners, x);
+  return local_sweeps(x, nc, corners.size(), is_free, target, focus, max_sweeps, value, grad);
 }
 
 namespace {
@@ -355,7 +354,7 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> block
   // Polish the true minimum of all terms; a corner scaled Jacobian is a term, so validity holds.
   auto value = [&](std::int32_t j, std::span<const Vec3>) { return T.value(static_cast<std::size_t>(j), x); };
   auto grad = [&](std::int32_t j, std::span<const Vec3>, std::int32_t node) { return T.grad(static_cast<std::size_t>(j), x, node); };
-  local_sweeps(x, nt, is_free, 2.0, 2.0, 400, value, grad);
+  local_sweeps(x, nt, T.terms.size(), is_free, 2.0, 2.0, 400, value, grad);
   // The soft-min phase may trade the true minimum for the rest; never end below the start.
   if (min_all(x) < start_min) x = start;
   return min_corner_sj(corners, x);
