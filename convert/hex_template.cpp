@@ -258,7 +258,9 @@ std::vector<Vec3> place_template(const HexTemplate& t, std::span<const Vec3, 8> 
       // Rare (a badly distorted hex): escalate to sweeps over every node, then the global
       // soft-min optimiser on the scaled Jacobian alone.
       rep.min_sj = improve_nodes_local(x, t.corners, nc, is_free, t.ref_min_sj, 2.0, 50);
-      if (!(rep.min_sj > 0)) rep.min_sj = maximise_min_sj(x, t.blocks, is_free, {.ratio_weight = 0, .warp_slope = 0});
+      if (!(rep.min_sj > 0))
+        rep.min_sj = maximise_min_sj(x, t.blocks, is_free,
+                                     {.ratio_weight = 0, .warp_slope = 0, .iterations = 40, .polish_sweeps = 20});
     }
   }
   rep.valid = rep.min_sj > 0;

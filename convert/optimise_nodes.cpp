@@ -303,7 +303,7 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> block
       double mjac = 0;
       double f = eval(x, p, g, mjac);
       std::deque<std::pair<Eigen::VectorXd, Eigen::VectorXd>> hist;  // (s, y) pairs, L-BFGS memory
-      for (int it = 0; it < 300; ++it) {
+      for (int it = 0; it < targets.iterations; ++it) {
         // L-BFGS two-loop recursion.
         Eigen::VectorXd q = g;
         std::vector<double> alpha(hist.size());
@@ -354,7 +354,7 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> block
   // Polish the true minimum of all terms; a corner scaled Jacobian is a term, so validity holds.
   auto value = [&](std::int32_t j, std::span<const Vec3>) { return T.value(static_cast<std::size_t>(j), x); };
   auto grad = [&](std::int32_t j, std::span<const Vec3>, std::int32_t node) { return T.grad(static_cast<std::size_t>(j), x, node); };
-  local_sweeps(x, nt, T.terms.size(), is_free, 2.0, 2.0, 400, value, grad);
+  local_sweeps(x, nt, T.terms.size(), is_free, 2.0, 2.0, targets.polish_sweeps, value, grad);
   // The soft-min phase may trade the true minimum for the rest; never end below the start.
   if (min_all(x) < start_min) x = start;
   return min_corner_sj(corners, x);

@@ -48,6 +48,8 @@ struct ReferenceTargets {
   // Quad warp term, for each diagonal split of each quad face with a free node:
   // warp_level - warp_slope * (angle_deg - warp_start_deg), so it binds only past warp_start_deg.
   double warp_start_deg = 22, warp_slope = 0.02, warp_level = 0.5;
+  // L-BFGS iterations per soft-min sharpness stage, and polishing sweeps.
+  int iterations = 300, polish_sweeps = 400;
 };
 
 // Offline optimisation of a reference template: soft-min continuation with L-BFGS and a line
