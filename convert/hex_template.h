@@ -12,7 +12,13 @@
 //           either pattern has)
 //   26..    interior nodes, template specific
 // A template whose face f is rectangular carries the 4 quads of that face; triangular, its 8
-// triangles (union jack around node 20+f).
+// triangles (union jack around node 20+f); convert/face_patterns.h has both as data.
+//
+// Construction (convert/template_construction.cpp, design note templates.md): H0 midpoint split,
+// H3 the T pattern swept in two layers, H9 a centre node and 48 tets; H1-H8 a rectangular core
+// on an R-R axis (else a triangular core on a T-T axis) plus four caps; H5 the double-hoop core
+// plus four caps. Every element is positively oriented. Reference quality (unit cube, minimum
+// scaled Jacobian): 0.41-0.48 for H1, H2, H4, H6-H8, 0.31 for H5 (`hexconform templates`).
 #pragma once
 
 #include <array>
@@ -82,7 +88,7 @@ std::string reference_nodes_source();
 struct PlaceOptions {
   bool optimise = true;  // move interior nodes to raise the minimum scaled Jacobian; never inverts
   int max_sweeps = 6;    // local node-move sweeps at most
-  double focus = 0.03;    // each sweep moves only nodes within this of the current minimum SJ
+  double focus = 0.03;   // each sweep moves only nodes within this of the current minimum SJ
   // Skip the optimisation when the mapped template already reaches this fraction of the
   // reference template's minimum scaled Jacobian (a near-parallelepiped hex).
   double skip_fraction = 0.9;
@@ -102,9 +108,11 @@ struct PlaceReport {
 // Boundary nodes are computed symmetrically (edge midpoint (a+b)/2, face centre
 // ((a+c)+(b+d))/4) so neighbours built independently get bit-identical shared nodes. Interior
 // nodes first follow the face-centre overrides (a displacement that fades towards the opposite
-// face), then move by local sweeps that never lower the minimum scaled Jacobian. When the result
-// still has a corner Jacobian <= 0: report->valid is false, or, without a report, throws
-// hc::Error(Validation) naming the template.
+// face), then move by local sweeps that never lower the minimum scaled Jacobian (escalating to
+// all nodes and a bounded global optimisation if a tangle remains). Cost: about 1-17 us per hex
+// mapped only, 0.15-0.35 ms with the sweeps. When the result still has a corner Jacobian <= 0:
+// report->valid is false, or, without a report, throws hc::Error(Validation) naming the template.
+// Thread-safe.
 std::vector<Vec3> place_template(const HexTemplate& t, std::span<const Vec3, 8> corners,
                                  std::span<const Vec3> face_centre_override = {},
                                  const PlaceOptions& opt = {}, PlaceReport* report = nullptr);
