@@ -204,10 +204,18 @@ void render_frame(const SceneArrays& s, const Camera& cam, double radius, const 
   glDisable(GL_POLYGON_OFFSET_FILL);
   glDisable(GL_LIGHTING);
   if (st.edges && !s.line_xyz.empty()) {
+    // Edges fade as elements shrink on screen, so that a dense mesh keeps its colours instead of
+    // turning into a mesh of dark lines: full strength from 12 pixels per edge down to faint at 3.
+    const double px = s.mean_edge * st.height / (2 * cam.half_height) / st.pixel_ratio;
+    const float alpha = float(std::clamp((px - 3) / 9, 0.15, 1.0));
+    glEnable(GL_BLEND);
+    glBlendColor(0, 0, 0, alpha);
+    glBlendFunc(GL_CONSTANT_ALPHA, GL_ONE_MINUS_CONSTANT_ALPHA);
     glLineWidth(st.line_width);
     glVertexPointer(3, GL_FLOAT, 0, s.line_xyz.data());
     glColorPointer(3, GL_UNSIGNED_BYTE, 0, s.line_rgb.data());
     glDrawArrays(GL_LINES, 0, GLsizei(s.line_xyz.size() / 3));
+    glDisable(GL_BLEND);
   }
   glDisableClientState(GL_COLOR_ARRAY);
   glDisableClientState(GL_VERTEX_ARRAY);

@@ -39,6 +39,7 @@ struct Overlay {
 struct FrameStyle {
   int width = 0, height = 0;  // framebuffer pixels
   double ui_scale = 2;        // framebuffer pixels per font pixel
+  double pixel_ratio = 1;      // framebuffer pixels per pixel seen (supersampling, HiDPI)
   float line_width = 1;
   bool edges = true;
 };

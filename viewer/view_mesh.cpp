@@ -275,7 +275,7 @@ class Window {
     glfwGetFramebufferSize(win_, &fw, &fh);
     glfwGetWindowSize(win_, &ww, &wh);
     const double px = ww > 0 ? double(fw) / ww : 1;  // framebuffer pixels per window unit (HiDPI)
-    FrameStyle st{fw, fh, ui_scale(ww, wh) * px, float(px), s_.edges};
+    FrameStyle st{fw, fh, ui_scale(ww, wh) * px, px, float(px), s_.edges};
     const std::string status = status_.empty() ? fmt::format("scene built in {:.0f} ms", build_ms_) : status_;
     render_frame(scene_, s_.cam, data_.radius, overlay(status), st);
     if (save_) {
@@ -446,7 +446,7 @@ RgbImage render_image(const Mesh& m, const ViewOptions& opt) {
   RgbImage img;
   const bool complete = fbo.status(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
   if (complete) {
-    FrameStyle st{w, h, ui_scale(opt.width, opt.height) * ss, 1.25f * ss, s.edges};
+    FrameStyle st{w, h, ui_scale(opt.width, opt.height) * ss, double(ss), 1.25f * ss, s.edges};
     render_frame(scene, s.cam, d.radius, opt.overlay ? make_overlay(d, scene, s, opt.title, false, {}) : Overlay{}, st);
     glFinish();
     img = read_pixels(w, h, ss);

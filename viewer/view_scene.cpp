@@ -95,12 +95,14 @@ SceneArrays build_scene(const ViewData& d, const ElementFilter& f, ColourBy colo
         put_rgb(s.tri_rgb, c);
       }
     for (int e = 0; e < lf.size; ++e) {
+      s.mean_edge += norm(p[(e + 1) % lf.size] - p[e]);
       put(s.line_xyz, p[e]);
       put(s.line_xyz, p[(e + 1) % lf.size]);
       put_rgb(s.line_rgb, ce);
       put_rgb(s.line_rgb, ce);
     }
   }
+  if (!s.line_xyz.empty()) s.mean_edge /= double(s.line_xyz.size() / 6);
   return s;
 }
 

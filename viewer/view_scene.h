@@ -38,6 +38,7 @@ struct SceneArrays {
   // the poor elements are seen in place.
   std::vector<float> ghost_xyz;
   std::size_t faces = 0;                   // visible faces
+  double mean_edge = 0;                    // mean edge length of the visible faces (world units)
   std::size_t kept = 0;                    // kept elements
   std::array<std::size_t, kNumElemTypes> kept_count{};  // per type
   double kept_min_quality = 0;             // lowest scaled Jacobian among kept elements
