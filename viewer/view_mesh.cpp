@@ -229,13 +229,9 @@ class Window {
   Window(const Mesh& m, const ViewOptions& opt) : opt_(opt), data_(make_view_data(m)), s_(initial_state(data_, opt)) {}
 
   void run() {
-    glfwWindowHint(GLFW_SAMPLES, 4);
+    // No multisampling: on software OpenGL (llvmpipe) it costs more than the whole mesh.
     const std::string title = opt_.title.empty() ? "hexconform view" : "hexconform view: " + opt_.title;
     win_ = glfwCreateWindow(opt_.width, opt_.height, title.c_str(), nullptr, nullptr);
-    if (!win_) {  // no multisampling available: plain framebuffer
-      glfwWindowHint(GLFW_SAMPLES, 0);
-      win_ = glfwCreateWindow(opt_.width, opt_.height, title.c_str(), nullptr, nullptr);
-    }
     if (!win_) throw Error(ErrorKind::BadInput, "cannot open an OpenGL window: " + g_glfw_error);
     glfwMakeContextCurrent(win_);
     glfwSwapInterval(1);
@@ -276,7 +272,10 @@ class Window {
     glfwGetWindowSize(win_, &ww, &wh);
     const double px = ww > 0 ? double(fw) / ww : 1;  // framebuffer pixels per window unit (HiDPI)
     FrameStyle st{fw, fh, ui_scale(ww, wh) * px, px, float(px), s_.edges};
-    const std::string status = status_.empty() ? fmt::format("scene built in {:.0f} ms", build_ms_) : status_;
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string status =
+        status_.empty() ? fmt::format("scene built in {:.0f} ms, last frame drawn in {:.0f} ms", build_ms_, frame_ms_)
+                        : status_;
     render_frame(scene_, s_.cam, data_.radius, overlay(status), st);
     if (save_) {
       save_ = false;
@@ -292,6 +291,7 @@ class Window {
       render_frame(scene_, s_.cam, data_.radius, overlay(status_), st);
     }
     glfwSwapBuffers(win_);
+    frame_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     redraw_ = false;
   }
 
@@ -405,7 +405,7 @@ class Window {
   SceneArrays scene_;
   GLFWwindow* win_ = nullptr;
   Drag drag_ = Drag::None;
-  double last_x_ = 0, last_y_ = 0, build_ms_ = 0;
+  double last_x_ = 0, last_y_ = 0, build_ms_ = 0, frame_ms_ = 0;
   bool rebuild_ = true, redraw_ = true, save_ = false;
   std::string status_;
 };
