@@ -36,7 +36,6 @@ struct GlfwSession {
   GlfwSession& operator=(const GlfwSession&) = delete;
 };
 
-const char* type_label(ElemType t) { return to_string(t); }
 
 // Camera looking from direction v, zoomed so that the mesh's bounding box fills the frame.
 Camera fitted_camera(const ViewData& d, ViewDirection v, int width, int height) {
@@ -105,7 +104,7 @@ ElementFilter filter_of(const ViewData& d, const ViewState& s, double* clip_valu
 std::string counts_line(const std::array<std::size_t, kNumElemTypes>& n) {
   std::string out;
   for (int t = 0; t < kNumElemTypes; ++t)
-    if (n[t]) out += fmt::format("  {} {}", type_label(static_cast<ElemType>(t)), n[t]);
+    if (n[t]) out += fmt::format("  {} {}", to_string(static_cast<ElemType>(t)), n[t]);
   return out;
 }
 
@@ -144,7 +143,7 @@ Overlay make_overlay(const ViewData& d, const SceneArrays& sc, const ViewState& 
     for (int t = 0; t < kNumElemTypes; ++t)
       if (d.count[t]) {
         const auto et = static_cast<ElemType>(t);
-        o.legend.push_back({type_colour(et), fmt::format("{} {}", type_label(et), sc.kept_count[t])});
+        o.legend.push_back({type_colour(et), fmt::format("{} {}", to_string(et), sc.kept_count[t])});
       }
   } else {
     o.quality_bar = true;
