@@ -36,7 +36,6 @@ struct GlfwSession {
   GlfwSession& operator=(const GlfwSession&) = delete;
 };
 
-const char* type_label(ElemType t) { return to_string(t); }
 
 // Camera looking from direction v, zoomed so that the mesh's bounding box fills the frame.
 Camera fitted_camera(const ViewData& d, ViewDirection v, int width, int height) {
@@ -105,7 +104,7 @@ ElementFilter filter_of(const ViewData& d, const ViewState& s, double* clip_valu
 std::string counts_line(const std::array<std::size_t, kNumElemTypes>& n) {
   std::string out;
   for (int t = 0; t < kNumElemTypes; ++t)
-    if (n[t]) out += fmt::format("  {} {}", type_label(static_cast<ElemType>(t)), n[t]);
+    if (n[t]) out += fmt::format("  {} {}", to_string(static_cast<ElemType>(t)), n[t]);
   return out;
 }
 
@@ -144,7 +143,7 @@ Overlay make_overlay(const ViewData& d, const SceneArrays& sc, const ViewState& 
     for (int t = 0; t < kNumElemTypes; ++t)
       if (d.count[t]) {
         const auto et = static_cast<ElemType>(t);
-        o.legend.push_back({type_colour(et), fmt::format("{} {}", type_label(et), sc.kept_count[t])});
+        o.legend.push_back({type_colour(et), fmt::format("{} {}", to_string(et), sc.kept_count[t])});
       }
   } else {
     o.quality_bar = true;
@@ -229,13 +228,9 @@ class Window {
   Window(const Mesh& m, const ViewOptions& opt) : opt_(opt), data_(make_view_data(m)), s_(initial_state(data_, opt)) {}
 
   void run() {
-    glfwWindowHint(GLFW_SAMPLES, 4);
+    // No multisampling: on software OpenGL (llvmpipe) it costs more than the whole mesh.
     const std::string title = opt_.title.empty() ? "hexconform view" : "hexconform view: " + opt_.title;
     win_ = glfwCreateWindow(opt_.width, opt_.height, title.c_str(), nullptr, nullptr);
-    if (!win_) {  // no multisampling available: plain framebuffer
-      glfwWindowHint(GLFW_SAMPLES, 0);
-      win_ = glfwCreateWindow(opt_.width, opt_.height, title.c_str(), nullptr, nullptr);
-    }
     if (!win_) throw Error(ErrorKind::BadInput, "cannot open an OpenGL window: " + g_glfw_error);
     glfwMakeContextCurrent(win_);
     glfwSwapInterval(1);
@@ -275,8 +270,11 @@ class Window {
     glfwGetFramebufferSize(win_, &fw, &fh);
     glfwGetWindowSize(win_, &ww, &wh);
     const double px = ww > 0 ? double(fw) / ww : 1;  // framebuffer pixels per window unit (HiDPI)
-    FrameStyle st{fw, fh, ui_scale(ww, wh) * px, float(px), s_.edges};
-    const std::string status = status_.empty() ? fmt::format("scene built in {:.0f} ms", build_ms_) : status_;
+    FrameStyle st{fw, fh, ui_scale(ww, wh) * px, px, float(px), s_.edges};
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string status =
+        status_.empty() ? fmt::format("scene built in {:.0f} ms, last frame drawn in {:.0f} ms", build_ms_, frame_ms_)
+                        : status_;
     render_frame(scene_, s_.cam, data_.radius, overlay(status), st);
     if (save_) {
       save_ = false;
@@ -292,6 +290,7 @@ class Window {
       render_frame(scene_, s_.cam, data_.radius, overlay(status_), st);
     }
     glfwSwapBuffers(win_);
+    frame_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     redraw_ = false;
   }
 
@@ -405,7 +404,7 @@ class Window {
   SceneArrays scene_;
   GLFWwindow* win_ = nullptr;
   Drag drag_ = Drag::None;
-  double last_x_ = 0, last_y_ = 0, build_ms_ = 0;
+  double last_x_ = 0, last_y_ = 0, build_ms_ = 0, frame_ms_ = 0;
   bool rebuild_ = true, redraw_ = true, save_ = false;
   std::string status_;
 };
@@ -446,7 +445,7 @@ RgbImage render_image(const Mesh& m, const ViewOptions& opt) {
   RgbImage img;
   const bool complete = fbo.status(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
   if (complete) {
-    FrameStyle st{w, h, ui_scale(opt.width, opt.height) * ss, 1.25f * ss, s.edges};
+    FrameStyle st{w, h, ui_scale(opt.width, opt.height) * ss, double(ss), 1.25f * ss, s.edges};
     render_frame(scene, s.cam, d.radius, opt.overlay ? make_overlay(d, scene, s, opt.title, false, {}) : Overlay{}, st);
     glFinish();
     img = read_pixels(w, h, ss);
