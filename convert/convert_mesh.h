@@ -22,6 +22,7 @@ struct ConvertOptions {
   bool remove_centre_nodes = true;
   bool optimise_templates = true;  // per-hex interior node optimisation
   int threads = 0;               // 0 = all cores
+  bool verify = true;            // re-analyse the output (conformity, no pyramid, positive Jacobians)
   // Progress callback: stage name and fraction done in [0,1]; may be empty.
   std::function<void(const std::string&, double)> progress;
 };
@@ -29,7 +30,9 @@ struct ConvertOptions {
 struct ConvertReport;  // defined in convert/convert_report.h (statistics, JSON)
 
 // Throws hc::Error(BadInput) naming the rule and element ids when the input violates a
-// section-4 rule that cannot be legalised. The output always passes check_mesh().
+// section-4 rule that cannot be legalised (or legalisation is off). The output always passes
+// check_mesh(); with opt.verify, a result that would not throws hc::Error(Validation).
+// Node ids: the used input nodes keep their relative order and come first.
 Mesh convert_mesh(const Mesh& input, const ConvertOptions& opt = {}, ConvertReport* report = nullptr);
 
 }  // namespace hc

@@ -1,0 +1,15 @@
+// Each pyramid becomes two tets along a base diagonal, so that the quad it sat on meets two
+// triangles: a T face the hex templates absorb. Pyramids sharing their base choose together.
+#pragma once
+
+#include "convert/work_mesh.h"
+
+namespace hc::conv {
+
+// Replaces every pyramid of w in place (the first tet takes the pyramid's slot, the second is
+// appended). The diagonal maximises the minimum scaled Jacobian of the resulting tets (over both
+// pyramids when two share the base); ties take the diagonal through the smallest node id.
+// Returns the number of pyramids split.
+std::size_t split_pyramids(WorkMesh& w);
+
+}  // namespace hc::conv

@@ -1,0 +1,345 @@
+#include "convert/subdivide_cells.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <tbb/parallel_for.h>
+
+#include "convert/apply_templates.h"
+#include "convert/shared_nodes.h"
+#include "mesh/element_tables.h"
+#include "mesh/geometry.h"
+#include "util/error.h"
+
+namespace hc::conv {
+
+TriPattern triangle_pattern(const WorkMesh& w, const FaceAnalysis& fa, const std::vector<PrismPlan>& plan,
+                            std::size_t c, int f) {
+  const Cell& cell = w.cells[c];
+  if (cell.type == ElemType::Prism6) {
+    const PrismPlan& p = plan[c];
+    if (p.pattern == PrismPattern::Hex6) return {TriKind::Quad3, kNoEdge};
+    if (p.pattern == PrismPattern::Split4) return {TriKind::Split4, kNoEdge};
+    const int o = f == 0 ? 0 : 3;
+    return {TriKind::Fan, make_edge(cell.n[p.fan_i + o], cell.n[p.fan_j + o])};
+  }
+  const std::size_t i = FaceAnalysis::at(c, f);
+  const std::int32_t nb = fa.across[i];
+  if (nb >= 0 && w.cells[static_cast<std::size_t>(nb)].type == ElemType::Prism6) {
+    const auto q = static_cast<std::size_t>(nb);
+    const int qf = fa.across[FaceAnalysis::at(q, 0)] == static_cast<std::int32_t>(c) ? 0 : 1;
+    return triangle_pattern(w, fa, plan, q, qf);
+  }
+  if (fa.diag[i] != kNoEdge) return {TriKind::Fan, fa.diag[i]};
+  return {TriKind::Split4, kNoEdge};
+}
+
+namespace {
+
+struct Counts {
+  std::int32_t tet = 0, prism = 0, hex = 0, nodes = 0;
+};
+
+// Sub-cells of a triangle (a,b,c) in its winding, as node ids: triangles for Split4 / Fan, quads
+// (corner, edge mid, centroid, edge mid) for Quad3. `cen` is the centroid node (Quad3 only).
+template <class Tri, class Quad>
+void split_triangle(const std::array<std::int32_t, 3>& v, const TriPattern& p, const std::array<std::int32_t, 3>& m,
+                    std::int32_t cen, Tri&& tri, Quad&& quad) {
+  // m[k]: midpoint of edge (v[k], v[k+1]).
+  switch (p.kind) {
+    case TriKind::Split4:
+      tri(v[0], m[0], m[2]);
+      tri(m[0], v[1], m[1]);
+      tri(m[2], m[1], v[2]);
+      tri(m[0], m[1], m[2]);
+      break;
+    case TriKind::Fan: {
+      int e = 0;
+      for (int k = 0; k < 3; ++k)
+        if (make_edge(v[k], v[(k + 1) % 3]) == p.fan) e = k;
+      // Fan edge (z, x) = (v[e], v[e+1]); y opposite.
+      const std::int32_t z = v[e], x = v[(e + 1) % 3], y = v[(e + 2) % 3];
+      const std::int32_t M = m[e], mxy = m[(e + 1) % 3], myz = m[(e + 2) % 3];
+      tri(M, x, mxy);
+      tri(M, mxy, y);
+      tri(M, y, myz);
+      tri(M, myz, z);
+      break;
+    }
+    case TriKind::Quad3:
+      quad(v[0], m[0], cen, m[2]);
+      quad(v[1], m[1], cen, m[0]);
+      quad(v[2], m[2], cen, m[1]);
+      break;
+  }
+}
+
+bool tet_unconstrained(const WorkMesh& w, const FaceAnalysis& fa, const std::vector<PrismPlan>& plan, std::size_t c) {
+  for (int f = 0; f < 4; ++f)
+    if (triangle_pattern(w, fa, plan, c, f).kind != TriKind::Split4) return false;
+  return true;
+}
+
+// Flux of x over the bilinear patch q0..q3 (outward winding): 3 x the volume it bounds with the origin.
+double bilinear_flux(const std::array<Vec3, 4>& q) {
+  const double g[2] = {0.5 - 0.5 / std::sqrt(3.0), 0.5 + 0.5 / std::sqrt(3.0)};
+  double s = 0;
+  for (double u : g)
+    for (double v : g) {
+      const Vec3 x = q[0] * ((1 - u) * (1 - v)) + q[1] * (u * (1 - v)) + q[2] * (u * v) + q[3] * ((1 - u) * v);
+      const Vec3 xu = (q[1] - q[0]) * (1 - v) + (q[2] - q[3]) * v;
+      const Vec3 xv = (q[3] - q[0]) * (1 - u) + (q[2] - q[1]) * u;
+      s += 0.25 * dot(x, cross(xu, xv));
+    }
+  return s;
+}
+double triangle_flux(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return dot((a + b + c) / 3.0, cross(b - a, c - a) * 0.5);
+}
+
+}  // namespace
+
+Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std::vector<PrismPlan>& plan,
+                            const SubdivideOptions& opt, SubdivideStats& stats) {
+  const std::size_t nc = w.cells.size();
+  std::vector<Counts> counts(nc);
+  std::vector<const HexTemplate*> tmpl(nc, nullptr);
+  std::vector<char> tet8(nc, 0);
+
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 1024), [&](const auto& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      const Cell& cell = w.cells[c];
+      Counts& k = counts[c];
+      switch (cell.type) {
+        case ElemType::Tet4:
+          if (opt.remove_centre_nodes && tet_unconstrained(w, fa, plan, c)) {
+            tet8[c] = 1;
+            k.tet = 8;
+          } else {
+            k.tet = 16;
+            k.nodes = 1;
+          }
+          break;
+        case ElemType::Prism6:
+          if (plan[c].pattern == PrismPattern::Hex6) {
+            k.hex = 6;
+            k.nodes = 1;
+          } else {
+            k.prism = 8;
+          }
+          break;
+        case ElemType::Hex8: {
+          const HexTemplate& t = hex_template(hex_face_patterns(fa, c));
+          tmpl[c] = &t;
+          for (const auto& b : t.blocks) {
+            const auto n = static_cast<std::int32_t>(b.size());
+            if (b.type == ElemType::Tet4) k.tet += n;
+            else if (b.type == ElemType::Prism6) k.prism += n;
+            else k.hex += n;
+          }
+          k.nodes = static_cast<std::int32_t>(t.ref_nodes.size()) - kTemplateInterior;
+          break;
+        }
+        default: throw Error(ErrorKind::Internal, "subdivide_cells: unexpected cell type");
+      }
+    }
+  });
+
+  // Shared-node keys.
+  std::vector<std::uint64_t> edges;
+  std::vector<QuadKey> quads;
+  std::vector<TriKey> tris;
+  edges.reserve(nc * 12);
+  quads.reserve(nc * 6);
+  for (std::size_t c = 0; c < nc; ++c) {
+    const Cell& cell = w.cells[c];
+    for (const auto& e : element_table(cell.type).edges) edges.push_back(edge_key(cell.n[e[0]], cell.n[e[1]]));
+    const auto nf = static_cast<int>(element_table(cell.type).faces.size());
+    for (int f = 0; f < nf; ++f) {
+      std::array<std::int32_t, 4> q;
+      const int s = cell_face(cell, f, q);
+      const Edge d = fa.diag[FaceAnalysis::at(c, f)];
+      if (s == 4) {
+        if (cell.type == ElemType::Hex8 && d != kNoEdge) edges.push_back(edge_key(d[0], d[1]));
+        else quads.push_back(quad_key(q[0], q[1], q[2], q[3]));
+      } else if (cell.type == ElemType::Prism6 && plan[c].pattern == PrismPattern::Hex6) {
+        tris.push_back(tri_key(q[0], q[1], q[2]));
+      }
+    }
+  }
+  SharedNodes shared;
+  const auto base = static_cast<std::int32_t>(w.nodes.size());
+  shared.build(std::move(edges), std::move(quads), std::move(tris), base);
+
+  Subdivision out;
+  Mesh& m = out.mesh;
+  m.nodes = w.nodes;
+  shared.append_positions(m.nodes);
+
+  // Offsets (cell order), then one pass per cell writing straight into the output arrays.
+  std::vector<Counts> first(nc + 1);
+  for (std::size_t c = 0; c < nc; ++c) {
+    first[c + 1].tet = first[c].tet + counts[c].tet;
+    first[c + 1].prism = first[c].prism + counts[c].prism;
+    first[c + 1].hex = first[c].hex + counts[c].hex;
+    first[c + 1].nodes = first[c].nodes + counts[c].nodes;
+  }
+  const Counts total = first[nc];
+  const auto inner0 = static_cast<std::int32_t>(m.nodes.size());
+  m.nodes.resize(m.nodes.size() + static_cast<std::size_t>(total.nodes));
+  m.blocks.push_back({ElemType::Hex8, std::vector<std::int32_t>(static_cast<std::size_t>(total.hex) * 8), {}});
+  m.blocks.push_back({ElemType::Prism6, std::vector<std::int32_t>(static_cast<std::size_t>(total.prism) * 6), {}});
+  m.blocks.push_back({ElemType::Tet4, std::vector<std::int32_t>(static_cast<std::size_t>(total.tet) * 4), {}});
+  out.parent.resize(static_cast<std::size_t>(total.hex + total.prism + total.tet));
+
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 256), [&](const auto& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      const Cell& cell = w.cells[c];
+      std::int32_t* th = m.blocks[0].conn.data() + static_cast<std::size_t>(first[c].hex) * 8;
+      std::int32_t* tp = m.blocks[1].conn.data() + static_cast<std::size_t>(first[c].prism) * 6;
+      std::int32_t* tt = m.blocks[2].conn.data() + static_cast<std::size_t>(first[c].tet) * 4;
+      const std::int32_t nn = inner0 + first[c].nodes;
+      Vec3* nxyz = m.nodes.data() + nn;
+      const auto& n = cell.n;
+      if (cell.type == ElemType::Tet4) {
+        const std::int32_t e01 = shared.edge(n[0], n[1]), e02 = shared.edge(n[0], n[2]), e03 = shared.edge(n[0], n[3]),
+                           e12 = shared.edge(n[1], n[2]), e13 = shared.edge(n[1], n[3]), e23 = shared.edge(n[2], n[3]);
+        auto put = [&](std::int32_t a, std::int32_t b, std::int32_t c2, std::int32_t d) {
+          tt[0] = a, tt[1] = b, tt[2] = c2, tt[3] = d;
+          tt += 4;
+        };
+        if (tet8[c]) {
+          put(n[0], e01, e02, e03);
+          put(e01, n[1], e12, e13);
+          put(e02, e12, n[2], e23);
+          put(e03, e13, e23, n[3]);
+          // The inner octahedron around its best diagonal: (axis pair, ring in cyclic order).
+          const std::array<std::array<std::int32_t, 6>, 3> opts{{{e01, e23, e02, e03, e13, e12},
+                                                                 {e02, e13, e01, e03, e23, e12},
+                                                                 {e03, e12, e01, e02, e23, e13}}};
+          double best_q = -2;
+          std::array<std::array<std::int32_t, 4>, 4> best_t{};
+          for (int o = 0; o < 3; ++o) {
+            const auto& a = opts[o];
+            std::array<std::array<std::int32_t, 4>, 4> ts;
+            double q = 2;
+            for (int k = 0; k < 4; ++k) {
+              ts[k] = {a[0], a[1], a[2 + k], a[2 + (k + 1) % 4]};
+              const auto& P = m.nodes;
+              if (tet_volume(P[ts[k][0]], P[ts[k][1]], P[ts[k][2]], P[ts[k][3]]) < 0) std::swap(ts[k][2], ts[k][3]);
+              q = std::min(q, min_scaled_jacobian(ElemType::Tet4, ts[k], P));
+            }
+            if (q > best_q + 1e-12) {
+              best_q = q;
+              best_t = ts;
+            }
+          }
+          for (const auto& t : best_t) put(t[0], t[1], t[2], t[3]);
+        } else {
+          const std::int32_t centre = nn;
+          nxyz[0] = (m.nodes[n[0]] + m.nodes[n[1]] + m.nodes[n[2]] + m.nodes[n[3]]) * 0.25;
+          for (int f = 0; f < 4; ++f) {
+            std::array<std::int32_t, 4> q;
+            cell_face(cell, f, q);
+            const std::array<std::int32_t, 3> v{q[0], q[1], q[2]};
+            const std::array<std::int32_t, 3> mid{shared.edge(v[0], v[1]), shared.edge(v[1], v[2]), shared.edge(v[2], v[0])};
+            split_triangle(
+                v, triangle_pattern(w, fa, plan, c, f), mid, -1,
+                [&](std::int32_t a, std::int32_t b, std::int32_t c2) { put(a, c2, b, centre); },
+                [](std::int32_t, std::int32_t, std::int32_t, std::int32_t) {});
+          }
+        }
+      } else if (cell.type == ElemType::Prism6) {
+        // Three levels of the bottom triangle's pattern: bottom, mid-height, top.
+        const TriPattern pat = triangle_pattern(w, fa, plan, c, 0);
+        const std::int32_t centre = nn;  // Quad3 only: the mid-height centroid
+        auto level = [&](int lv, int token) -> std::int32_t {
+          // token 0..2 corner, 3..5 edge (k, k+1), 6 centroid
+          if (token < 3) {
+            if (lv == 0) return n[token];
+            if (lv == 2) return n[token + 3];
+            return shared.edge(n[token], n[token + 3]);
+          }
+          if (token < 6) {
+            const int a = token - 3, b = (a + 1) % 3;
+            if (lv == 0) return shared.edge(n[a], n[b]);
+            if (lv == 2) return shared.edge(n[a + 3], n[b + 3]);
+            return shared.quad(n[a], n[b], n[b + 3], n[a + 3]);
+          }
+          if (lv == 0) return shared.tri(n[0], n[1], n[2]);
+          if (lv == 2) return shared.tri(n[3], n[4], n[5]);
+          return centre;
+        };
+        TriPattern local = pat;
+        if (pat.kind == TriKind::Fan) local.fan = make_edge(plan[c].fan_i, plan[c].fan_j);
+        const std::array<std::int32_t, 3> v{0, 1, 2}, mid{3, 4, 5};
+        if (pat.kind == TriKind::Quad3) {
+          Vec3 s{};
+          for (int k = 0; k < 6; ++k) s += m.nodes[n[k]];
+          nxyz[0] = s / 6.0;
+        }
+        split_triangle(
+            v, local, mid, 6,
+            [&](std::int32_t a, std::int32_t b, std::int32_t c2) {
+              for (int lv = 0; lv < 2; ++lv) {
+                tp[0] = level(lv, a), tp[1] = level(lv, b), tp[2] = level(lv, c2);
+                tp[3] = level(lv + 1, a), tp[4] = level(lv + 1, b), tp[5] = level(lv + 1, c2);
+                tp += 6;
+              }
+            },
+            [&](std::int32_t a, std::int32_t b, std::int32_t c2, std::int32_t d) {
+              for (int lv = 0; lv < 2; ++lv) {
+                th[0] = level(lv, a), th[1] = level(lv, b), th[2] = level(lv, c2), th[3] = level(lv, d);
+                th[4] = level(lv + 1, a), th[5] = level(lv + 1, b), th[6] = level(lv + 1, c2), th[7] = level(lv + 1, d);
+                th += 8;
+              }
+            });
+      } else {
+        apply_template(*tmpl[c], cell, fa, c, shared, m.nodes, nn, opt.optimise_templates, tt, tp, th, nxyz);
+      }
+      const std::size_t H = static_cast<std::size_t>(total.hex), P = static_cast<std::size_t>(total.prism);
+      for (std::int32_t k = 0; k < counts[c].hex; ++k) out.parent[static_cast<std::size_t>(first[c].hex + k)] = static_cast<std::uint32_t>(c);
+      for (std::int32_t k = 0; k < counts[c].prism; ++k) out.parent[H + static_cast<std::size_t>(first[c].prism + k)] = static_cast<std::uint32_t>(c);
+      for (std::int32_t k = 0; k < counts[c].tet; ++k) out.parent[H + P + static_cast<std::size_t>(first[c].tet + k)] = static_cast<std::uint32_t>(c);
+    }
+  });
+
+  if (w.has_regions) {
+    for (auto& b : m.blocks) b.region.resize(b.size());
+    const std::size_t H = static_cast<std::size_t>(total.hex), P = static_cast<std::size_t>(total.prism);
+    for (std::size_t e = 0; e < out.parent.size(); ++e) {
+      const std::int32_t reg = std::max(w.cells[out.parent[e]].region, 0);
+      if (e < H) m.blocks[0].region[e] = reg;
+      else if (e < H + P) m.blocks[1].region[e - H] = reg;
+      else m.blocks[2].region[e - H - P] = reg;
+    }
+  }
+
+  // Statistics (sequential: deterministic sums).
+  for (std::size_t c = 0; c < nc; ++c) {
+    const Cell& cell = w.cells[c];
+    if (cell.type == ElemType::Tet4) (tet8[c] ? stats.tets_8 : stats.tets_16)++;
+    else if (cell.type == ElemType::Prism6) {
+      const auto p = plan[c].pattern;
+      (p == PrismPattern::Hex6 ? stats.prisms_hex6 : p == PrismPattern::Split4 ? stats.prisms_split4 : stats.prisms_fan)++;
+    } else {
+      stats.hex_classes[static_cast<std::size_t>(tmpl[c]->class_id)]++;
+      for (int f = 0; f < 6; ++f) {
+        const Edge d = fa.diag[FaceAnalysis::at(c, f)];
+        if (d == kNoEdge) continue;
+        ++stats.t_faces;
+        std::array<std::int32_t, 4> q;
+        cell_face(cell, f, q);
+        std::array<Vec3, 4> x;
+        for (int k = 0; k < 4; ++k) x[k] = w.nodes[q[k]];
+        const int k0 = (q[0] == d[0] || q[0] == d[1]) ? 0 : 1;
+        const double tris = triangle_flux(x[k0], x[k0 + 1], x[(k0 + 2) % 4]) +
+                            triangle_flux(x[k0], x[(k0 + 2) % 4], x[(k0 + 3) % 4]);
+        stats.t_face_volume_change += (tris - bilinear_flux(x)) / 3.0;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace hc::conv
