@@ -1,7 +1,12 @@
-# The conformal conversion (paper sections 3-5): input checks and legalisation, pyramid split,
-# face patterns, prism chains, subdivision with the hex templates, smoothing, report.
+# hexconform_convert: the conversion templates and the whole-mesh conversion (paper sections 3-5):
+# input checks and legalisation, pyramid split, face patterns, prism chains, subdivision with the
+# hex templates, smoothing, report.
 find_package(TBB REQUIRED)
 add_library(hexconform_convert STATIC
+  hex_template.cpp
+  template_construction.cpp
+  optimise_nodes.cpp
+  template_quality.cpp
   work_mesh.cpp
   split_pyramids.cpp
   assign_face_patterns.cpp
@@ -15,4 +20,4 @@ add_library(hexconform_convert STATIC
   convert_mesh.cpp
 )
 target_include_directories(hexconform_convert PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hexconform_convert PUBLIC hexconform_core PRIVATE TBB::tbb)
+target_link_libraries(hexconform_convert PUBLIC hexconform_core Eigen3::Eigen PRIVATE TBB::tbb)
