@@ -13,7 +13,7 @@ FacePatterns hex_face_patterns(const FaceAnalysis& fa, std::size_t c) {
   return p;
 }
 
-void apply_template(const HexTemplate& t, const Cell& hex, const FaceAnalysis& fa, std::size_t c,
+bool apply_template(const HexTemplate& t, const Cell& hex, const FaceAnalysis& fa, std::size_t c,
                     const SharedNodes& shared, std::span<const Vec3> xyz, std::int32_t first_new, bool optimise,
                     std::int32_t* out_tet, std::int32_t* out_prism, std::int32_t* out_hex, Vec3* new_xyz) {
   const std::size_t nref = t.ref_nodes.size();
@@ -45,13 +45,16 @@ void apply_template(const HexTemplate& t, const Cell& hex, const FaceAnalysis& f
   if (nref > kTemplateInterior) {
     PlaceOptions po;
     po.optimise = optimise;
-    const auto pos = place_template(t, std::span<const Vec3, 8>(corners), centre, po);
+    PlaceReport pr;
+    const auto pos = place_template(t, std::span<const Vec3, 8>(corners), centre, po, &pr);
+    if (!pr.valid) return false;
     for (std::size_t k = kTemplateInterior; k < nref; ++k) new_xyz[k - kTemplateInterior] = pos[k];
   }
   for (const auto& b : t.blocks) {
     std::int32_t*& out = b.type == ElemType::Tet4 ? out_tet : (b.type == ElemType::Prism6 ? out_prism : out_hex);
     for (auto v : b.conn) *out++ = g[v];
   }
+  return true;
 }
 
 }  // namespace hc::conv

@@ -21,8 +21,8 @@ FacePatterns hex_face_patterns(const FaceAnalysis& fa, std::size_t c);
 
 // Writes the template's elements (global ids) into out[type] at the given positions and the
 // positions of its interior nodes into new_xyz (template interior order). xyz holds every corner
-// and shared node.
-void apply_template(const HexTemplate& t, const Cell& hex, const FaceAnalysis& fa, std::size_t c,
+// and shared node. Returns false when no placement without inverted elements was found.
+bool apply_template(const HexTemplate& t, const Cell& hex, const FaceAnalysis& fa, std::size_t c,
                     const SharedNodes& shared, std::span<const Vec3> xyz, std::int32_t first_new, bool optimise,
                     std::int32_t* out_tet, std::int32_t* out_prism, std::int32_t* out_hex, Vec3* new_xyz);
 

@@ -68,11 +68,9 @@ void check_orientation(WorkMesh& w, bool legalise, std::vector<LegalisedCase>& l
   for (std::size_t i = 0; i < w.cells.size(); ++i) {
     Cell& c = w.cells[i];
     const auto ids = c.nodes();
-    std::array<std::int32_t, 8> s{};
-    std::copy(ids.begin(), ids.end(), s.begin());
-    std::sort(s.begin(), s.begin() + static_cast<long>(ids.size()));
-    bool repeated = std::adjacent_find(s.begin(), s.begin() + static_cast<long>(ids.size())) !=
-                    s.begin() + static_cast<long>(ids.size());
+    bool repeated = false;
+    for (std::size_t a = 0; a < ids.size(); ++a)
+      for (std::size_t b = a + 1; b < ids.size(); ++b) repeated |= ids[a] == ids[b];
     bool out_of_range = std::any_of(ids.begin(), ids.end(), [&](std::int32_t v) {
       return v < 0 || static_cast<std::size_t>(v) >= w.nodes.size();
     });

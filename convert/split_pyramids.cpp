@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
+
+#include "mesh/element_tables.h"
 
 namespace hc::conv {
 
@@ -28,6 +31,28 @@ std::size_t split_pyramids(WorkMesh& w) {
   std::map<std::array<std::int32_t, 4>, std::vector<std::size_t>> by_base;
   for (std::size_t i = 0; i < w.cells.size(); ++i)
     if (w.cells[i].type == ElemType::Pyramid5) by_base[base_key(w.cells[i])].push_back(i);
+  if (by_base.empty()) return 0;
+  // Triangles of the other elements: a base that touches one must split along its edge.
+  std::set<std::array<std::int32_t, 3>> triangles;
+  for (const Cell& c : w.cells) {
+    if (c.type != ElemType::Tet4 && c.type != ElemType::Prism6) continue;
+    const auto& faces = element_table(c.type).faces;
+    for (const auto& f : faces) {
+      if (f.size != 3) continue;
+      std::array<std::int32_t, 3> k{c.n[f.v[0]], c.n[f.v[1]], c.n[f.v[2]]};
+      std::sort(k.begin(), k.end());
+      triangles.insert(k);
+    }
+  }
+  auto touches = [&](const Cell& p, int d) {  // a triangle of diagonal d's split lies on the base
+    for (int h = 0; h < 2; ++h) {
+      std::array<std::int32_t, 3> k = h == 0 ? std::array<std::int32_t, 3>{p.n[d], p.n[d + 1], p.n[(d + 2) % 4]}
+                                             : std::array<std::int32_t, 3>{p.n[d], p.n[(d + 2) % 4], p.n[(d + 3) % 4]};
+      std::sort(k.begin(), k.end());
+      if (triangles.count(k)) return true;
+    }
+    return false;
+  };
   std::size_t count = 0;
   for (const auto& [key, pyrs] : by_base) {
     // Which diagonal (as global node pair) is best over the pyramids sharing this base.
@@ -35,7 +60,12 @@ std::size_t split_pyramids(WorkMesh& w) {
     double best_q = -2;
     std::array<std::int32_t, 2> best{};
     const Cell& p0 = w.cells[pyrs[0]];
+    int forced = -1;
+    if (pyrs.size() == 1)
+      for (int d = 0; d < 2; ++d)
+        if (touches(p0, d)) forced = d;
     for (int d = 0; d < 2; ++d) {
+      if (forced >= 0 && d != forced) continue;
       const std::array<std::int32_t, 2> diag{p0.n[d], p0.n[d + 2]};
       double q = 2;
       for (std::size_t pi : pyrs) {

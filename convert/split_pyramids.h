@@ -7,7 +7,7 @@
 namespace hc::conv {
 
 // Replaces every pyramid of w in place (the first tet takes the pyramid's slot, the second is
-// appended). The diagonal maximises the minimum scaled Jacobian of the resulting tets (over both
+// appended). A base touching triangles of tets or prisms splits along their edge; otherwise the diagonal maximises the minimum scaled Jacobian of the resulting tets (over both
 // pyramids when two share the base); ties take the diagonal through the smallest node id.
 // Returns the number of pyramids split.
 std::size_t split_pyramids(WorkMesh& w);

@@ -192,6 +192,7 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
   m.blocks.push_back({ElemType::Tet4, std::vector<std::int32_t>(static_cast<std::size_t>(total.tet) * 4), {}});
   out.parent.resize(static_cast<std::size_t>(total.hex + total.prism + total.tet));
 
+  std::vector<char> failed(nc, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 256), [&](const auto& r) {
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
       const Cell& cell = w.cells[c];
@@ -295,7 +296,8 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
               }
             });
       } else {
-        apply_template(*tmpl[c], cell, fa, c, shared, m.nodes, nn, opt.optimise_templates, tt, tp, th, nxyz);
+        if (!apply_template(*tmpl[c], cell, fa, c, shared, m.nodes, nn, opt.optimise_templates, tt, tp, th, nxyz))
+          failed[c] = 1;
       }
       const std::size_t H = static_cast<std::size_t>(total.hex), P = static_cast<std::size_t>(total.prism);
       for (std::int32_t k = 0; k < counts[c].hex; ++k) out.parent[static_cast<std::size_t>(first[c].hex + k)] = static_cast<std::uint32_t>(c);
@@ -304,6 +306,17 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
     }
   });
 
+  std::vector<std::int32_t> bad;
+  for (std::size_t c = 0; c < nc; ++c)
+    if (failed[c]) bad.push_back(w.cells[c].origin);
+  if (!bad.empty()) {
+    std::string ids;
+    for (std::size_t i = 0; i < bad.size() && i < 12; ++i) ids += (i ? ", " : "") + std::to_string(bad[i]);
+    if (bad.size() > 12) ids += ", ... (" + std::to_string(bad.size()) + " in all)";
+    throw Error(ErrorKind::BadInput,
+                "hex too distorted for its conversion template (no placement without inverted elements): elements " + ids,
+                Location{{}, -1, bad.front()}, "element ids are 0-based in file order; improve these hexes in the input");
+  }
   if (w.has_regions) {
     for (auto& b : m.blocks) b.region.resize(b.size());
     const std::size_t H = static_cast<std::size_t>(total.hex), P = static_cast<std::size_t>(total.prism);
