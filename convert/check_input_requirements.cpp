@@ -130,6 +130,9 @@ bool tetrahedralise_cell(WorkMesh& w, std::size_t ci, const FaceAnalysis& fa) {
       w.nodes.pop_back();
       return false;
     }
+  double v = -element_volume(cell.type, cell.nodes(), w.nodes);
+  for (const Cell& t : tets) v += element_volume(ElemType::Tet4, t.nodes(), w.nodes);
+  w.volume_change += v;
   w.cells[ci] = tets[0];
   w.cells.insert(w.cells.end(), tets.begin() + 1, tets.end());
   return true;

@@ -117,7 +117,7 @@ Mesh convert_mesh(const Mesh& input, const ConvertOptions& opt, ConvertReport* r
   rep.tets_16 = ss.tets_16;
   rep.tets_8 = ss.tets_8;
   rep.centre_nodes_removed = ss.tets_8;
-  rep.t_face_volume_change = ss.t_face_volume_change;
+  rep.non_planar_volume_change = ss.non_planar_volume_change + w.volume_change;
   stage("subdivide", 0.7);
 
   Mesh out = std::move(sub.mesh);
@@ -138,7 +138,7 @@ Mesh convert_mesh(const Mesh& input, const ConvertOptions& opt, ConvertReport* r
   rep.output = mesh_stats(out);
   const double vin = rep.input.total_volume();
   rep.volume_error_relative =
-      vin != 0 ? std::abs(rep.output.total_volume() - (vin + rep.t_face_volume_change)) / std::abs(vin) : 0.0;
+      vin != 0 ? std::abs(rep.output.total_volume() - (vin + rep.non_planar_volume_change)) / std::abs(vin) : 0.0;
   rep.total_seconds = std::chrono::duration<double>(clock::now() - t_start).count();
   return out;
 }

@@ -1,6 +1,7 @@
 #include "convert/convert_report.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
@@ -29,7 +30,7 @@ MeshStats mesh_stats(const Mesh& m) {
     s.elements[k] += b.size();
     for (std::size_t i = 0; i < b.size(); ++i) {
       const auto e = b.element(i).first(nc);
-      s.volume[k] += element_volume(lt, e, m.nodes);
+      s.volume[k] += std::abs(element_volume(lt, e, m.nodes));  // inside-out input elements count too
       s.min_sj[k] = std::min(s.min_sj[k], min_scaled_jacobian(lt, e, m.nodes));
     }
   }
@@ -80,7 +81,7 @@ nlohmann::json ConvertReport::to_json() const {
   j["smoothing"] = {{"enabled", smoothed}, {"candidate_nodes", smooth_candidates}, {"moves", smooth_moves},
                     {"min_scaled_jacobian_before", min_sj_before_smoothing}};
   j["volume"] = {{"input", input.total_volume()}, {"output", output.total_volume()},
-                 {"non_planar_t_face_change", t_face_volume_change}, {"relative_error", volume_error_relative}};
+                 {"non_planar_face_change", non_planar_volume_change}, {"relative_error", volume_error_relative}};
   for (const auto& [k, v] : seconds) j["seconds"][k] = v;
   j["seconds"]["total"] = total_seconds;
   return j;
@@ -118,8 +119,8 @@ void ConvertReport::print(std::ostream& os) const {
                min_sj_before_smoothing,
                std::min({output.elements[0] ? output.min_sj[0] : 1.0, output.elements[2] ? output.min_sj[2] : 1.0,
                          output.elements[3] ? output.min_sj[3] : 1.0}));
-  fmt::print(os, "volume: in {:.9g} out {:.9g} (non-planar T faces {:+.3g}, relative error {:.2g})\n",
-             input.total_volume(), output.total_volume(), t_face_volume_change, volume_error_relative);
+  fmt::print(os, "volume: in {:.9g} out {:.9g} (non-planar T faces / pyramid bases {:+.3g}, relative error {:.2g})\n",
+             input.total_volume(), output.total_volume(), non_planar_volume_change, volume_error_relative);
   std::string s;
   for (const auto& [k, v] : seconds) s += fmt::format(" {} {:.3f}", k, v);
   fmt::print(os, "time: {:.3f} s ({} threads):{}\n", total_seconds, threads, s);

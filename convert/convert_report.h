@@ -16,7 +16,7 @@
 
 namespace hc {
 
-// Per element kind (linear type): tet, pyramid, prism, hex.
+// Per element kind (linear type): tet, pyramid, prism, hex. Volumes are of |element volume|.
 struct MeshStats {
   std::size_t nodes = 0;
   std::array<std::size_t, 4> elements{};
@@ -54,8 +54,9 @@ struct ConvertReport {
   bool smoothed = false;
   std::size_t smooth_candidates = 0, smooth_moves = 0;
   double min_sj_before_smoothing = 1;
-  // Volume: output = input + change from non-planar T faces (zero when all such faces are planar).
-  double t_face_volume_change = 0;
+  // Volume: output = input + change from non-planar T faces and pyramid bases split along 1-3
+  // (zero when all such faces are planar).
+  double non_planar_volume_change = 0;
   double volume_error_relative = 0;  // |out - (in + change)| / in
   std::vector<std::pair<std::string, double>> seconds;  // stage timings
   double total_seconds = 0;

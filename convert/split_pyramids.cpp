@@ -6,6 +6,7 @@
 #include <set>
 
 #include "mesh/element_tables.h"
+#include "mesh/geometry.h"
 
 namespace hc::conv {
 
@@ -83,6 +84,9 @@ std::size_t split_pyramids(WorkMesh& w) {
       const Cell p = w.cells[pi];
       const int dd = (p.n[0] == best[0] || p.n[0] == best[1]) ? 0 : 1;
       const auto tets = pyramid_tets(p, dd);
+      w.volume_change += element_volume(ElemType::Tet4, tets[0].nodes(), w.nodes) +
+                          element_volume(ElemType::Tet4, tets[1].nodes(), w.nodes) -
+                          element_volume(ElemType::Pyramid5, p.nodes(), w.nodes);
       w.cells[pi] = tets[0];
       w.cells.push_back(tets[1]);
       ++count;

@@ -348,7 +348,7 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
         const int k0 = (q[0] == d[0] || q[0] == d[1]) ? 0 : 1;
         const double tris = triangle_flux(x[k0], x[k0 + 1], x[(k0 + 2) % 4]) +
                             triangle_flux(x[k0], x[(k0 + 2) % 4], x[(k0 + 3) % 4]);
-        stats.t_face_volume_change += (tris - bilinear_flux(x)) / 3.0;
+        stats.non_planar_volume_change += (tris - bilinear_flux(x)) / 3.0;
       }
     }
   }

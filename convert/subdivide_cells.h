@@ -34,7 +34,7 @@ struct SubdivideStats {
   std::size_t tets_16 = 0, tets_8 = 0;        // tets split with / without a centre node
   std::size_t prisms_hex6 = 0, prisms_split4 = 0, prisms_fan = 0;
   std::size_t t_faces = 0;                    // hex faces given the T pattern
-  double t_face_volume_change = 0;            // volume change from non-planar T faces (signed)
+  double non_planar_volume_change = 0;            // volume change from non-planar T faces (signed)
 };
 
 struct Subdivision {

@@ -26,6 +26,9 @@ struct WorkMesh {
   std::vector<Vec3> nodes;
   std::vector<Cell> cells;
   bool has_regions = false;
+  // Volume the passes added by replacing bilinear quads with triangle pairs (pyramid bases,
+  // legalised cells); zero when those quads are planar.
+  double volume_change = 0;
 };
 
 // Linear corners of every element of m (quadratic elements keep their corners only).

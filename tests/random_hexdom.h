@@ -21,7 +21,7 @@
 
 #include "mesh/mesh.h"
 
-namespace hc::testing {
+namespace hc::gen {
 
 struct HexDomOptions {
   int nx = 4, ny = 4, nz = 4;
@@ -176,6 +176,7 @@ inline Mesh random_hexdom(const HexDomOptions& o, HexDomInfo* info_out = nullptr
     }
   }
 
+  m.blocks.reserve(4);  // the references below must survive the pyramid block's creation
   auto& hex = m.block(ElemType::Hex8);
   auto& pri = m.block(ElemType::Prism6);
   auto& tet = m.block(ElemType::Tet4);
@@ -248,7 +249,8 @@ inline Mesh random_hexdom(const HexDomOptions& o, HexDomInfo* info_out = nullptr
       const long nb = neighbour(c, f);
       if (nb < 0) continue;
       std::array<std::int32_t, 2> a{}, b{};
-      if (!face_diag_of(c, f, a) && face_diag_of(static_cast<std::size_t>(nb), opp[f], b)) info.prism_quad_contact = true;
+      const bool tri_across = kind[static_cast<std::size_t>(nb)] == 4 || face_diag_of(static_cast<std::size_t>(nb), opp[f], b);
+      if (!face_diag_of(c, f, a) && tri_across) info.prism_quad_contact = true;
     }
   }
 
@@ -368,4 +370,4 @@ inline Mesh random_hexdom(const HexDomOptions& o, HexDomInfo* info_out = nullptr
   return m;
 }
 
-}  // namespace hc::testing
+}  // namespace hc::gen

@@ -123,7 +123,7 @@ Converted convert_ok(const Mesh& in, ConvertOptions opt = {}) {
   Converted c;
   c.mesh = convert_mesh(in, opt, &c.report);
   EXPECT_EQ(conformity_problem(c.mesh), "");
-  EXPECT_NEAR(volume(c.mesh), volume(in) + c.report.t_face_volume_change, 1e-9 * volume(in));
+  EXPECT_NEAR(volume(c.mesh), volume(in) + c.report.non_planar_volume_change, 1e-9 * volume(in));
   EXPECT_TRUE(boundary_kept(in, c.mesh));
   return c;
 }
@@ -184,4 +184,209 @@ TEST(Convert, PrismsOnHexFaceFanAndHexTakesH1) {
   EXPECT_EQ(c.mesh.num_elements(ElemType::Prism6), 16u + 16u);  // 2 x 8, and H1's 16
   EXPECT_EQ(c.mesh.num_elements(ElemType::Hex8), 48u);
   EXPECT_EQ(c.report.t_faces, 1u);
+}
+
+TEST(Convert, PyramidOnHexBecomesTwoFannedTets) {
+  Mesh m = unit_hex();
+  m.nodes.push_back({0.5, 0.5, 1.6});
+  m.block(ElemType::Pyramid5).add({4, 5, 6, 7, 8});
+  const auto c = convert_ok(m, exact());
+  EXPECT_EQ(c.report.pyramids_split, 1u);
+  EXPECT_EQ(c.report.template_classes[1], 1u);
+  EXPECT_EQ(c.mesh.num_elements(ElemType::Tet4), 32u);  // two fanned tets keep their centre nodes
+  EXPECT_EQ(c.report.tets_16, 2u);
+}
+
+namespace {
+gen::HexDomOptions bare(int nx, int ny, int nz) {
+  gen::HexDomOptions o;
+  o.nx = nx, o.ny = ny, o.nz = nz;
+  o.p_replace = 0;
+  o.p_column = 0;
+  return o;
+}
+}  // namespace
+
+TEST(Convert, ChainWithAgreeingEndsFansThrough) {
+  auto o = bare(1, 1, 1);
+  o.chains = 1;
+  o.chain_length = 2;
+  o.chain_edge = 2;
+  const auto c = convert_ok(gen::random_hexdom(o), exact());
+  EXPECT_EQ(c.report.chains_nonconf_both, 1u);
+  EXPECT_EQ(c.report.conflicts_resolved, 0u);
+  EXPECT_EQ(c.report.prisms_fan, 2u);
+}
+
+TEST(Convert, ConflictingChainIsResolvedInOnePrism) {
+  for (int e : {0, 1}) {
+    auto o = bare(1, 1, 1);
+    o.chains = 1;
+    o.chain_length = 3;
+    o.chain_edge = e;
+    const auto c = convert_ok(gen::random_hexdom(o), exact());
+    EXPECT_EQ(c.report.conflicts_resolved, 1u);
+    // The split prism: 2 tets (16 each) + 3 prisms (8 each, 4-split); the other two keep fans.
+    EXPECT_EQ(c.report.prisms_fan, 2u);
+    EXPECT_EQ(c.report.prisms_split4, 3u);
+    EXPECT_EQ(c.report.tets_16, 2u);
+    EXPECT_GT(c.report.output.min_sj[0], 0.0);
+  }
+}
+
+TEST(Convert, ThreeSharedNodesWithTheDiagonalArePermitted) {
+  auto o = bare(1, 1, 1);
+  o.three_share = true;
+  const auto c = convert_ok(gen::random_hexdom(o), exact());
+  EXPECT_TRUE(c.report.legalised.empty());
+  EXPECT_EQ(c.report.t_faces, 2u);  // the cell's top and the upper hex's bottom
+}
+
+TEST(Convert, Fig18IsLegalisedOrRefused) {
+  auto o = bare(2, 1, 1);
+  o.fig18 = true;
+  const Mesh m = gen::random_hexdom(o);
+  const auto c = convert_ok(m, exact());
+  ASSERT_FALSE(c.report.legalised.empty());
+  EXPECT_NE(c.report.legalised.front().rule.find("Fig. 18"), std::string::npos);
+  ConvertOptions strict = exact();
+  strict.legalise = false;
+  try {
+    convert_mesh(m, strict);
+    FAIL() << "expected a refusal";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::BadInput);
+    EXPECT_NE(std::string(e.what()).find("Fig. 18"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("elements 0, 2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Convert, PrismQuadTouchingTrianglesIsLegalised) {
+  // Two prisms (z axis) next to a six-tet cell: the prism quad on x = 1 meets two triangles.
+  Mesh m;
+  for (int k = 0; k <= 1; ++k)
+    for (int j = 0; j <= 1; ++j)
+      for (int i = 0; i <= 2; ++i) m.nodes.push_back({double(i), double(j), double(k)});
+  auto id = [](int i, int j, int k) { return (k * 2 + j) * 3 + i; };
+  const std::int32_t a[8] = {id(0, 0, 0), id(1, 0, 0), id(1, 1, 0), id(0, 1, 0), id(0, 0, 1), id(1, 0, 1), id(1, 1, 1), id(0, 1, 1)};
+  const std::int32_t b[8] = {id(1, 0, 0), id(2, 0, 0), id(2, 1, 0), id(1, 1, 0), id(1, 0, 1), id(2, 0, 1), id(2, 1, 1), id(1, 1, 1)};
+  m.block(ElemType::Prism6).add({a[0], a[1], a[2], a[4], a[5], a[6]});
+  m.block(ElemType::Prism6).add({a[0], a[2], a[3], a[4], a[6], a[7]});
+  static constexpr int K[6][4] = {{0, 1, 2, 6}, {0, 2, 3, 6}, {0, 3, 7, 6}, {0, 7, 4, 6}, {0, 4, 5, 6}, {0, 5, 1, 6}};
+  for (const auto& t : K) m.block(ElemType::Tet4).add({b[t[0]], b[t[1]], b[t[2]], b[t[3]]});
+  const auto c = convert_ok(m, exact());
+  // The touching prism is split into tets; then its partner's quad meets triangles too.
+  ASSERT_EQ(c.report.legalised.size(), 2u);
+  EXPECT_EQ(c.report.legalised[0].elements, std::vector<std::int32_t>{0});
+  EXPECT_EQ(c.report.legalised[1].elements, std::vector<std::int32_t>{1});
+  EXPECT_EQ(c.mesh.num_elements(ElemType::Hex8), 0u);
+}
+
+TEST(Convert, MixedJacobiansAreRefusedInsideOutIsFlipped) {
+  Mesh bad = unit_hex();
+  std::swap(bad.blocks[0].conn[0], bad.blocks[0].conn[1]);
+  try {
+    convert_mesh(bad, exact());
+    FAIL() << "expected a refusal";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::BadInput);
+    EXPECT_NE(std::string(e.what()).find("inverted element"), std::string::npos) << e.what();
+  }
+  Mesh flipped = unit_hex();
+  auto& conn = flipped.blocks[0].conn;
+  std::swap(conn[1], conn[3]);
+  std::swap(conn[5], conn[7]);
+  const auto c = convert_ok(flipped, exact());
+  EXPECT_EQ(c.report.legalised.size(), 1u);
+  EXPECT_EQ(c.mesh.num_elements(ElemType::Hex8), 8u);
+}
+
+TEST(Convert, OutputDoesNotDependOnThreads) {
+  gen::HexDomOptions o;
+  o.nx = o.ny = o.nz = 5;
+  o.jitter = 0.15;
+  o.p_replace = 0.35;
+  o.chains = 2;
+  o.seed = 7;
+  const Mesh m = gen::random_hexdom(o);
+  ConvertOptions a, b;
+  a.threads = 1;
+  b.threads = 2;
+  const Mesh x = convert_mesh(m, a), y = convert_mesh(m, b);
+  ASSERT_EQ(x.nodes.size(), y.nodes.size());
+  EXPECT_TRUE(x.nodes == y.nodes);
+  ASSERT_EQ(x.blocks.size(), y.blocks.size());
+  for (std::size_t i = 0; i < x.blocks.size(); ++i) EXPECT_EQ(x.blocks[i].conn, y.blocks[i].conn);
+}
+
+TEST(Convert, SmoothingNeverLowersTheMinimumAndKeepsVolume) {
+  gen::HexDomOptions o;
+  o.nx = o.ny = o.nz = 4;
+  o.jitter = 0.2;
+  o.p_replace = 0.4;
+  o.seed = 11;
+  const Mesh m = gen::random_hexdom(o);
+  ConvertReport r0, r1;
+  const Mesh a = convert_mesh(m, exact(), &r0);
+  const Mesh b = convert_mesh(m, {}, &r1);
+  EXPECT_EQ(conformity_problem(b), "");
+  for (int k : {0, 2, 3})
+    if (r0.output.elements[k]) EXPECT_GE(r1.output.min_sj[k] + 1e-12, std::min({r0.output.min_sj[0], r0.output.min_sj[2], r0.output.min_sj[3]}));
+  EXPECT_NEAR(volume(b), volume(a), 1e-9 * volume(a));
+  EXPECT_GT(r1.smooth_moves, 0u);
+}
+
+// 200 seeded cases by default; HC_RANDOM_CASES=1000 (the `full` label) runs more.
+TEST(ConvertRandom, AdmissibleConvertInadmissibleRefused) {
+  const char* env = std::getenv("HC_RANDOM_CASES");
+  const int cases = env ? std::atoi(env) : 200;
+  std::map<std::string, int> count;
+  for (int s = 0; s < cases; ++s) {
+    std::mt19937_64 pick(static_cast<std::uint64_t>(s) * 7919u + 13u);
+    gen::HexDomOptions o;
+    o.seed = static_cast<std::uint64_t>(s) + 1;
+    o.nx = 2 + static_cast<int>(pick() % 4);
+    o.ny = 2 + static_cast<int>(pick() % 4);
+    o.nz = 1 + static_cast<int>(pick() % 4);
+    o.jitter = (pick() % 2) ? 0.0 : 0.18;
+    o.p_replace = 0.1 + 0.1 * static_cast<double>(pick() % 5);
+    o.p_column = (pick() % 3 == 0) ? 0.2 : 0.0;
+    o.chains = static_cast<int>(pick() % 3);
+    o.three_share = pick() % 4 == 0;
+    o.fig18 = pick() % 5 == 0;
+    o.pyramids = pick() % 3 == 0;
+    o.flip_one = pick() % 10 == 0;
+    o.break_one = pick() % 12 == 0;
+    const bool legalise = pick() % 6 != 0;
+    gen::HexDomInfo info;
+    const Mesh m = gen::random_hexdom(o, &info);
+    const bool legalisable = info.fig18 || info.prism_quad_contact || info.flipped;
+    const bool must_refuse = info.unlegalisable || (!legalise && legalisable);
+    ConvertOptions opt;
+    opt.legalise = legalise;
+    opt.smooth = s % 2 == 0;
+    opt.threads = 1 + s % 2;
+    ConvertReport rep;
+    try {
+      const Mesh out = convert_mesh(m, opt, &rep);
+      ASSERT_FALSE(must_refuse) << "seed " << s << ": converted an input that breaks a rule";
+      ASSERT_EQ(conformity_problem(out), "") << "seed " << s;
+      ASSERT_NEAR(volume(out), volume(m) + rep.non_planar_volume_change, 1e-9 * volume(m)) << "seed " << s;
+      ASSERT_TRUE(boundary_kept(m, out)) << "seed " << s;
+      ++count[rep.legalised.empty() ? "converted" : "converted after legalisation"];
+      if (rep.conflicts_resolved) ++count["  with a chain conflict resolved"];
+      if (rep.chains_nonconf_both) ++count["  with a chain between two non-conformal faces"];
+      if (rep.chains_nonconf_one) ++count["  with a chain on one non-conformal face"];
+      if (rep.pyramids_split) ++count["  with pyramids split"];
+      std::size_t nontrivial = 0;
+      for (int k = 1; k < 9; ++k) nontrivial += rep.template_classes[k];
+      if (nontrivial) ++count["  with non-trivial templates"];
+    } catch (const Error& e) {
+      ASSERT_TRUE(must_refuse) << "seed " << s << ": refused an admissible input: " << e.what();
+      ASSERT_EQ(e.kind(), ErrorKind::BadInput) << "seed " << s << ": " << e.what();
+      ASSERT_NE(std::string(e.what()).find("section-4"), std::string::npos) << e.what();
+      ++count[info.unlegalisable ? "refused: inverted element" : "refused: legalisation off"];
+    }
+  }
+  for (const auto& [k, v] : count) std::printf("  %-48s %d\n", k.c_str(), v);
 }
