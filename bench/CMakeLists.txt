@@ -11,3 +11,7 @@ foreach(src ${HC_BENCH_SOURCES})
     endif()
   endforeach()
 endforeach()
+# The conversion bench compares with TetGen on the same model.
+if(TARGET bench_convert)
+  target_link_libraries(bench_convert PRIVATE tetgen::tetgen)
+endif()

@@ -43,10 +43,15 @@ bool apply_template(const HexTemplate& t, const Cell& hex, const FaceAnalysis& f
   for (std::size_t k = kTemplateInterior; k < nref; ++k)
     g[k] = first_new + static_cast<std::int32_t>(k - kTemplateInterior);
   if (nref > kTemplateInterior) {
+    // The midpoint split (H0) of a sound hex needs no node optimisation; try without first.
     PlaceOptions po;
-    po.optimise = optimise;
+    po.optimise = optimise && t.class_id != 0;
     PlaceReport pr;
-    const auto pos = place_template(t, std::span<const Vec3, 8>(corners), centre, po, &pr);
+    auto pos = place_template(t, std::span<const Vec3, 8>(corners), centre, po, &pr);
+    if (!pr.valid && optimise && !po.optimise) {
+      po.optimise = true;
+      pos = place_template(t, std::span<const Vec3, 8>(corners), centre, po, &pr);
+    }
     if (!pr.valid) return false;
     for (std::size_t k = kTemplateInterior; k < nref; ++k) new_xyz[k - kTemplateInterior] = pos[k];
   }

@@ -55,9 +55,17 @@ std::array<std::int32_t, N> sorted_ids(const std::int32_t* v) {
 }
 
 struct FullEntry {
-  std::array<std::int32_t, 4> key;  // sorted, -1 padded at the end for triangles
+  std::array<std::int32_t, 4> key;  // sorted; triangles padded with INT_MAX
   std::uint32_t face;               // cell*6+local
-  bool operator<(const FullEntry& o) const { return key != o.key ? key < o.key : face < o.face; }
+  // Two 64-bit words compare faster than four ints one by one (ids are non-negative).
+  std::uint64_t hi() const { return (std::uint64_t(std::uint32_t(key[0])) << 32) | std::uint32_t(key[1]); }
+  std::uint64_t lo() const { return (std::uint64_t(std::uint32_t(key[2])) << 32) | std::uint32_t(key[3]); }
+  bool operator<(const FullEntry& o) const {
+    const auto a = hi(), b = o.hi();
+    if (a != b) return a < b;
+    const auto c = lo(), d = o.lo();
+    return c != d ? c < d : face < o.face;
+  }
 };
 
 struct TripleEntry {

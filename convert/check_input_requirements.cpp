@@ -97,7 +97,7 @@ void check_orientation(WorkMesh& w, bool legalise, std::vector<LegalisedCase>& l
   if (!flipped.empty()) log.push_back({Rule::Inverted, flipped, "re-oriented (all corner Jacobians were negative)"});
 }
 
-bool tetrahedralise_cell(WorkMesh& w, std::size_t ci, const FaceAnalysis& fa) {
+bool tetrahedralise_cell(WorkMesh& w, std::size_t ci, const FaceAnalysis& fa, std::array<Edge, 6>* used) {
   const Cell cell = w.cells[ci];
   Vec3 centre{};
   for (auto v : cell.nodes()) centre += w.nodes[static_cast<std::size_t>(v)];
@@ -120,6 +120,7 @@ bool tetrahedralise_cell(WorkMesh& w, std::size_t ci, const FaceAnalysis& fa) {
       const int lo = static_cast<int>(std::min_element(q.begin(), q.end()) - q.begin());
       d = make_edge(q[lo], q[(lo + 2) % 4]);
     }
+    if (used) (*used)[static_cast<std::size_t>(f)] = d;
     const int k = (q[0] == d[0] || q[0] == d[1]) ? 0 : 1;  // diagonal k-(k+2)
     add(q[k], q[k + 1], q[(k + 2) % 4]);
     add(q[k], q[(k + 2) % 4], q[(k + 3) % 4]);
@@ -183,15 +184,34 @@ FaceAnalysis check_input_requirements(WorkMesh& w, bool legalise, std::vector<Le
       split.insert(best);
       why.emplace_back(v.rule, best);
     }
-    // Split in descending cell order so that appended cells never disturb pending indices.
-    std::vector<std::pair<Rule, std::int32_t>> order(why.begin(), why.end());
-    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-    for (const auto& [rule, c] : order) {
-      const Cell before = w.cells[static_cast<std::size_t>(c)];
-      if (!tetrahedralise_cell(w, static_cast<std::size_t>(c), fa)) refuse(w, {{rule, {c}}}, legalise);
+    // Split in worklist order; a prism across a quad of a split cell follows along the same
+    // diagonal. Appended tets never disturb the indices of cells still to split.
+    std::vector<std::pair<Rule, std::int32_t>> work(why.begin(), why.end());
+    for (std::size_t wi = 0; wi < work.size(); ++wi) {
+      const auto [rule, c] = work[wi];
+      const auto ci = static_cast<std::size_t>(c);
+      const Cell before = w.cells[ci];
+      std::array<Edge, 6> used;
+      used.fill(kNoEdge);
+      if (!tetrahedralise_cell(w, ci, fa, &used)) refuse(w, {{rule, {c}}}, legalise);
       const int ntets = before.type == ElemType::Prism6 ? 8 : 12;
       log.push_back({rule, {before.origin},
-                     fmt::format("{} split into {} tets around its centroid", to_string(before.type), ntets)});
+                     fmt::format("{} split into {} tets around its centroid{}", to_string(before.type), ntets,
+                                 rule == Rule::PrismQuadContact && wi >= why.size()
+                                     ? " (its quad neighbour was split)"
+                                     : "")});
+      const auto nf = static_cast<int>(element_table(before.type).faces.size());
+      for (int f = 0; f < nf; ++f) {
+        const std::int32_t nb = fa.across[FaceAnalysis::at(ci, f)];
+        if (used[static_cast<std::size_t>(f)] == kNoEdge || nb < 0) continue;
+        const auto nbi = static_cast<std::size_t>(nb);
+        if (w.cells[nbi].type != ElemType::Prism6 || split.count(nb)) continue;
+        // The neighbour's face with the same nodes takes the same diagonal.
+        for (int g = 2; g < 5; ++g)
+          if (fa.across[FaceAnalysis::at(nbi, g)] == c) fa.diag[FaceAnalysis::at(nbi, g)] = used[static_cast<std::size_t>(f)];
+        split.insert(nb);
+        work.emplace_back(Rule::PrismQuadContact, nb);
+      }
     }
   }
 }

@@ -4,6 +4,8 @@
 //   one hex of a pair that shares three nodes but not the diagonal (Fig. 18), are split into tets
 //   around their centroid, each quad along the diagonal its contacts impose (else the one through
 //   its smallest node id, which a neighbour split the same way also picks);
+// - a prism sharing a quad with a split cell now meets its triangles, so it is split in the same
+//   round along the same diagonal (the repair spreads through quad-connected prisms);
 // - what cannot be repaired (mixed-sign or zero Jacobians, non-manifold or overlapping faces) or
 //   what the user asked not to repair throws hc::Error(BadInput) naming the rule and the input
 //   element ids.
@@ -32,8 +34,8 @@ FaceAnalysis check_input_requirements(WorkMesh& w, bool legalise, std::vector<Le
                                       int threads = 0);
 
 // Splits cell c into tets around its centroid (each quad face along `diag` of that face when set,
-// else through its smallest node id). Returns false, leaving w unchanged, if a tet would not be
-// positive.
-bool tetrahedralise_cell(WorkMesh& w, std::size_t c, const FaceAnalysis& fa);
+// else through its smallest node id; the diagonals used go to *used when given). Returns false,
+// leaving w unchanged, if a tet would not be positive.
+bool tetrahedralise_cell(WorkMesh& w, std::size_t c, const FaceAnalysis& fa, std::array<Edge, 6>* used = nullptr);
 
 }  // namespace hc::conv

@@ -390,3 +390,61 @@ TEST(ConvertRandom, AdmissibleConvertInadmissibleRefused) {
   }
   for (const auto& [k, v] : count) std::printf("  %-48s %d\n", k.c_str(), v);
 }
+
+// The CLI contract: exit codes, the message naming rule and elements, the report file.
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "io/mesh_io.h"
+
+namespace {
+int run(const std::string& args, std::string* err = nullptr) {
+  const std::string log = std::string(HC_TEST_TMP) + "/convert_cli.log";
+  const int rc = std::system((std::string(HC_EXE) + " " + args + " > " + log + ".out 2> " + log).c_str());
+  if (err) {
+    std::ifstream f(log);
+    *err = std::string(std::istreambuf_iterator<char>(f), {});
+  }
+  return WEXITSTATUS(rc);
+}
+}  // namespace
+
+TEST(ConvertCli, ConvertsRefusesAndReports) {
+  const std::string dir = std::string(HC_TEST_TMP) + "/convert_cli";
+  std::filesystem::create_directories(dir);
+  gen::HexDomOptions o;
+  o.nx = o.ny = o.nz = 3;
+  o.p_replace = 0.4;
+  o.chains = 1;
+  o.pyramids = true;
+  o.seed = 3;
+  write_mesh(dir + "/in.vtu", gen::random_hexdom(o));
+  std::string err;
+  ASSERT_EQ(run("convert " + dir + "/in.vtu -o " + dir + "/out.inp --report " + dir + "/r.json --threads 1", &err), 0) << err;
+  const Mesh out = read_mesh(dir + "/out.inp");
+  EXPECT_EQ(out.num_elements(ElemType::Pyramid5), 0u);
+  EXPECT_EQ(conformity_problem(out), "");
+  std::ifstream rf(dir + "/r.json");
+  const auto j = nlohmann::json::parse(rf);
+  EXPECT_EQ(j["output"]["elements"].get<std::size_t>(), out.num_elements());
+  EXPECT_TRUE(j.contains("templates"));
+  EXPECT_LT(j["volume"]["relative_error"].get<double>(), 1e-9);
+
+  auto bad = o;
+  bad.break_one = true;
+  write_mesh(dir + "/bad.vtu", gen::random_hexdom(bad));
+  EXPECT_EQ(run("convert " + dir + "/bad.vtu -o " + dir + "/bad_out.vtu", &err), 2);
+  EXPECT_NE(err.find("inverted element"), std::string::npos) << err;
+  EXPECT_NE(err.find("elements "), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/bad_out.vtu"));
+
+  auto f18 = gen::HexDomOptions{};
+  f18.nx = 2, f18.ny = 1, f18.nz = 1, f18.p_replace = 0, f18.p_column = 0, f18.fig18 = true;
+  write_mesh(dir + "/f18.vtu", gen::random_hexdom(f18));
+  EXPECT_EQ(run("convert " + dir + "/f18.vtu -o " + dir + "/f18_out.vtu --no-legalise", &err), 2);
+  EXPECT_NE(err.find("Fig. 18"), std::string::npos) << err;
+  EXPECT_EQ(run("convert " + dir + "/f18.vtu -o " + dir + "/f18_out.vtu --no-smooth --no-centre-removal", &err), 0) << err;
+  EXPECT_EQ(run("convert " + dir + "/missing.vtu -o " + dir + "/x.vtu", &err), 2);
+}

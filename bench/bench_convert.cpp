@@ -1,0 +1,137 @@
+// Conversion throughput: output elements per second on one core and on all cores, for a pure hex
+// block (H0 only) and a hex-dominant block with prisms, tets, pyramids and non-conformal faces;
+// and the ratio of conversion time to TetGen's time to tetrahedralise the same model (its boundary
+// surface, with a volume bound giving about as many tets as the conversion gives elements).
+//   build/bench_convert [--benchmark_filter=...]
+// On a shared machine read the CPU column for the one-core runs (real time includes waiting).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <thread>
+
+#include <tetgen.h>
+
+#include "../tests/random_hexdom.h"
+#include "convert/convert_mesh.h"
+#include "convert/convert_report.h"
+#include "mesh/topology.h"
+
+namespace {
+
+const hc::Mesh& model(int which) {
+  static const hc::Mesh hexes = [] {
+    hc::gen::HexDomOptions o;
+    o.nx = o.ny = o.nz = 40;
+    o.jitter = 0.1;
+    o.p_replace = 0;
+    o.p_column = 0;
+    return hc::gen::random_hexdom(o);
+  }();
+  static const hc::Mesh mixed = [] {
+    hc::gen::HexDomOptions o;
+    o.nx = o.ny = o.nz = 24;
+    o.jitter = 0.1;
+    o.p_replace = 0.15;
+    o.p_column = 0.02;
+    o.pyramids = true;
+    o.seed = 5;
+    return hc::gen::random_hexdom(o);
+  }();
+  return which == 0 ? hexes : mixed;
+}
+
+double g_convert_seconds[2] = {0, 0};
+std::size_t g_output_elements[2] = {0, 0};
+
+void BM_Convert(benchmark::State& st) {
+  const int which = static_cast<int>(st.range(0));
+  const int threads = st.range(1) == 0 ? static_cast<int>(std::thread::hardware_concurrency()) : 1;
+  const bool smooth = st.range(2) != 0;
+  const hc::Mesh& m = model(which);
+  hc::ConvertOptions opt;
+  opt.threads = threads;
+  opt.smooth = smooth;
+  std::size_t out = 0;
+  double secs = 0;
+  for (auto _ : st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const hc::Mesh r = hc::convert_mesh(m, opt);
+    secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out = r.num_elements();
+    benchmark::DoNotOptimize(r.nodes.data());
+  }
+  if (threads == 1 && !smooth) {
+    g_convert_seconds[which] = secs;
+    g_output_elements[which] = out;
+  }
+  st.counters["in_elements"] = static_cast<double>(m.num_elements());
+  st.counters["out_elements"] = static_cast<double>(out);
+  st.counters["out_elements_per_s"] = benchmark::Counter(static_cast<double>(out), benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["threads"] = threads;
+  st.SetLabel(std::string(which == 0 ? "hex block" : "hex-dominant block") + (smooth ? ", smoothing" : ", no smoothing"));
+}
+
+// TetGen on the boundary of the same model (taken from the conformal output: the input's faces
+// used once include its non-conformal interior contacts), aiming at as many tets as the
+// conversion's output.
+void BM_TetGen(benchmark::State& st) {
+  const int which = static_cast<int>(st.range(0));
+  hc::ConvertOptions fast;
+  fast.smooth = false;
+  const hc::Mesh m = hc::convert_mesh(model(which), fast);
+  const auto faces = hc::boundary_faces(m);
+  double volume = hc::mesh_stats(m).total_volume();
+  const std::size_t target = g_output_elements[which] ? g_output_elements[which] : m.num_elements() * 8;
+  std::size_t tets = 0;
+  double secs = 0;
+  for (auto _ : st) {
+    tetgenio in, out;
+    in.firstnumber = 0;
+    in.numberofpoints = static_cast<int>(m.nodes.size());
+    in.pointlist = new REAL[m.nodes.size() * 3];
+    for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+      in.pointlist[3 * i] = m.nodes[i].x;
+      in.pointlist[3 * i + 1] = m.nodes[i].y;
+      in.pointlist[3 * i + 2] = m.nodes[i].z;
+    }
+    std::vector<std::array<int, 3>> tris;
+    for (const auto& f : faces) {
+      tris.push_back({f.nodes[0], f.nodes[1], f.nodes[2]});
+      if (f.size == 4) tris.push_back({f.nodes[0], f.nodes[2], f.nodes[3]});
+    }
+    in.numberoffacets = static_cast<int>(tris.size());
+    in.facetlist = new tetgenio::facet[tris.size()];
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      tetgenio::facet& f = in.facetlist[i];
+      f.numberofpolygons = 1;
+      f.polygonlist = new tetgenio::polygon[1];
+      f.numberofholes = 0;
+      f.holelist = nullptr;
+      f.polygonlist[0].numberofvertices = 3;
+      f.polygonlist[0].vertexlist = new int[3]{tris[i][0], tris[i][1], tris[i][2]};
+    }
+    char sw[64];
+    std::snprintf(sw, sizeof sw, "pq1.414a%.9gQ", volume / static_cast<double>(target) * 1.2);
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      tetrahedralize(sw, &in, &out);
+    } catch (int code) {
+      st.SkipWithError(("TetGen failed with code " + std::to_string(code)).c_str());
+      return;
+    }
+    secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    tets = static_cast<std::size_t>(out.numberoftetrahedra);
+  }
+  st.counters["tets"] = static_cast<double>(tets);
+  st.counters["tets_per_s"] = benchmark::Counter(static_cast<double>(tets), benchmark::Counter::kIsIterationInvariantRate);
+  if (g_convert_seconds[which] > 0) st.counters["convert_over_tetgen_time"] = g_convert_seconds[which] / secs;
+  st.SetLabel(which == 0 ? "hex block surface" : "hex-dominant block surface");
+}
+
+}  // namespace
+
+// Args: model (0 hex block, 1 hex-dominant), threads (1 one core, 0 all), smoothing.
+BENCHMARK(BM_Convert)->Args({0, 1, 0})->Args({0, 0, 0})->Args({1, 1, 0})->Args({1, 0, 0})->Args({1, 1, 1})
+    ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_TetGen)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK_MAIN();
