@@ -80,7 +80,7 @@ namespace {
 // sweep only visits nodes whose terms fall below min(target, global minimum + focus), so the
 // work goes where the minimum is.
 template <class Value, class Grad>
-double local_sweeps(std::vector<Vec3>& x, const NodeCorners& nt, std::span<const char> is_free, double target,
+double local_sweeps(std::vector<Vec3>& x, NodeCornersView nt, std::span<const char> is_free, double target,
                     double focus, int max_sweeps, const Value& value, const Grad& grad_of) {
   constexpr double kSoft = 40;  // soft-min sharpness, in quality units
   auto global_min = [&] {
@@ -136,7 +136,7 @@ double local_sweeps(std::vector<Vec3>& x, const NodeCorners& nt, std::span<const
 
 }  // namespace
 
-double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corners, const NodeCorners& nc,
+double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corners, NodeCornersView nc,
                            std::span<const char> is_free, double target, double focus, int max_sweeps) {
   auto value = [&](std::int32_t j, std::span<const Vec3> p) { return corner_sj(corners[static_cast<std::size_t>(j)], p); };
   auto grad = [&](std::int32_t j, std::span<const Vec3> p, std::int32_t node) {
@@ -330,7 +330,8 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> block
         for (int ls = 0; ls < 30; ++ls, a *= 0.5) {
           unpack(v + a * d, trial);
           fnew = eval(trial, p, gnew, mnew);
-          if (mnew > 0 && fnew <= f + 1e-4 * a * slope) {
+          // Valid stays valid; a tangled set may never get more tangled.
+          if ((mnew > 0 || mnew >= mjac) && fnew <= f + 1e-4 * a * slope) {
             ok = true;
             break;
           }
@@ -341,6 +342,7 @@ double maximise_min_sj(std::vector<Vec3>& x, std::span<const ElementBlock> block
         x = trial;
         const bool converged = f - fnew < 1e-10;
         f = fnew;
+        mjac = mnew;
         g = gnew;
         if (s.dot(y) > 1e-16) {
           hist.emplace_back(s, y);

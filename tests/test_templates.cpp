@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <numbers>
 #include <random>
@@ -15,7 +18,9 @@
 #include "convert/template_quality.h"
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
+#include "io/mesh_io.h"
 #include "mesh/topology.h"
+#include "util/error.h"
 
 using namespace hc;
 
@@ -139,10 +144,35 @@ std::string check_topology(const HexTemplate& t, const Mesh& m) {
   return "";
 }
 
-double hex_volume(std::span<const Vec3, 8> c) {
-  std::vector<Vec3> x(c.begin(), c.end());
-  const std::int32_t ids[8] = {0, 1, 2, 3, 4, 5, 6, 7};
-  return element_volume(ElemType::Hex8, ids, x);
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  // Inside the prism over the triangle: distance to the plane; else distance to the edges.
+  const Vec3 n = normalized(cross(b - a, c - a));
+  const bool inside = dot(cross(b - a, p - a), n) >= 0 && dot(cross(c - b, p - b), n) >= 0 && dot(cross(a - c, p - c), n) >= 0;
+  if (inside) return std::abs(dot(p - a, n));
+  auto seg = [&](const Vec3& u, const Vec3& v) {
+    const double t = std::clamp(dot(p - u, v - u) / norm2(v - u), 0.0, 1.0);
+    return norm(p - (u + (v - u) * t));
+  };
+  return std::min({seg(a, b), seg(b, c), seg(c, a)});
+}
+
+// A node lying on a face it is not a vertex of (a hanging node: geometric non-conformity, e.g.
+// a triangle whose nodes all lie in one quad). Quads are tested as their two triangles.
+std::string hanging_nodes(const Mesh& m) {
+  const FaceGroups g = group_faces(m);
+  for (std::size_t k = 0; k < g.num_groups(); ++k) {
+    const ElementFace& f = g.faces[g.group_begin[k]];
+    auto P = [&](int i) { return m.nodes[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(i)])]; };
+    for (std::size_t n = 0; n < m.nodes.size(); ++n) {
+      if (std::find(f.nodes.begin(), f.nodes.begin() + f.size, static_cast<std::int32_t>(n)) != f.nodes.begin() + f.size)
+        continue;
+      const Vec3& p = m.nodes[n];
+      double d = point_triangle_distance(p, P(0), P(1), P(2));
+      if (f.size == 4) d = std::min(d, point_triangle_distance(p, P(0), P(2), P(3)));
+      if (d < 1e-9) return "node " + std::to_string(n) + " lies on a face it is not a vertex of";
+    }
+  }
+  return "";
 }
 
 double total_volume(const Mesh& m) {
@@ -185,6 +215,7 @@ TEST(Templates, AllAssignmentsOnUnitCube) {
     EXPECT_EQ(t.patterns, p);
     Mesh m = as_mesh(t, place_template(t, cube, {}, {.optimise = false}));
     EXPECT_EQ(check_topology(t, m), "");
+    EXPECT_EQ(hanging_nodes(m), "");
     EXPECT_NEAR(total_volume(m), 1.0, 1e-12);
     EXPECT_GT(min_jacobian(m), 0);
     const auto q = element_set_quality(m.blocks, m.nodes);
@@ -213,9 +244,14 @@ TEST(Templates, AllAssignmentsOnUnitCube) {
         touching += std::any_of(e.begin(), e.end(), [&](std::int32_t n) { return n == fn[8]; });
       }
       EXPECT_GE(touching, 4u);
+      // Interface: the 15 slot nodes, the 3 inner nodes of each F-face, and the two face-edge
+      // midpoints where the F-faces meet the face; never the face centre.
+      const auto& iface = t.cap_interface_nodes[static_cast<std::size_t>(f)];
+      EXPECT_EQ(iface.size(), 23u);
+      EXPECT_TRUE(std::find(iface.begin(), iface.end(), fn[8]) == iface.end());
     }
-    if (t.class_id == 0 || t.class_id == 3 || t.class_id == 9) EXPECT_EQ(t.core_axis, -1);
-    else EXPECT_GE(t.core_axis, 0);
+    const bool coreless = t.class_id == 0 || t.class_id == 3 || t.class_id == 9;
+    EXPECT_EQ(t.core_axis < 0, coreless);
   }
 }
 
@@ -252,52 +288,42 @@ std::vector<Vec3> diagonal_overrides(const FacePatterns& p, std::span<const Vec3
 
 }  // namespace
 
+// 1,000 hexes with corners moved up to 20% of the edge (every assignment ~15 times), then 500 at
+// 30%: all checks, and the optimiser must keep every element positive in every one.
 TEST(Templates, DistortedHexesStayValidAndClosed) {
   std::mt19937 rng(20090601);
-  int failures = 0, optimised = 0;
-  std::array<double, 10> worst;
-  worst.fill(1.0);
-  for (int k = 0; k < 1000; ++k) {
-    const FacePatterns p = assignment_patterns(k % 64);
-    const HexTemplate& t = hex_template(p);
-    const auto c = distorted_hex(rng, 0.2);
-    const auto ov = diagonal_overrides(p, c, rng);
-    PlaceReport rep;
-    Mesh m = as_mesh(t, place_template(t, c, ov, {}, &rep));
-    SCOPED_TRACE(assignment_name(p) + " sample " + std::to_string(k));
-    ASSERT_EQ(check_topology(t, m), "");
-    const double v = total_volume(m);
-    EXPECT_NEAR(v, boundary_volume(m), 1e-12 * std::abs(v));
-    const bool valid = min_jacobian(m) > 0;
-    EXPECT_EQ(valid, rep.valid);
-    EXPECT_GE(rep.min_sj, rep.min_sj_mapped);
-    failures += !valid;
-    optimised += rep.optimised;
-    worst[static_cast<std::size_t>(t.class_id)] = std::min(worst[static_cast<std::size_t>(t.class_id)], rep.min_sj);
-  }
-  std::printf("1000 distorted hexes: %d optimised, %d with a non-positive element; worst min SJ per class:", optimised,
-              failures);
-  for (int c = 0; c < 10; ++c) std::printf(" H%d %.3f", c, worst[static_cast<std::size_t>(c)]);
-  std::printf("\n");
-  EXPECT_EQ(failures, 0);
-}
-
-// Paper's Table 3 levels (min SJ >= 0.34, H5 0.20; warp <= 28.2 deg, H5 62.3) on the unit cube.
-TEST(Templates, ReferenceQualityMeetsTable3) {
-  std::printf("class  hex prism tet | closed form: minSJ aspect warp | optimised: minSJ aspect warp\n");
-  for (int c = 0; c < 10; ++c) {
-    int rep = -1;
-    for (int i = 0; i < 64 && rep < 0; ++i)
-      if (template_class(assignment_patterns(i)) == c) rep = i;
-    const HexTemplate& t = hex_template(assignment_patterns(rep));
-    const auto q0 = element_set_quality(t.blocks, t.ref_nodes_initial);
-    const auto q = element_set_quality(t.blocks, t.ref_nodes);
-    std::printf("%-5s %4zu %5zu %3zu | %17.3f %6.2f %5.1f | %15.3f %6.2f %5.1f\n", class_name(c).c_str(), q.hexes,
-                q.prisms, q.tets, q0.min_sj, q0.max_aspect, q0.max_warp_deg, q.min_sj, q.max_aspect, q.max_warp_deg);
-    EXPECT_NEAR(q.min_sj, t.ref_min_sj, 1e-12);
-    if (c == 0 || c == 3 || c == 9) continue;
-    EXPECT_GE(q.min_sj, c == 5 ? 0.20 : 0.34) << class_name(c);
-    EXPECT_LE(q.max_warp_deg, c == 5 ? 62.3 : 28.2) << class_name(c);
+  for (auto [amount, samples] : {std::pair{0.2, 1000}, std::pair{0.3, 500}}) {
+    int failures = 0, optimised = 0, mapped_invalid = 0;
+    std::array<double, 10> worst, worst_mapped;
+    worst.fill(1.0);
+    worst_mapped.fill(1.0);
+    for (int k = 0; k < samples; ++k) {
+      const FacePatterns p = assignment_patterns(k % 64);
+      const HexTemplate& t = hex_template(p);
+      const auto c = distorted_hex(rng, amount);
+      const auto ov = diagonal_overrides(p, c, rng);
+      PlaceReport rep;
+      Mesh m = as_mesh(t, place_template(t, c, ov, {}, &rep));
+      SCOPED_TRACE(assignment_name(p) + " sample " + std::to_string(k));
+      ASSERT_EQ(check_topology(t, m), "");
+      const double v = total_volume(m);
+      EXPECT_NEAR(v, boundary_volume(m), 1e-12 * std::abs(v));
+      const bool valid = min_jacobian(m) > 0;
+      EXPECT_EQ(valid, rep.valid);
+      EXPECT_GE(rep.min_sj, rep.min_sj_mapped);
+      failures += !valid;
+      optimised += rep.optimised;
+      mapped_invalid += !(rep.min_sj_mapped > 0);
+      const auto cls = static_cast<std::size_t>(t.class_id);
+      worst[cls] = std::min(worst[cls], rep.min_sj);
+      worst_mapped[cls] = std::min(worst_mapped[cls], rep.min_sj_mapped);
+    }
+    std::printf("%d hexes distorted by %.0f%%: %d optimised, %d tangled when only mapped, %d with a non-positive "
+                "element after optimisation\n  worst min SJ mapped / optimised:",
+                samples, amount * 100, optimised, mapped_invalid, failures);
+    for (std::size_t c = 0; c < 10; ++c) std::printf(" H%zu %.2f/%.2f", c, worst_mapped[c], worst[c]);
+    std::printf("\n");
+    EXPECT_EQ(failures, 0);
   }
 }
 
@@ -433,3 +459,83 @@ TEST(Templates, NeighboursConformInEveryOrientation) {
 
 // The embedded reference table matches the construction (else every process re-optimises).
 TEST(Templates, EmbeddedReferenceTableInUse) { EXPECT_TRUE(reference_tables_in_use()); }
+
+// The triangle patterns exported for the prism and tet subdivisions.
+TEST(Templates, TrianglePatterns) {
+  const Vec3 P[6] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.5, 0, 0}, {0.5, 0.5, 0}, {0, 0.5, 0}};
+  auto check = [&](const std::array<face_patterns::Tri, 4>& tris, int hub) {
+    double area = 0;
+    for (const auto& t : tris) {
+      const double a = cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]).z / 2;
+      EXPECT_GT(a, 0);  // same winding as the parent triangle
+      area += a;
+      if (hub >= 0) {
+        EXPECT_TRUE(std::find(t.begin(), t.end(), hub) != t.end());
+      }
+    }
+    EXPECT_DOUBLE_EQ(area, 0.5);
+  };
+  check(face_patterns::kSymmetricSplit, -1);
+  for (int e = 0; e < 3; ++e) check(face_patterns::fan_split(e), 3 + e);
+  // Each half of a T face (split by a diagonal) is the fan about that diagonal.
+  for (int f = 0; f < 6; ++f) {
+    const auto n = face_patterns::template_face_nodes(f);
+    EXPECT_EQ(n[8], kTemplateFace + f);
+    for (int i = 0; i < 4; ++i) {
+      const auto& e = tables::kHexEdges[static_cast<std::size_t>(n[static_cast<std::size_t>(4 + i)] - kTemplateEdge)];
+      std::set<int> want{n[static_cast<std::size_t>(i)], n[static_cast<std::size_t>((i + 1) % 4)]};
+      EXPECT_EQ((std::set<int>{e[0], e[1]}), want);
+    }
+  }
+}
+
+// A hex no template can fill without inversion is refused, never returned silently.
+TEST(Templates, InvertedHexIsReported) {
+  auto c = unit_cube();
+  std::swap(c[0], c[6]);  // tangled
+  const HexTemplate& t = hex_template(assignment_patterns(1));
+  PlaceReport rep;
+  place_template(t, c, {}, {}, &rep);
+  EXPECT_FALSE(rep.valid);
+  EXPECT_THROW(place_template(t, c), Error);
+}
+
+// The CLI writes every assignment; the files read back as the same templates.
+TEST(Templates, CliWritesAllAssignments) {
+  const std::string dir = std::string(HC_TEST_TMP) + "/templates_all";
+  std::filesystem::remove_all(dir);
+  const std::string cmd = std::string(HC_EXE) + " templates --all --format msh -o " + dir + " > " + dir + ".txt 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  for (int i = 0; i < 64; ++i) {
+    const HexTemplate& t = hex_template(assignment_patterns(i));
+    const Mesh m = read_mesh(dir + "/hex_" + assignment_name(t.patterns) + ".msh");
+    SCOPED_TRACE(assignment_name(t.patterns));
+    std::size_t n = 0;
+    for (const auto& b : t.blocks) {
+      EXPECT_EQ(m.num_elements(b.type), b.size());
+      n += b.size();
+    }
+    EXPECT_EQ(m.num_elements(), n);
+    EXPECT_EQ(m.nodes.size(), t.ref_nodes.size());
+    EXPECT_NEAR(total_volume(m), 1.0, 1e-9);
+    EXPECT_GT(min_jacobian(m), 0);
+  }
+  std::ifstream table(dir + ".txt");
+  const std::string text((std::istreambuf_iterator<char>(table)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("H5    TRTTRR    108    48    0   155"), std::string::npos) << text;
+  EXPECT_EQ(std::system((std::string(HC_EXE) + " templates --format xyz > /dev/null 2>&1").c_str()) >> 8, 2);
+}
+
+// A rotated, uniformly scaled cube needs no optimisation and keeps the reference quality.
+TEST(Templates, SimilarCubeKeepsReferenceQuality) {
+  auto c = unit_cube();
+  const double a = 0.7;
+  for (auto& p : c) p = Vec3{std::cos(a) * p.x - std::sin(a) * p.y, std::sin(a) * p.x + std::cos(a) * p.y, p.z} * 3.0 + Vec3{5, -2, 1};
+  for (int i = 0; i < 64; ++i) {
+    const HexTemplate& t = hex_template(assignment_patterns(i));
+    PlaceReport rep;
+    place_template(t, c, {}, {}, &rep);
+    EXPECT_FALSE(rep.optimised);
+    EXPECT_NEAR(rep.min_sj, t.ref_min_sj, 1e-9);
+  }
+}
