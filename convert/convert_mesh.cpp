@@ -6,6 +6,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include "check/check_mesh.h"
 #include "convert/assign_face_patterns.h"
 #include "convert/check_input_requirements.h"
 #include "convert/convert_report.h"
@@ -37,30 +38,18 @@ void compact_nodes(Mesh& m) {
     for (auto& v : b.conn) v = map[static_cast<std::size_t>(v)];
 }
 
-// The output must be what check_mesh accepts: only tets, prisms, hexes; every face shared whole or
-// exposed; no partial contact; every corner Jacobian positive.
+// The output must be what check_mesh accepts; anything else is refused, never returned.
 void verify_output(const Mesh& m) {
-  const conv::WorkMesh w = conv::to_work_mesh(m);
-  const conv::FaceAnalysis fa = conv::assign_face_patterns(w);
-  std::string problem;
+  const CheckReport chk = check_mesh(m);
+  if (chk.passed()) return;
+  std::string what;
   std::int64_t where = -1;
-  if (!fa.violations.empty()) {
-    problem = conv::to_string(fa.violations.front().rule);
-    where = fa.violations.front().cells.front();
+  for (const auto& i : chk.issues) {
+    if (where < 0) where = i.element;
+    if (what.size() < 400) what += " [" + std::string(to_string(i.rule)) + "] " + i.detail + ";";
   }
-  for (std::size_t i = 0; problem.empty() && i < fa.diag.size(); ++i)
-    if (fa.diag[i] != conv::kNoEdge) {
-      problem = "a non-conformal contact remains";
-      where = static_cast<std::int64_t>(i / 6);
-    }
-  for (std::size_t c = 0; problem.empty() && c < w.cells.size(); ++c) {
-    if (w.cells[c].type == ElemType::Pyramid5) problem = "a pyramid remains";
-    else if (!(conv::cell_min_sj(w, w.cells[c]) > 0)) problem = "an element is inverted";
-    if (!problem.empty()) where = static_cast<std::int64_t>(c);
-  }
-  if (!problem.empty())
-    throw Error(ErrorKind::Validation, "conversion result fails its own check: " + problem, Location{{}, -1, where},
-                "this is a bug in convert; please report it with the input mesh");
+  throw Error(ErrorKind::Validation, "the conversion result fails check:" + what, Location{{}, -1, where},
+              "overlapping input elements can cause this; otherwise it is a bug in convert: please report it");
 }
 
 }  // namespace

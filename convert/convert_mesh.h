@@ -22,7 +22,7 @@ struct ConvertOptions {
   bool remove_centre_nodes = true;
   bool optimise_templates = true;  // per-hex interior node optimisation
   int threads = 0;               // 0 = all cores
-  bool verify = true;            // re-analyse the output (conformity, no pyramid, positive Jacobians)
+  bool verify = true;            // run check_mesh on the result (throws Validation if it fails)
   // Progress callback: stage name and fraction done in [0,1]; may be empty.
   std::function<void(const std::string&, double)> progress;
 };

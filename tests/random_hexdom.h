@@ -264,9 +264,9 @@ inline Mesh random_hexdom(const HexDomOptions& o, HexDomInfo* info_out = nullptr
       for (int a = i; a < i + w && a < nx; ++a) free = free && !used_top[static_cast<std::size_t>(j * nx + a)] &&
                                                      kind[cid(a, j, nz - 1)] == 0;
       if (!free || i + w > nx) continue;
-      // Keep gadgets a cell apart: parallelogram bases reach into the neighbouring cells.
-      for (int b = std::max(0, j - 1); b <= std::min(ny - 1, j + 1); ++b)
-        for (int a = std::max(0, i - 1); a <= std::min(nx - 1, i + w); ++a) used_top[static_cast<std::size_t>(b * nx + a)] = 1;
+      // Parallelogram bases reach one cell beyond their own: keep two cells between gadgets.
+      for (int b = std::max(0, j - 2); b <= std::min(ny - 1, j + 2); ++b)
+        for (int a = std::max(0, i - 2); a <= std::min(nx - 1, i + w + 1); ++a) used_top[static_cast<std::size_t>(b * nx + a)] = 1;
       return j * nx + i;
     }
     return -1;

@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 
+#include "check/check_mesh.h"
 #include "convert/convert_mesh.h"
 #include "convert/convert_report.h"
 #include "mesh/geometry.h"
@@ -123,6 +124,8 @@ Converted convert_ok(const Mesh& in, ConvertOptions opt = {}) {
   Converted c;
   c.mesh = convert_mesh(in, opt, &c.report);
   EXPECT_EQ(conformity_problem(c.mesh), "");
+  const CheckReport chk = check_mesh(c.mesh);
+  EXPECT_TRUE(chk.passed()) << format_check_report(chk);
   EXPECT_NEAR(volume(c.mesh), volume(in) + c.report.non_planar_volume_change, 1e-9 * volume(in));
   EXPECT_TRUE(boundary_kept(in, c.mesh));
   return c;
@@ -371,6 +374,8 @@ TEST(ConvertRandom, AdmissibleConvertInadmissibleRefused) {
       const Mesh out = convert_mesh(m, opt, &rep);
       ASSERT_FALSE(must_refuse) << "seed " << s << ": converted an input that breaks a rule";
       ASSERT_EQ(conformity_problem(out), "") << "seed " << s;
+      const CheckReport chk = check_mesh(out);
+      ASSERT_TRUE(chk.passed()) << "seed " << s << ": " << format_check_report(chk);
       ASSERT_NEAR(volume(out), volume(m) + rep.non_planar_volume_change, 1e-9 * volume(m)) << "seed " << s;
       ASSERT_TRUE(boundary_kept(m, out)) << "seed " << s;
       ++count[rep.legalised.empty() ? "converted" : "converted after legalisation"];

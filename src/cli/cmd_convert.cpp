@@ -13,10 +13,7 @@
 #include "io/mesh_io.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
-#if __has_include("check/check_mesh.h")
 #include "check/check_mesh.h"
-#define HC_HAVE_CHECK 1
-#endif
 
 namespace {
 
@@ -48,6 +45,7 @@ hc::cli::Command register_convert(CLI::App& app) {
             opt.remove_centre_nodes = !args->no_centre;
             opt.legalise = !args->no_legalise;
             opt.threads = args->threads;
+            opt.verify = false;  // checked here, so that the verdict also goes into the report
             if (!args->quiet)
               opt.progress = [](const std::string& stage, double f) {
                 std::cerr << fmt::format("convert: {:<13} {:3.0f}%\n", stage, 100 * f);
@@ -57,7 +55,6 @@ hc::cli::Command register_convert(CLI::App& app) {
             nlohmann::json j = rep.to_json();
             j["input_file"] = args->in;
             j["output_file"] = args->out;
-#ifdef HC_HAVE_CHECK
             const hc::CheckReport chk = hc::check_mesh(out);
             j["check"] = hc::check_to_json(chk);
             if (!chk.passed()) {
@@ -67,7 +64,6 @@ hc::cli::Command register_convert(CLI::App& app) {
                 hc::write_atomically(args->report, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
               return 1;
             }
-#endif
             hc::write_mesh(args->out, out);
             if (!args->report.empty())
               hc::write_atomically(args->report, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
