@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
+#include <tbb/parallel_for.h>
 
 #include "mesh/geometry.h"
 
@@ -28,10 +29,18 @@ MeshStats mesh_stats(const Mesh& m) {
     const auto nc = static_cast<std::size_t>(corners_per_element(b.type));
     if (is_quadratic(b.type)) s.quadratic_elements += b.size();
     s.elements[k] += b.size();
+    // Per element in parallel, summed in element order: the same figures for any thread count.
+    std::vector<double> vol(b.size()), sj(b.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, b.size(), 4096), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const auto e = b.element(i).first(nc);
+        vol[i] = std::abs(element_volume(lt, e, m.nodes));  // inside-out input elements count too
+        sj[i] = min_scaled_jacobian(lt, e, m.nodes);
+      }
+    });
     for (std::size_t i = 0; i < b.size(); ++i) {
-      const auto e = b.element(i).first(nc);
-      s.volume[k] += std::abs(element_volume(lt, e, m.nodes));  // inside-out input elements count too
-      s.min_sj[k] = std::min(s.min_sj[k], min_scaled_jacobian(lt, e, m.nodes));
+      s.volume[k] += vol[i];
+      s.min_sj[k] = std::min(s.min_sj[k], sj[i]);
     }
   }
   return s;

@@ -35,9 +35,16 @@ class SharedNodes {
   void append_positions(std::vector<Vec3>& xyz) const;
 
  private:
+  // Open-addressing tables over the sorted keys (slot = key index + 1, 0 = empty): a lookup is a
+  // hash and a probe or two instead of a binary search.
+  struct Table {
+    std::vector<std::uint32_t> slots;
+    std::uint64_t mask = 0;
+  };
   std::vector<std::uint64_t> edges_;
   std::vector<QuadKey> quads_;
   std::vector<TriKey> tris_;
+  Table edge_table_, quad_table_, tri_table_;
   std::int32_t base_ = 0;
 };
 
