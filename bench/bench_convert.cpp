@@ -14,6 +14,7 @@
 #include "../tests/random_hexdom.h"
 #include "convert/convert_mesh.h"
 #include "convert/convert_report.h"
+#include "mesh/geometry.h"
 #include "mesh/topology.h"
 
 namespace {
@@ -47,10 +48,12 @@ void BM_Convert(benchmark::State& st) {
   const int which = static_cast<int>(st.range(0));
   const int threads = st.range(1) == 0 ? static_cast<int>(std::thread::hardware_concurrency()) : 1;
   const bool smooth = st.range(2) != 0;
+  const bool verify = st.range(3) != 0;
   const hc::Mesh& m = model(which);
   hc::ConvertOptions opt;
   opt.threads = threads;
   opt.smooth = smooth;
+  opt.verify = verify;
   std::size_t out = 0;
   double secs = 0;
   for (auto _ : st) {
@@ -60,7 +63,7 @@ void BM_Convert(benchmark::State& st) {
     out = r.num_elements();
     benchmark::DoNotOptimize(r.nodes.data());
   }
-  if (threads == 1 && !smooth) {
+  if (threads == 1 && !smooth && verify) {
     g_convert_seconds[which] = secs;
     g_output_elements[which] = out;
   }
@@ -68,18 +71,28 @@ void BM_Convert(benchmark::State& st) {
   st.counters["out_elements"] = static_cast<double>(out);
   st.counters["out_elements_per_s"] = benchmark::Counter(static_cast<double>(out), benchmark::Counter::kIsIterationInvariantRate);
   st.counters["threads"] = threads;
-  st.SetLabel(std::string(which == 0 ? "hex block" : "hex-dominant block") + (smooth ? ", smoothing" : ", no smoothing"));
+  st.SetLabel(std::string(which == 0 ? "hex block" : "hex-dominant block") + (smooth ? ", smoothing" : ", no smoothing") +
+              (verify ? ", check_mesh" : ", no check"));
 }
 
-// TetGen on the boundary of the same model (taken from the conformal output: the input's faces
-// used once include its non-conformal interior contacts), aiming at as many tets as the
-// conversion's output.
+// TetGen on the boundary of the same model, the box: the input's faces that lie on its bounding
+// box (its other faces used once are non-conformal interior contacts), aiming at as many tets as
+// the conversion's output.
 void BM_TetGen(benchmark::State& st) {
   const int which = static_cast<int>(st.range(0));
-  hc::ConvertOptions fast;
-  fast.smooth = false;
-  const hc::Mesh m = hc::convert_mesh(model(which), fast);
-  const auto faces = hc::boundary_faces(m);
+  const hc::Mesh& m = model(which);
+  const auto box = hc::bounding_box(m.nodes);
+  std::vector<hc::ElementFace> faces;
+  for (const auto& f : hc::boundary_faces(m)) {
+    bool on_box = false;
+    for (int a = 0; a < 3 && !on_box; ++a)
+      for (double plane : {box.min[a], box.max[a]}) {
+        bool all = true;
+        for (int k = 0; k < f.size; ++k) all = all && m.nodes[static_cast<std::size_t>(f.nodes[k])][a] == plane;
+        on_box = on_box || all;
+      }
+    if (on_box) faces.push_back(f);
+  }
   double volume = hc::mesh_stats(m).total_volume();
   const std::size_t target = g_output_elements[which] ? g_output_elements[which] : m.num_elements() * 8;
   std::size_t tets = 0;
@@ -130,8 +143,9 @@ void BM_TetGen(benchmark::State& st) {
 
 }  // namespace
 
-// Args: model (0 hex block, 1 hex-dominant), threads (1 one core, 0 all), smoothing.
-BENCHMARK(BM_Convert)->Args({0, 1, 0})->Args({0, 0, 0})->Args({1, 1, 0})->Args({1, 0, 0})->Args({1, 1, 1})
+// Args: model (0 hex block, 1 hex-dominant), threads (1 one core, 0 all), smoothing, check_mesh.
+BENCHMARK(BM_Convert)->Args({0, 1, 0, 1})->Args({0, 1, 0, 0})->Args({0, 0, 0, 1})->Args({1, 1, 0, 1})
+    ->Args({1, 1, 0, 0})->Args({1, 0, 0, 1})->Args({1, 1, 1, 1})
     ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_TetGen)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK_MAIN();

@@ -11,6 +11,7 @@
 #include "check/check_mesh.h"
 #include "convert/convert_mesh.h"
 #include "convert/convert_report.h"
+#include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
 #include "random_hexdom.h"
@@ -452,4 +453,31 @@ TEST(ConvertCli, ConvertsRefusesAndReports) {
   EXPECT_NE(err.find("Fig. 18"), std::string::npos) << err;
   EXPECT_EQ(run("convert " + dir + "/f18.vtu -o " + dir + "/f18_out.vtu --no-smooth --no-centre-removal", &err), 0) << err;
   EXPECT_EQ(run("convert " + dir + "/missing.vtu -o " + dir + "/x.vtu", &err), 2);
+}
+
+TEST(Convert, RegionsFollowTheirElementsAndQuadraticInputIsLinearised) {
+  Mesh m = unit_hex();
+  for (int k = 0; k < 4; ++k) m.nodes.push_back({double(k % 2), double(k / 2), 2.0});  // 8..11 above 4..7
+  m.blocks[0].region = {3};
+  m.block(ElemType::Hex8).add({4, 5, 6, 7, 8, 9, 11, 10}, 5);
+  const auto c = convert_ok(m, exact());
+  ASSERT_TRUE(c.mesh.has_regions());
+  std::map<std::int32_t, std::size_t> per_region;
+  for (auto r : c.mesh.blocks[0].region) ++per_region[r];
+  EXPECT_EQ(per_region[3], 8u);
+  EXPECT_EQ(per_region[5], 8u);
+
+  Mesh q;
+  q.nodes = unit_hex().nodes;
+  std::vector<std::int32_t> conn = {0, 1, 2, 3, 4, 5, 6, 7};
+  for (const auto& e : tables::kHexEdges) {
+    q.nodes.push_back((q.nodes[e[0]] + q.nodes[e[1]]) * 0.5);
+    conn.push_back(static_cast<std::int32_t>(q.nodes.size() - 1));
+  }
+  q.block(ElemType::Hex20).add(conn);
+  ConvertReport r;
+  const Mesh out = convert_mesh(q, exact(), &r);
+  EXPECT_EQ(r.input.quadratic_elements, 1u);
+  EXPECT_EQ(out.num_elements(ElemType::Hex8), 8u);
+  EXPECT_EQ(out.nodes.size(), 27u);
 }
