@@ -6,7 +6,7 @@
 // On a shared machine read the CPU column for the one-core runs (real time includes waiting).
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <ctime>
 #include <thread>
 
 #include <tetgen.h>
@@ -57,9 +57,9 @@ void BM_Convert(benchmark::State& st) {
   std::size_t out = 0;
   double secs = 0;
   for (auto _ : st) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t t0 = std::clock();  // process CPU time: the ratio stays fair on a busy machine
     const hc::Mesh r = hc::convert_mesh(m, opt);
-    secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    secs = static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC;
     out = r.num_elements();
     benchmark::DoNotOptimize(r.nodes.data());
   }
@@ -125,19 +125,20 @@ void BM_TetGen(benchmark::State& st) {
     }
     char sw[64];
     std::snprintf(sw, sizeof sw, "pq1.414a%.9gQ", volume / static_cast<double>(target) * 1.2);
-    const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t t0 = std::clock();
     try {
       tetrahedralize(sw, &in, &out);
     } catch (int code) {
       st.SkipWithError(("TetGen failed with code " + std::to_string(code)).c_str());
       return;
     }
-    secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    secs = static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC;
     tets = static_cast<std::size_t>(out.numberoftetrahedra);
   }
   st.counters["tets"] = static_cast<double>(tets);
   st.counters["tets_per_s"] = benchmark::Counter(static_cast<double>(tets), benchmark::Counter::kIsIterationInvariantRate);
-  if (g_convert_seconds[which] > 0) st.counters["convert_over_tetgen_time"] = g_convert_seconds[which] / secs;
+  // CPU seconds of the one-core conversion (with check_mesh) over TetGen's CPU seconds.
+  if (g_convert_seconds[which] > 0) st.counters["convert_over_tetgen_cpu"] = g_convert_seconds[which] / secs;
   st.SetLabel(which == 0 ? "hex block surface" : "hex-dominant block surface");
 }
 
