@@ -15,8 +15,14 @@ namespace hc {
 
 struct RecombineOptions {
   double min_scaled_jacobian = 0.3;  // keep only hexes/prisms at least this good
+  // Largest dihedral angle between the two triangles of a hex or prism quad (either diagonal):
+  // bounds the gap a non-conformal quad leaves against its triangles.
+  double max_face_warp_deg = 25.0;
   bool make_prisms = true;
   bool make_hexes = true;
+  // Hexes straight from tet groups first (true), or only as prism pairs after the prisms, as the
+  // paper's own inputs were made (false).
+  bool direct_hexes = true;
   std::function<void(const std::string&, double)> progress;  // may be empty
 };
 
@@ -26,10 +32,14 @@ struct RecombineReport {
   double hex_volume_ratio = 0, prism_volume_ratio = 0, tet_volume_ratio = 0;
   std::size_t hexes_from_prism_pairs = 0, hexes_from_tet_groups = 0;
   std::size_t rejected_for_requirements = 0;  // candidates dropped to keep section 4 satisfied
+  std::size_t hex_candidates = 0, prism_candidates = 0;
+  std::size_t prisms_broken = 0;  // accepted prisms given back to tets (non-conformal quads, chain conflicts)
+  double seconds = 0;
 };
 
 // tets: a mesh whose only block is Tet4 (positively oriented). Returns hex8/prism6/tet4 blocks on
-// the same nodes (no node added or moved).
+// the same nodes (no node added or moved), with the tets' region ids when they have them (an
+// element never spans two regions). Throws hc::Error(BadInput) for other input.
 Mesh recombine(const Mesh& tets, const RecombineOptions& opt = {}, RecombineReport* report = nullptr);
 
 }  // namespace hc

@@ -1,0 +1,197 @@
+#include "recombine_hexes.h"
+
+#include <algorithm>
+
+#include "flat_hash.h"
+
+namespace hc {
+
+namespace {
+
+struct Quad {
+  std::array<std::int32_t, 4> v;  // cyclic; v[0]-v[2] is the mesh diagonal
+};
+
+std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+double corner_sj(const std::span<const Vec3> x, std::int32_t o, std::int32_t a, std::int32_t b, std::int32_t c) {
+  const Vec3 p = x[static_cast<std::size_t>(o)];
+  const Vec3 u = x[static_cast<std::size_t>(a)] - p, v = x[static_cast<std::size_t>(b)] - p,
+             w = x[static_cast<std::size_t>(c)] - p;
+  const double l = norm(u) * norm(v) * norm(w);
+  return l > 0 ? triple(u, v, w) / l : -1.0;
+}
+
+// CSR of ids grouped by a 64-bit key.
+struct Grouped {
+  std::vector<std::uint64_t> keys;
+  std::vector<std::uint32_t> begin;
+  std::vector<std::int32_t> ids;
+  std::span<const std::int32_t> find(std::uint64_t k) const {
+    const auto it = std::lower_bound(keys.begin(), keys.end(), k);
+    if (it == keys.end() || *it != k) return {};
+    const auto g = static_cast<std::size_t>(it - keys.begin());
+    return {ids.data() + begin[g], begin[g + 1] - begin[g]};
+  }
+};
+
+Grouped group_by_key(std::vector<std::pair<std::uint64_t, std::int32_t>>& kv) {
+  std::sort(kv.begin(), kv.end());
+  Grouped g;
+  g.ids.reserve(kv.size());
+  for (std::size_t i = 0; i < kv.size(); ++i) {
+    if (i == 0 || kv[i].first != kv[i - 1].first) {
+      g.keys.push_back(kv[i].first);
+      g.begin.push_back(static_cast<std::uint32_t>(i));
+    }
+    g.ids.push_back(kv[i].second);
+  }
+  g.begin.push_back(static_cast<std::uint32_t>(kv.size()));
+  return g;
+}
+
+}  // namespace
+
+std::vector<Candidate> find_hex_candidates(const TetAdjacency& adj, const ShapeLimits& lim) {
+  const auto& x = adj.xyz;
+  // 1. Edges -> triangles.
+  std::vector<std::pair<std::uint64_t, std::int32_t>> kv;
+  kv.reserve(adj.tri_nodes.size() * 3);
+  for (std::size_t t = 0; t < adj.tri_nodes.size(); ++t) {
+    const auto& n = adj.tri_nodes[t];
+    for (int i = 0; i < 3; ++i)
+      kv.emplace_back(edge_key(n[static_cast<std::size_t>(i)], n[static_cast<std::size_t>((i + 1) % 3)]),
+                      static_cast<std::int32_t>(t));
+  }
+  const Grouped edge_tris = group_by_key(kv);
+
+  // 2. Candidate quads: two triangles around one edge, well shaped.
+  std::vector<Quad> quads;
+  for (std::size_t g = 0; g + 1 < edge_tris.begin.size(); ++g) {
+    const auto a = static_cast<std::int32_t>(edge_tris.keys[g] >> 32), c = static_cast<std::int32_t>(edge_tris.keys[g] & 0xffffffffu);
+    const std::uint32_t b0 = edge_tris.begin[g], b1 = edge_tris.begin[g + 1];
+    for (std::uint32_t i = b0; i < b1; ++i)
+      for (std::uint32_t j = i + 1; j < b1; ++j) {
+        auto third = [&](std::int32_t tri) {
+          for (std::int32_t n : adj.tri_nodes[static_cast<std::size_t>(tri)])
+            if (n != a && n != c) return n;
+          return -1;
+        };
+        const std::int32_t b = third(edge_tris.ids[i]), d = third(edge_tris.ids[j]);
+        if (quad_shape_ok(x[static_cast<std::size_t>(a)], x[static_cast<std::size_t>(b)], x[static_cast<std::size_t>(c)],
+                          x[static_cast<std::size_t>(d)], lim))
+          quads.push_back({{a, b, c, d}});  // the test is the same for either direction
+      }
+  }
+  // 3. Quads by edge and by node set.
+  kv.clear();
+  kv.reserve(quads.size() * 4);
+  for (std::size_t q = 0; q < quads.size(); ++q)
+    for (int i = 0; i < 4; ++i)
+      kv.emplace_back(edge_key(quads[q].v[static_cast<std::size_t>(i)], quads[q].v[static_cast<std::size_t>((i + 1) % 4)]),
+                      static_cast<std::int32_t>(q));
+  const Grouped edge_quads = group_by_key(kv);
+  FlatIndex<4> quad_head(quads.size());
+  std::vector<std::int32_t> quad_next(quads.size(), -1);
+  for (std::size_t q = 0; q < quads.size(); ++q) {
+    std::int32_t& h = quad_head.get(sorted_key<4>(quads[q].v.begin()), -1);
+    quad_next[q] = h;
+    h = static_cast<std::int32_t>(q);
+  }
+  // Is p0-p1-p2-p3 (as a cycle, either direction) a candidate quad?
+  const auto has_quad = [&](std::int32_t p0, std::int32_t p1, std::int32_t p2, std::int32_t p3) {
+    const std::int32_t p[4] = {p0, p1, p2, p3};
+    const std::int32_t* h = quad_head.find(sorted_key<4>(p));
+    for (std::int32_t q = h ? *h : -1; q >= 0; q = quad_next[static_cast<std::size_t>(q)]) {
+      const auto& v = quads[static_cast<std::size_t>(q)].v;
+      int i = 0;
+      while (v[static_cast<std::size_t>(i)] != p0) ++i;
+      if (v[static_cast<std::size_t>((i + 2) % 4)] != p2) continue;
+      if (v[static_cast<std::size_t>((i + 1) % 4)] == p1 || v[static_cast<std::size_t>((i + 3) % 4)] == p1) return true;
+    }
+    return false;
+  };
+  // For quad q holding edge x-y: the node next to x and the node next to y, off that edge.
+  const auto across = [&](std::int32_t q, std::int32_t nx, std::int32_t ny, std::int32_t& ox, std::int32_t& oy) {
+    const auto& v = quads[static_cast<std::size_t>(q)].v;
+    int i = 0;
+    while (v[static_cast<std::size_t>(i)] != nx) ++i;
+    if (v[static_cast<std::size_t>((i + 1) % 4)] == ny) {
+      ox = v[static_cast<std::size_t>((i + 3) % 4)];
+      oy = v[static_cast<std::size_t>((i + 2) % 4)];
+    } else {
+      ox = v[static_cast<std::size_t>((i + 1) % 4)];
+      oy = v[static_cast<std::size_t>((i + 2) % 4)];
+    }
+  };
+
+  // 4. Cube graphs: a bottom quad, three side quads around it, then the last side and the top.
+  std::vector<Candidate> out;
+  FlatIndex<8> seen(quads.size() / 4 + 16);
+  const double m = lim.min_scaled_jacobian;
+  std::int32_t v[8];
+  const auto used = [&](std::int32_t n, int upto) {
+    for (int i = 0; i < upto; ++i)
+      if (v[i] == n) return true;
+    return false;
+  };
+  for (std::size_t q = 0; q < quads.size(); ++q)
+    for (int orient = 0; orient < 2; ++orient) {
+      const auto& qv = quads[q].v;
+      v[0] = qv[0];
+      v[1] = orient ? qv[3] : qv[1];
+      v[2] = qv[2];
+      v[3] = orient ? qv[1] : qv[3];
+      for (std::int32_t s1 : edge_quads.find(edge_key(v[0], v[1]))) {
+        if (s1 == static_cast<std::int32_t>(q)) continue;
+        across(s1, v[0], v[1], v[4], v[5]);
+        if (used(v[4], 4) || used(v[5], 4)) continue;
+        if (corner_sj(x, v[0], v[1], v[3], v[4]) < m || corner_sj(x, v[1], v[2], v[0], v[5]) < m) continue;
+        for (std::int32_t s2 : edge_quads.find(edge_key(v[1], v[2]))) {
+          std::int32_t a, b;
+          across(s2, v[1], v[2], a, b);
+          if (a != v[5] || used(b, 6)) continue;
+          v[6] = b;
+          if (corner_sj(x, v[2], v[3], v[1], v[6]) < m) continue;
+          for (std::int32_t s3 : edge_quads.find(edge_key(v[2], v[3]))) {
+            across(s3, v[2], v[3], a, b);
+            if (a != v[6] || used(b, 7)) continue;
+            v[7] = b;
+            if (corner_sj(x, v[3], v[0], v[2], v[7]) < m) continue;
+            if (!has_quad(v[3], v[0], v[4], v[7]) || !has_quad(v[4], v[5], v[6], v[7])) continue;
+            bool fresh = false;
+            seen.get(sorted_key<8>(v), 0, &fresh);
+            if (!fresh) continue;
+            Candidate c;
+            c.type = ElemType::Hex8;
+            std::copy(v, v + 8, c.v.begin());
+            // The tets with all four nodes among the eight, each taken once (from its first node here).
+            bool ok = true;
+            for (int k = 0; k < 8 && ok; ++k)
+              for (std::int32_t t : adj.tets_of(v[k])) {
+                int first = 8;
+                for (std::int32_t n : adj.tets[static_cast<std::size_t>(t)]) {
+                  int p = 0;
+                  while (p < 8 && v[p] != n) ++p;
+                  first = p == 8 ? -1 : (first < 0 ? -1 : std::min(first, p));
+                  if (first < 0) break;
+                }
+                if (first != k) continue;
+                if (c.ntets == c.tets.size()) {
+                  ok = false;
+                  break;
+                }
+                c.tets[c.ntets++] = t;
+              }
+            if (ok && bind_candidate(c, adj, lim)) out.push_back(c);
+          }
+        }
+      }
+    }
+  return out;
+}
+
+}  // namespace hc
