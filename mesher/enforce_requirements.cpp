@@ -27,8 +27,8 @@ bool prism_quads_conformal(const RecombineState& st, const Candidate& p) {
     const std::int32_t o0 = st.outside(p.halves[2 * fs]), o1 = st.outside(p.halves[2 * fs + 1]);
     if (o0 < 0 && o1 < 0) continue;
     if (o0 < 0 || o1 < 0) return false;
-    const std::int32_t e = st.owner(o0);
-    if (e < 0 || e != st.owner(o1)) return false;
+    const std::int32_t e = st.element_across(p.halves[2 * fs]);
+    if (e < 0 || e != st.element_across(p.halves[2 * fs + 1])) return false;
     const Candidate& q = st.elems()[static_cast<std::size_t>(e)];
     bool found = false;
     for (int g = 0; g < q.num_faces() && !found; ++g) found = q.face_size(g) == 4 && same_quad(p, f, q, g);
@@ -51,7 +51,7 @@ std::size_t break_nonconformal(RecombineState& st, std::vector<std::int32_t> wor
     ++broken;
     for (int h = 0; h < 10; ++h) {
       if (p.halves[static_cast<std::size_t>(h)].tet < 0) continue;
-      const std::int32_t o = st.owner(st.outside(p.halves[static_cast<std::size_t>(h)]));
+      const std::int32_t o = st.element_across(p.halves[static_cast<std::size_t>(h)]);
       if (o >= 0) work.push_back(o);
     }
   }
@@ -137,7 +137,7 @@ std::size_t enforce_prism_requirements(RecombineState& st) {
         const Candidate& p = st.elems()[static_cast<std::size_t>(b)];
         for (int h = 0; h < 10; ++h)
           if (p.halves[static_cast<std::size_t>(h)].tet >= 0) {
-            const std::int32_t o = st.owner(st.outside(p.halves[static_cast<std::size_t>(h)]));
+            const std::int32_t o = st.element_across(p.halves[static_cast<std::size_t>(h)]);
             if (o >= 0) work.push_back(o);
           }
       }

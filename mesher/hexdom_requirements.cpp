@@ -200,7 +200,9 @@ std::vector<RequirementViolation> find_requirement_violations(const Mesh& m) {
                           quads[static_cast<std::size_t>(q.partner)].elem));
           continue;
         }
-        if (!reversed3(ind, t.n.data())) continue;  // on the far side of something lying on the quad
+        // Only a triangle not shared with another face can touch the quad: one shared with a face
+        // of the same winding as the quad (e.g. the far side of a flat tet on it) is beyond that.
+        if (nt - i != 1 || !reversed3(ind, t.n.data())) continue;
         if (q.prism) {
           add(RequirementRule::PrismQuadNotConformal, {q.elem, t.elem}, {q.n.begin(), q.n.end()},
               fmt::format("prism {} quad {} touches a triangle of element {}", q.elem, fmt::join(q.n, ","), t.elem));
@@ -214,7 +216,7 @@ std::vector<RequirementViolation> find_requirement_violations(const Mesh& m) {
           end_edge[static_cast<std::size_t>(te[ti].idx)] = d;
         }
       }
-      for (std::size_t qj = qi + 1; qj < j; ++qj) {
+      for (std::size_t qj = qi + 1; qj < j && nt == i; ++qj) {  // with a triangle on the triple, neither touches the other
         QuadRec& r = quads[static_cast<std::size_t>(te[qj].idx)];
         if (q.partner == te[qj].idx || r.elem == q.elem) continue;
         if (sorted_key<4>(q.n.begin()) == sorted_key<4>(r.n.begin())) continue;  // reported in step 1

@@ -36,7 +36,7 @@ Mesh assemble(const Mesh& in, const RecombineState& st, std::vector<std::int32_t
     }
   }
   for (std::size_t t = 0; t < adj.tets.size(); ++t) {
-    if (st.owner(static_cast<std::int32_t>(t)) >= 0) continue;
+    if (st.owner(static_cast<std::int32_t>(t)) != -1) continue;  // in an element, or absorbed
     m.block(ElemType::Tet4).add(adj.tets[t], regions ? adj.region[t] : -1);
     elem_of.push_back(-1);
   }
@@ -73,7 +73,7 @@ Mesh recombine(const Mesh& tets, const RecombineOptions& opt, RecombineReport* r
   if (opt.make_prisms || opt.make_hexes) {
     progress("recombine: prisms", 0.5);
     std::vector<char> usable(adj.tets.size());
-    for (std::size_t t = 0; t < usable.size(); ++t) usable[t] = st.owner(static_cast<std::int32_t>(t)) < 0;
+    for (std::size_t t = 0; t < usable.size(); ++t) usable[t] = st.owner(static_cast<std::int32_t>(t)) == -1;
     auto cands = find_prism_candidates(adj, lim, usable);
     rep.prism_candidates = cands.size();
     st.accept_greedy(std::move(cands), &rep.rejected_for_requirements);

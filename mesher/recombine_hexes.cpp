@@ -186,7 +186,25 @@ std::vector<Candidate> find_hex_candidates(const TetAdjacency& adj, const ShapeL
                 }
                 c.tets[c.ntets++] = t;
               }
-            if (ok && bind_candidate(c, adj, lim)) out.push_back(c);
+            if (!ok) continue;
+            if (bind_candidate(c, adj, lim)) out.push_back(c);
+            // A flat tet on a face (all four nodes on it) may lie inside the hex or outside, which
+            // changes the face's diagonal: offer the hex without them too.
+            const auto on_one_face = [&](std::int32_t t) {
+              static constexpr int faces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+              for (const auto& f : faces) {
+                int in = 0;
+                for (std::int32_t n : adj.tets[static_cast<std::size_t>(t)])
+                  for (int l : f) in += v[l] == n;
+                if (in == 4) return true;
+              }
+              return false;
+            };
+            const auto end = std::remove_if(c.tets.begin(), c.tets.begin() + c.ntets, on_one_face);
+            const auto kept = static_cast<std::uint8_t>(end - c.tets.begin());
+            if (kept == c.ntets) continue;
+            c.ntets = kept;
+            if (bind_candidate(c, adj, lim)) out.push_back(c);
           }
         }
       }

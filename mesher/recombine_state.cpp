@@ -35,7 +35,7 @@ RecombineState::RecombineState(const TetAdjacency& adj)
 
 bool RecombineState::tets_free(const Candidate& c) const {
   for (int i = 0; i < c.ntets; ++i)
-    if (owner_[static_cast<std::size_t>(c.tets[static_cast<std::size_t>(i)])] >= 0) return false;
+    if (owner_[static_cast<std::size_t>(c.tets[static_cast<std::size_t>(i)])] != -1) return false;
   return true;
 }
 
@@ -59,14 +59,61 @@ int RecombineState::half_of(const Candidate& c, int f, const NodeKey<3>& tri) co
   return (omitted == 3 || omitted == 0) ? 0 : 1;
 }
 
+std::int32_t RecombineState::element_across(const FaceHalf& h) const {
+  const std::int32_t o = outside(h);
+  const std::int32_t e = owner(o);
+  if (e != kAbsorbed) return e;
+  const std::int32_t mine = owner(h.tet);
+  for (std::int32_t nb : adj_.nbr[static_cast<std::size_t>(o)]) {
+    const std::int32_t x = owner(nb);
+    if (x >= 0 && x != mine && nb != h.tet) return x;
+  }
+  return -1;
+}
+
+std::int32_t RecombineState::sliver_between(const Candidate& c, int f, std::int32_t other) const {
+  const auto fs = static_cast<std::size_t>(f);
+  const std::int32_t s = outside(c.halves[2 * fs]);
+  if (s < 0 || s != outside(c.halves[2 * fs + 1]) || owner(s) != -1) return -1;
+  const auto& sv = adj_.tets[static_cast<std::size_t>(s)];
+  for (int i = 0; i < 4; ++i) {
+    const std::int32_t n = c.face_node(f, i);
+    if (std::find(sv.begin(), sv.end(), n) == sv.end()) return -1;
+  }
+  // Its two other faces must lie on `other`.
+  int far = 0;
+  for (std::int32_t nb : adj_.nbr[static_cast<std::size_t>(s)]) {
+    if (nb < 0) return -1;
+    if (owner(nb) == other) ++far;
+  }
+  return far == 2 ? s : -1;
+}
+
+void RecombineState::absorb_slivers(std::int32_t e) {
+  const Candidate& c = elems_[static_cast<std::size_t>(e)];
+  for (int f = 0; f < c.num_faces(); ++f) {
+    if (c.face_size(f) != 4) continue;
+    const auto fs = static_cast<std::size_t>(f);
+    const std::int32_t s = outside(c.halves[2 * fs]);
+    if (s < 0 || owner(s) != -1) continue;
+    for (std::int32_t nb : adj_.nbr[static_cast<std::size_t>(s)]) {
+      const std::int32_t o = owner(nb);
+      if (o < 0 || o == e) continue;
+      if (sliver_between(c, f, o) == s) owner_[static_cast<std::size_t>(s)] = kAbsorbed;
+      break;
+    }
+  }
+}
+
 bool RecombineState::face_compatible(const Candidate& c, int f, const NodeKey<3>& tri, const Entry& e) const {
   const Candidate& other = elems_[static_cast<std::size_t>(e.elem)];
   const int g = e.face;
   const bool cq = c.face_size(f) == 4, oq = other.face_size(g) == 4;
   const auto fs = static_cast<std::size_t>(f);
   if (cq && oq) {
-    if (quad_key(c, f) == quad_key(other, g))  // shared wholly: only directly, never across a sliver
-      return owner(outside(c.halves[2 * fs])) == e.elem && owner(outside(c.halves[2 * fs + 1])) == e.elem;
+    if (quad_key(c, f) == quad_key(other, g))  // shared wholly: directly, or across a free flat tet
+      return (owner(outside(c.halves[2 * fs])) == e.elem && owner(outside(c.halves[2 * fs + 1])) == e.elem) ||
+             sliver_between(c, f, e.elem) >= 0;
     if (c.type == ElemType::Prism6 || other.type == ElemType::Prism6) return false;
     const int h = half_of(c, f, tri);
     if (h < 0 || owner(outside(c.halves[2 * fs + static_cast<std::size_t>(h)])) != e.elem) return false;
@@ -111,12 +158,18 @@ std::int32_t RecombineState::accept(const Candidate& c) {
       entries_.push_back({id, static_cast<std::int8_t>(f), h});
       h = static_cast<std::int32_t>(entries_.size() - 1);
     });
+  absorb_slivers(id);
   return id;
 }
 
 void RecombineState::kill(std::int32_t e) {
   alive_[static_cast<std::size_t>(e)] = 0;
   const Candidate& c = elems_[static_cast<std::size_t>(e)];
+  for (const FaceHalf& h : c.halves)
+    if (h.tet >= 0) {
+      const std::int32_t o = outside(h);
+      if (o >= 0 && owner_[static_cast<std::size_t>(o)] == kAbsorbed) owner_[static_cast<std::size_t>(o)] = -1;
+    }
   for (int i = 0; i < c.ntets; ++i) owner_[static_cast<std::size_t>(c.tets[static_cast<std::size_t>(i)])] = -1;
 }
 
@@ -124,6 +177,7 @@ void RecombineState::revive(std::int32_t e) {
   alive_[static_cast<std::size_t>(e)] = 1;
   const Candidate& c = elems_[static_cast<std::size_t>(e)];
   for (int i = 0; i < c.ntets; ++i) owner_[static_cast<std::size_t>(c.tets[static_cast<std::size_t>(i)])] = e;
+  absorb_slivers(e);
 }
 
 std::size_t RecombineState::accept_greedy(std::vector<Candidate> cands, std::size_t* rejected) {

@@ -19,8 +19,14 @@ class RecombineState {
   const TetAdjacency& adj() const { return adj_; }
   const std::vector<Candidate>& elems() const { return elems_; }
   bool alive(std::int32_t e) const { return alive_[static_cast<std::size_t>(e)] != 0; }
-  // The accepted element that replaced tet t, or -1 while t is still a tet.
+  // Owner of a flat tet whose four nodes are a quad shared by two elements (hex or prism) on its
+  // two sides: both take its volume through their common bilinear face, so it is dropped.
+  static constexpr std::int32_t kAbsorbed = -2;
+  // The accepted element that replaced tet t, kAbsorbed, or -1 while t is still a tet.
   std::int32_t owner(std::int32_t t) const { return t < 0 ? -1 : owner_[static_cast<std::size_t>(t)]; }
+  // The element on the other side of a face half: the owner of the tet outside it, or, when that
+  // tet is absorbed, the element beyond it. -1 for a tet or the boundary.
+  std::int32_t element_across(const FaceHalf& h) const;
   // The tet on the other side of a face half (-1 on the boundary).
   std::int32_t outside(const FaceHalf& h) const {
     return adj_.nbr[static_cast<std::size_t>(h.tet)][static_cast<std::size_t>(h.local)];
@@ -47,6 +53,9 @@ class RecombineState {
     std::int32_t next;
   };
   int half_of(const Candidate& c, int f, const NodeKey<3>& tri) const;
+  // The free flat tet between quad f of c and an element `other` holding the same quad, or -1.
+  std::int32_t sliver_between(const Candidate& c, int f, std::int32_t other) const;
+  void absorb_slivers(std::int32_t e);
   bool face_compatible(const Candidate& c, int f, const NodeKey<3>& tri, const Entry& e) const;
 
   const TetAdjacency& adj_;

@@ -25,27 +25,47 @@ double total_volume(const Mesh& m) {
 }
 
 // Everything a recombined mesh must satisfy: only hex8/prism6/tet4 on the input nodes, nothing
-// inverted, no section-4 violation, and the volume of the tets exactly: each element's exact
-// (bilinear-faced) volume differs from its tets' by half the tet spanned by each quad face, signed
-// by the diagonal the tets put on it; summed over the mesh this identity holds to rounding.
+// inverted, no section-4 violation, and the volume of the tets exactly. A quad shared by two
+// elements is one bilinear surface, so it leaves no gap; a quad that is not leaves a gap against
+// the triangles beside it of half the tet its corners span, signed by the diagonal on its side
+// (the one the tets touching it use, else the input's). The identity holds to rounding.
 void expect_valid_recombination(const Mesh& in, const Mesh& out, double min_sj = 0.3) {
   ASSERT_EQ(out.nodes, in.nodes);
-  std::set<std::array<std::int32_t, 3>> tris;  // the input's triangles
+  using Key3 = std::array<std::int32_t, 3>;
+  const auto key3 = [](std::int32_t a, std::int32_t b, std::int32_t c) {
+    Key3 k{a, b, c};
+    std::sort(k.begin(), k.end());
+    return k;
+  };
+  std::set<Key3> in_tris;
   for (std::size_t i = 0; i < in.blocks[0].size(); ++i) {
     const auto t = in.blocks[0].element(i);
-    for (int s = 0; s < 4; ++s) {
-      std::array<std::int32_t, 3> k;
-      int n = 0;
-      for (int j = 0; j < 4; ++j)
-        if (j != s) k[static_cast<std::size_t>(n++)] = t[static_cast<std::size_t>(j)];
-      std::sort(k.begin(), k.end());
-      tris.insert(k);
-    }
+    for (int s = 0; s < 4; ++s) in_tris.insert(key3(t[(s + 1) % 4], t[(s + 2) % 4], t[(s + 3) % 4]));
   }
-  const auto has_tri = [&](std::int32_t a, std::int32_t b, std::int32_t c) {
-    std::array<std::int32_t, 3> k{a, b, c};
-    std::sort(k.begin(), k.end());
-    return tris.count(k) > 0;
+  // Output triangle faces (outward) by node set, and output quads by node set.
+  std::map<Key3, std::vector<Key3>> out_tris;
+  std::map<std::array<std::int32_t, 4>, int> out_quads;
+  for (const auto& b : out.blocks)
+    for (std::size_t i = 0; i < b.size(); ++i)
+      for (const auto& f : element_table(b.type).faces) {
+        const auto e = b.element(i);
+        if (f.size == 3) {
+          out_tris[key3(e[f.v[0]], e[f.v[1]], e[f.v[2]])].push_back({e[f.v[0]], e[f.v[1]], e[f.v[2]]});
+        } else {
+          std::array<std::int32_t, 4> k{e[f.v[0]], e[f.v[1]], e[f.v[2]], e[f.v[3]]};
+          std::sort(k.begin(), k.end());
+          ++out_quads[k];
+        }
+      }
+  // Does an unshared output triangle touch the quad (p cyclic, outward) on the half without corner k?
+  const auto touched = [&](const std::int32_t* p, int k) {
+    const std::int32_t a = p[(k + 1) % 4], b = p[(k + 2) % 4], c = p[(k + 3) % 4];
+    const auto it = out_tris.find(key3(a, b, c));
+    if (it == out_tris.end() || it->second.size() != 1) return false;
+    const Key3& t = it->second[0];
+    int j = 0;
+    while (t[static_cast<std::size_t>(j)] != a) ++j;
+    return t[static_cast<std::size_t>((j + 1) % 3)] == c;  // wound the other way
   };
   double corrected = 0;
   for (const auto& b : out.blocks) {
@@ -61,10 +81,18 @@ void expect_valid_recombination(const Mesh& in, const Mesh& out, double min_sj =
       double v = element_volume(b.type, e, out.nodes);
       for (const auto& f : element_table(b.type).faces) {
         if (f.size != 4) continue;
-        const Vec3 p[4] = {out.nodes[e[f.v[0]]], out.nodes[e[f.v[1]]], out.nodes[e[f.v[2]]], out.nodes[e[f.v[3]]]};
-        const bool d02 = has_tri(e[f.v[0]], e[f.v[1]], e[f.v[2]]) && has_tri(e[f.v[0]], e[f.v[2]], e[f.v[3]]);
-        const bool d13 = has_tri(e[f.v[1]], e[f.v[2]], e[f.v[3]]) && has_tri(e[f.v[1]], e[f.v[3]], e[f.v[0]]);
-        ASSERT_TRUE(d02 || d13) << "a quad face that is not two input triangles";
+        const std::int32_t q[4] = {e[f.v[0]], e[f.v[1]], e[f.v[2]], e[f.v[3]]};
+        std::array<std::int32_t, 4> k{q[0], q[1], q[2], q[3]};
+        std::sort(k.begin(), k.end());
+        if (out_quads[k] == 2) continue;
+        const bool in02 = in_tris.count(key3(q[0], q[1], q[2])) && in_tris.count(key3(q[0], q[2], q[3]));
+        const bool in13 = in_tris.count(key3(q[1], q[2], q[3])) && in_tris.count(key3(q[1], q[3], q[0]));
+        ASSERT_TRUE(in02 || in13) << "a quad face that is not two input triangles";
+        const bool t02 = touched(q, 3) || touched(q, 1), t13 = touched(q, 0) || touched(q, 2);
+        ASSERT_FALSE(t02 && t13);
+        ASSERT_TRUE(t02 || t13 || in02 != in13) << "cannot tell the diagonal of a quad";
+        const bool d02 = t02 || (!t13 && in02);
+        const Vec3 p[4] = {out.nodes[q[0]], out.nodes[q[1]], out.nodes[q[2]], out.nodes[q[3]]};
         v -= d02 ? tet_volume(p[0], p[1], p[2], p[3]) / 2 : tet_volume(p[1], p[2], p[3], p[0]) / 2;
       }
       corrected += v;
@@ -151,16 +179,49 @@ TEST(Recombine, StructuredBlocksComeBackAsAllHexes) {
 }
 
 TEST(Recombine, JitteredLatticeFromTetGen) {
-  // 10x10x10 cells, points moved by up to 15% of a cell: TetGen's Delaunay tets. Measured: hex
-  // volume ratio 0.XX; the floor leaves a margin for TetGen's tie-breaking.
-  const Mesh in = jittered_lattice_tets(10, 10, 10, 0.15, 7);
+  // 10x10x10 cells, points moved by up to a fraction of a cell, TetGen's Delaunay tets. Measured
+  // hex volume ratios: 1.000 (jitter 0.05), 0.974 (0.10), 0.636 (0.15); the floors leave a margin.
+  const std::pair<double, double> cases[] = {{0.05, 0.99}, {0.10, 0.95}, {0.15, 0.60}};
+  for (const auto& [jitter, floor] : cases) {
+    const Mesh in = jittered_lattice_tets(10, 10, 10, jitter, 7);
+    RecombineReport rep;
+    const Mesh out = recombined(in, rep);
+    std::printf("lattice 10^3 jitter %.2f: %zu tets -> %zu hexes %zu prisms %zu tets; volume hex %.3f prism %.3f tet %.3f\n",
+                jitter, rep.input_tets, rep.hexes, rep.prisms, rep.tets, rep.hex_volume_ratio, rep.prism_volume_ratio,
+                rep.tet_volume_ratio);
+    EXPECT_GE(rep.hex_volume_ratio, floor) << "jitter " << jitter;
+  }
+}
+
+TEST(Recombine, FlatTetBetweenTwoHexesIsAbsorbed) {
+  // Two cubes stacked; their common face is split one way below and the other way above, with the
+  // flat tet on its four nodes between (the face is slightly warped so that it has volume).
+  Mesh in;
+  for (int k = 0; k <= 2; ++k)
+    for (int j = 0; j <= 1; ++j)
+      for (int i = 0; i <= 1; ++i) in.nodes.push_back({double(i), double(j), k + (k == 1 && i != j ? 0.05 : 0.0)});
+  const auto id = [](int i, int j, int k) { return i + 2 * (j + 2 * k); };
+  auto& t = in.block(ElemType::Tet4);
+  const auto add = [&](std::int32_t a, std::int32_t b, std::int32_t c, std::int32_t d) {
+    if (tet_volume(in.nodes[a], in.nodes[b], in.nodes[c], in.nodes[d]) < 0) std::swap(c, d);
+    t.add({a, b, c, d});
+  };
+  const int axes[6][3] = {{1, 2, 4}, {1, 4, 2}, {2, 1, 4}, {2, 4, 1}, {4, 1, 2}, {4, 2, 1}};
+  for (int k = 0; k < 2; ++k)
+    for (const auto& a : axes) {
+      // Lower cube: Kuhn split along (0,0,0)-(1,1,1); upper cube mirrored in x.
+      const auto c = [&](int bits) {
+        const int x = bits & 1;
+        return id(k == 0 ? x : 1 - x, (bits >> 1) & 1, k + ((bits >> 2) & 1));
+      };
+      add(c(0), c(a[0]), c(a[0] | a[1]), c(7));
+    }
+  add(id(0, 0, 1), id(1, 0, 1), id(1, 1, 1), id(0, 1, 1));
+  ASSERT_EQ(t.size(), 13u);
   RecombineReport rep;
   const Mesh out = recombined(in, rep);
-  RecordProperty("hex_volume_ratio", std::to_string(rep.hex_volume_ratio));
-  std::printf("lattice 10^3 jitter 0.15: %zu tets -> %zu hexes %zu prisms %zu tets; volume hex %.3f prism %.3f tet %.3f\n",
-              rep.input_tets, rep.hexes, rep.prisms, rep.tets, rep.hex_volume_ratio, rep.prism_volume_ratio,
-              rep.tet_volume_ratio);
-  EXPECT_GE(rep.hex_volume_ratio, 0.5);
+  EXPECT_EQ(out.num_elements(ElemType::Hex8), 2u);
+  EXPECT_EQ(out.num_elements(), 2u);
 }
 
 TEST(Recombine, RegionsAreNeverMixed) {
