@@ -33,6 +33,16 @@ inline NodeKey<N> sorted_key(It first) {
   return k;
 }
 
+// The ids of a key of up to four nodes packed into one integer that sorts like the key.
+using PackedKey = unsigned __int128;
+template <std::size_t N>
+inline PackedKey pack_key(const NodeKey<N>& k) {
+  static_assert(N <= 4);
+  PackedKey p = 0;
+  for (std::int32_t v : k) p = (p << 32) | static_cast<std::uint32_t>(v);
+  return p;
+}
+
 template <std::size_t N>
 class FlatIndex {
  public:

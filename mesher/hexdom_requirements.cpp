@@ -96,13 +96,13 @@ std::vector<RequirementViolation> find_requirement_violations(const Mesh& m) {
 
   // 1. Quads with the same node set.
   {
-    std::vector<std::pair<NodeKey<4>, std::int32_t>> keys(quads.size());
-    for (std::size_t i = 0; i < quads.size(); ++i) keys[i] = {sorted_key<4>(quads[i].n.begin()), static_cast<std::int32_t>(i)};
+    std::vector<std::pair<PackedKey, std::int32_t>> keys(quads.size());
+    for (std::size_t i = 0; i < quads.size(); ++i) keys[i] = {pack_key(sorted_key<4>(quads[i].n.begin())), static_cast<std::int32_t>(i)};
     std::sort(keys.begin(), keys.end());
     for (std::size_t i = 0; i < keys.size();) {
       std::size_t j = i + 1;
       while (j < keys.size() && keys[j].first == keys[i].first) ++j;
-      const auto& k = keys[i].first;
+      const auto k = sorted_key<4>(quads[static_cast<std::size_t>(keys[i].second)].n.begin());
       if (j - i == 2) {
         QuadRec& a = quads[static_cast<std::size_t>(keys[i].second)];
         QuadRec& b = quads[static_cast<std::size_t>(keys[i + 1].second)];
@@ -128,18 +128,18 @@ std::vector<RequirementViolation> find_requirement_violations(const Mesh& m) {
   // 2. Everything meeting through a node triple: triangles, and quads through the triple they
   //    keep when one corner is left out.
   struct TripleEntry {
-    NodeKey<3> key;
+    PackedKey key;
     std::int32_t idx;     // tri index, or quad index
     std::int8_t omitted;  // -1 for a triangle, else the quad corner left out
   };
   std::vector<TripleEntry> te;
   te.reserve(tris.size() + quads.size() * 4);
-  for (std::size_t i = 0; i < tris.size(); ++i) te.push_back({sorted_key<3>(tris[i].n.begin()), static_cast<std::int32_t>(i), -1});
+  for (std::size_t i = 0; i < tris.size(); ++i) te.push_back({pack_key(sorted_key<3>(tris[i].n.begin())), static_cast<std::int32_t>(i), -1});
   for (std::size_t i = 0; i < quads.size(); ++i)
     for (int k = 0; k < 4; ++k) {
       std::int32_t t[3];
       for (int l = 0; l < 3; ++l) t[l] = quads[i].n[static_cast<std::size_t>((k + 1 + l) % 4)];
-      te.push_back({sorted_key<3>(t), static_cast<std::int32_t>(i), static_cast<std::int8_t>(k)});
+      te.push_back({pack_key(sorted_key<3>(t)), static_cast<std::int32_t>(i), static_cast<std::int8_t>(k)});
     }
   std::sort(te.begin(), te.end(), [](const TripleEntry& a, const TripleEntry& b) {
     return a.key != b.key ? a.key < b.key : (a.omitted != b.omitted ? a.omitted < b.omitted : a.idx < b.idx);
@@ -167,17 +167,18 @@ std::vector<RequirementViolation> find_requirement_violations(const Mesh& m) {
     while (j < te.size() && te[j].key == te[i].key) ++j;
     std::size_t nt = i;
     while (nt < j && te[nt].omitted < 0) ++nt;  // [i, nt) triangles, [nt, j) quads
-    const auto& key = te[i].key;
-    const std::vector<std::int32_t> knodes(key.begin(), key.end());
+    const NodeKey<3> key{static_cast<std::int32_t>(te[i].key >> 64), static_cast<std::int32_t>(te[i].key >> 32),
+                         static_cast<std::int32_t>(te[i].key)};
+    const auto knodes = [&] { return std::vector<std::int32_t>(key.begin(), key.end()); };
     if (nt - i > 2) {
       std::vector<std::size_t> el;
       for (std::size_t l = i; l < nt; ++l) el.push_back(tris[static_cast<std::size_t>(te[l].idx)].elem);
-      add(RequirementRule::NonManifoldFace, el, knodes, fmt::format("{} triangles on nodes {}", nt - i, fmt::join(key, ",")));
+      add(RequirementRule::NonManifoldFace, el, knodes(), fmt::format("{} triangles on nodes {}", nt - i, fmt::join(key, ",")));
     } else if (nt - i == 2) {
       TriRec& a = tris[static_cast<std::size_t>(te[i].idx)];
       TriRec& b = tris[static_cast<std::size_t>(te[i + 1].idx)];
       if (!reversed3(a.n.data(), b.n.data())) {
-        add(RequirementRule::NonManifoldFace, {a.elem, b.elem}, knodes,
+        add(RequirementRule::NonManifoldFace, {a.elem, b.elem}, knodes(),
             fmt::format("elements {} and {} have triangles on nodes {} with one winding", a.elem, b.elem, fmt::join(key, ",")));
       } else {
         for (auto [x, y] : {std::pair{&a, &b}, std::pair{&b, &a}})
@@ -195,7 +196,7 @@ std::vector<RequirementViolation> find_requirement_violations(const Mesh& m) {
       for (std::size_t ti = i; ti < nt; ++ti) {
         TriRec& t = tris[static_cast<std::size_t>(te[ti].idx)];
         if (q.partner >= 0) {
-          add(RequirementRule::FaceInsideSharedQuad, {q.elem, quads[static_cast<std::size_t>(q.partner)].elem, t.elem}, knodes,
+          add(RequirementRule::FaceInsideSharedQuad, {q.elem, quads[static_cast<std::size_t>(q.partner)].elem, t.elem}, knodes(),
               fmt::format("element {} has a triangle inside the quad shared by {} and {}", t.elem, q.elem,
                           quads[static_cast<std::size_t>(q.partner)].elem));
           continue;
@@ -222,25 +223,25 @@ std::vector<RequirementViolation> find_requirement_violations(const Mesh& m) {
         if (sorted_key<4>(q.n.begin()) == sorted_key<4>(r.n.begin())) continue;  // reported in step 1
         const int kr = te[qj].omitted;
         if (q.partner >= 0 || r.partner >= 0) {
-          add(RequirementRule::FaceInsideSharedQuad, {q.elem, r.elem}, knodes,
+          add(RequirementRule::FaceInsideSharedQuad, {q.elem, r.elem}, knodes(),
               fmt::format("elements {} and {} share three nodes with a wholly shared quad", q.elem, r.elem));
           continue;
         }
         if (q.prism || r.prism) {
-          add(RequirementRule::PrismQuadNotConformal, {q.elem, r.elem}, knodes,
+          add(RequirementRule::PrismQuadNotConformal, {q.elem, r.elem}, knodes(),
               fmt::format("quads of elements {} and {} share three nodes {}, one is a prism's", q.elem, r.elem, fmt::join(key, ",")));
           continue;
         }
         std::int32_t indr[3];
         induced(r, kr, indr);
         if (!reversed3(ind, indr)) {
-          add(RequirementRule::NonManifoldFace, {q.elem, r.elem}, knodes,
+          add(RequirementRule::NonManifoldFace, {q.elem, r.elem}, knodes(),
               fmt::format("hex quads of {} and {} overlap on nodes {}", q.elem, r.elem, fmt::join(key, ",")));
           continue;
         }
         const Edge dq = implied(q, k), dr = implied(r, kr);
         if (dq != dr) {
-          add(RequirementRule::QuadDiagonalMismatch, {q.elem, r.elem}, knodes,
+          add(RequirementRule::QuadDiagonalMismatch, {q.elem, r.elem}, knodes(),
               fmt::format("hex quads of {} and {} share nodes {} but not the diagonal (Fig. 18)", q.elem, r.elem, fmt::join(key, ",")));
           continue;
         }

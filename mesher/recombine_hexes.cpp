@@ -30,12 +30,6 @@ struct Grouped {
   std::vector<std::uint64_t> keys;
   std::vector<std::uint32_t> begin;
   std::vector<std::int32_t> ids;
-  std::span<const std::int32_t> find(std::uint64_t k) const {
-    const auto it = std::lower_bound(keys.begin(), keys.end(), k);
-    if (it == keys.end() || *it != k) return {};
-    const auto g = static_cast<std::size_t>(it - keys.begin());
-    return {ids.data() + begin[g], begin[g + 1] - begin[g]};
-  }
 };
 
 Grouped group_by_key(std::vector<std::pair<std::uint64_t, std::int32_t>>& kv) {
@@ -86,14 +80,28 @@ std::vector<Candidate> find_hex_candidates(const TetAdjacency& adj, const ShapeL
           quads.push_back({{a, b, c, d}});  // the test is the same for either direction
       }
   }
-  // 3. Quads by edge and by node set.
-  kv.clear();
-  kv.reserve(quads.size() * 4);
+  // 3. Quads by edge (edge ids are the triangle-edge groups) and by node set.
+  const std::size_t nedges = edge_tris.keys.size();
+  std::vector<std::array<std::int32_t, 4>> quad_edges(quads.size());
+  std::vector<std::uint32_t> eq_begin(nedges + 1, 0);
   for (std::size_t q = 0; q < quads.size(); ++q)
-    for (int i = 0; i < 4; ++i)
-      kv.emplace_back(edge_key(quads[q].v[static_cast<std::size_t>(i)], quads[q].v[static_cast<std::size_t>((i + 1) % 4)]),
-                      static_cast<std::int32_t>(q));
-  const Grouped edge_quads = group_by_key(kv);
+    for (int i = 0; i < 4; ++i) {
+      const std::uint64_t k = edge_key(quads[q].v[static_cast<std::size_t>(i)], quads[q].v[static_cast<std::size_t>((i + 1) % 4)]);
+      const auto e = static_cast<std::int32_t>(std::lower_bound(edge_tris.keys.begin(), edge_tris.keys.end(), k) - edge_tris.keys.begin());
+      quad_edges[q][static_cast<std::size_t>(i)] = e;
+      ++eq_begin[static_cast<std::size_t>(e) + 1];
+    }
+  for (std::size_t e = 0; e < nedges; ++e) eq_begin[e + 1] += eq_begin[e];
+  std::vector<std::int32_t> eq_ids(eq_begin.back());
+  {
+    std::vector<std::uint32_t> fill(eq_begin.begin(), eq_begin.end() - 1);
+    for (std::size_t q = 0; q < quads.size(); ++q)
+      for (std::int32_t e : quad_edges[q]) eq_ids[fill[static_cast<std::size_t>(e)]++] = static_cast<std::int32_t>(q);
+  }
+  const auto quads_on = [&](std::int32_t e) {
+    return std::span<const std::int32_t>(eq_ids.data() + eq_begin[static_cast<std::size_t>(e)],
+                                         eq_begin[static_cast<std::size_t>(e) + 1] - eq_begin[static_cast<std::size_t>(e)]);
+  };
   FlatIndex<4> quad_head(quads.size());
   std::vector<std::int32_t> quad_next(quads.size(), -1);
   for (std::size_t q = 0; q < quads.size(); ++q) {
@@ -101,11 +109,11 @@ std::vector<Candidate> find_hex_candidates(const TetAdjacency& adj, const ShapeL
     quad_next[q] = h;
     h = static_cast<std::int32_t>(q);
   }
-  // Is p0-p1-p2-p3 (as a cycle, either direction) a candidate quad?
-  const auto has_quad = [&](std::int32_t p0, std::int32_t p1, std::int32_t p2, std::int32_t p3) {
+  // Is p0-p1-p2-p3 (as a cycle, either direction) a candidate quad with an index above `after`?
+  const auto has_quad = [&](std::int32_t p0, std::int32_t p1, std::int32_t p2, std::int32_t p3, std::int32_t after) {
     const std::int32_t p[4] = {p0, p1, p2, p3};
     const std::int32_t* h = quad_head.find(sorted_key<4>(p));
-    for (std::int32_t q = h ? *h : -1; q >= 0; q = quad_next[static_cast<std::size_t>(q)]) {
+    for (std::int32_t q = h ? *h : -1; q > after; q = quad_next[static_cast<std::size_t>(q)]) {
       const auto& v = quads[static_cast<std::size_t>(q)].v;
       int i = 0;
       while (v[static_cast<std::size_t>(i)] != p0) ++i;
@@ -129,6 +137,7 @@ std::vector<Candidate> find_hex_candidates(const TetAdjacency& adj, const ShapeL
   };
 
   // 4. Cube graphs: a bottom quad, three side quads around it, then the last side and the top.
+  //    A hex is found from its face of lowest quad index only: the other faces come later.
   std::vector<Candidate> out;
   FlatIndex<8> seen(quads.size() / 4 + 16);
   const double m = lim.min_scaled_jacobian;
@@ -140,28 +149,33 @@ std::vector<Candidate> find_hex_candidates(const TetAdjacency& adj, const ShapeL
   };
   for (std::size_t q = 0; q < quads.size(); ++q)
     for (int orient = 0; orient < 2; ++orient) {
+      const auto qi = static_cast<std::int32_t>(q);
       const auto& qv = quads[q].v;
       v[0] = qv[0];
       v[1] = orient ? qv[3] : qv[1];
       v[2] = qv[2];
       v[3] = orient ? qv[1] : qv[3];
-      for (std::int32_t s1 : edge_quads.find(edge_key(v[0], v[1]))) {
-        if (s1 == static_cast<std::int32_t>(q)) continue;
+      const auto& qe = quad_edges[q];  // edges (v0,v1), (v1,v2), (v2,v3) of this orientation
+      const std::int32_t e01 = orient ? qe[3] : qe[0], e12 = orient ? qe[2] : qe[1], e23 = orient ? qe[1] : qe[2];
+      for (std::int32_t s1 : quads_on(e01)) {
+        if (s1 <= qi) continue;
         across(s1, v[0], v[1], v[4], v[5]);
         if (used(v[4], 4) || used(v[5], 4)) continue;
         if (corner_sj(x, v[0], v[1], v[3], v[4]) < m || corner_sj(x, v[1], v[2], v[0], v[5]) < m) continue;
-        for (std::int32_t s2 : edge_quads.find(edge_key(v[1], v[2]))) {
+        for (std::int32_t s2 : quads_on(e12)) {
           std::int32_t a, b;
+          if (s2 <= qi) continue;
           across(s2, v[1], v[2], a, b);
           if (a != v[5] || used(b, 6)) continue;
           v[6] = b;
           if (corner_sj(x, v[2], v[3], v[1], v[6]) < m) continue;
-          for (std::int32_t s3 : edge_quads.find(edge_key(v[2], v[3]))) {
+          for (std::int32_t s3 : quads_on(e23)) {
+            if (s3 <= qi) continue;
             across(s3, v[2], v[3], a, b);
             if (a != v[6] || used(b, 7)) continue;
             v[7] = b;
             if (corner_sj(x, v[3], v[0], v[2], v[7]) < m) continue;
-            if (!has_quad(v[3], v[0], v[4], v[7]) || !has_quad(v[4], v[5], v[6], v[7])) continue;
+            if (!has_quad(v[3], v[0], v[4], v[7], qi) || !has_quad(v[4], v[5], v[6], v[7], qi)) continue;
             bool fresh = false;
             seen.get(sorted_key<8>(v), 0, &fresh);
             if (!fresh) continue;

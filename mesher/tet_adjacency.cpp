@@ -50,7 +50,7 @@ TetAdjacency build_tet_adjacency(const Mesh& m) {
 
   // Faces: sort (key, tet*4+local) and pair equal keys.
   struct FaceEntry {
-    NodeKey<3> key;
+    PackedKey key;
     std::int32_t code;
   };
   std::vector<FaceEntry> faces(nt * 4);
@@ -60,7 +60,7 @@ TetAdjacency build_tet_adjacency(const Mesh& m) {
       int k = 0;
       for (int j = 0; j < 4; ++j)
         if (j != i) f[static_cast<std::size_t>(k++)] = a.tets[t][static_cast<std::size_t>(j)];
-      faces[t * 4 + static_cast<std::size_t>(i)] = {sorted_key<3>(f.begin()), static_cast<std::int32_t>(t * 4 + i)};
+      faces[t * 4 + static_cast<std::size_t>(i)] = {pack_key(sorted_key<3>(f.begin())), static_cast<std::int32_t>(t * 4 + i)};
     }
   std::sort(faces.begin(), faces.end(),
             [](const FaceEntry& x, const FaceEntry& y) { return x.key != y.key ? x.key < y.key : x.code < y.code; });
@@ -71,7 +71,12 @@ TetAdjacency build_tet_adjacency(const Mesh& m) {
     if (j - i > 2)
       throw Error(ErrorKind::BadInput, "a triangle is shared by more than two tets",
                   at_element(faces[i].code / 4), "the tet mesh must be manifold");
-    a.tri_nodes.push_back(faces[i].key);
+    const auto& tv = a.tets[static_cast<std::size_t>(faces[i].code / 4)];
+    std::array<std::int32_t, 3> f;
+    int k = 0;
+    for (int l = 0; l < 4; ++l)
+      if (l != faces[i].code % 4) f[static_cast<std::size_t>(k++)] = tv[static_cast<std::size_t>(l)];
+    a.tri_nodes.push_back(sorted_key<3>(f.begin()));
     if (j - i == 2) {
       const std::int32_t t0 = faces[i].code / 4, t1 = faces[i + 1].code / 4;
       a.nbr[static_cast<std::size_t>(t0)][static_cast<std::size_t>(faces[i].code % 4)] = t1;
