@@ -1,1 +1,17 @@
-# placeholder target filled by the mesher stage
+# hexconform_mesher: closed STL surface -> prepared surface -> lattice points -> TetGen tets ->
+# recombined hex-dominant mesh, and the pipeline that runs these stages and the conversion.
+# CGAL is used only inside the .cpp files that need it (it is slow to compile).
+find_package(CGAL REQUIRED)
+
+add_library(hexconform_mesher STATIC
+  prepare_surface.cpp
+  surface_distance.cpp
+  mesh_size.cpp
+  place_points.cpp
+  tetrahedralize.cpp
+  stage_progress.cpp
+  mesh_pipeline.cpp
+)
+target_include_directories(hexconform_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(hexconform_mesher PUBLIC hexconform_core hexconform_convert
+  PRIVATE CGAL::CGAL tetgen::tetgen)

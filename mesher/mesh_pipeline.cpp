@@ -1,0 +1,360 @@
+#include "mesher/mesh_pipeline.h"
+
+#include <sys/resource.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <exception>
+#include <optional>
+
+#include "check/check_mesh.h"
+#include "convert/convert_mesh.h"
+#include "io/mesh_io.h"
+#include "mesh/geometry.h"
+#include "mesher/mesh_size.h"
+#include "mesher/place_points.h"
+#include "mesher/prepare_surface.h"
+#include "mesher/recombine.h"
+#include "mesher/stage_progress.h"
+#include "mesher/surface_distance.h"
+#include "quality/mesh_quality.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace hc {
+
+const char* to_string(StopAfter s) {
+  switch (s) {
+    case StopAfter::Tets: return "tets";
+    case StopAfter::HexDominant: return "hexdom";
+    case StopAfter::Conformal: return "conformal";
+  }
+  return "?";
+}
+
+StopAfter parse_stop_after(const std::string& s) {
+  if (s == "tets") return StopAfter::Tets;
+  if (s == "hexdom") return StopAfter::HexDominant;
+  if (s == "conformal") return StopAfter::Conformal;
+  throw Error(ErrorKind::BadInput, fmt::format("unknown stage '{}' for --stop-after", s), {},
+              "choose tets, hexdom or conformal");
+}
+
+namespace {
+
+double peak_memory_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // Linux reports kilobytes
+}
+
+std::string thousands(std::size_t n) {
+  std::string s = std::to_string(n);
+  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<std::size_t>(i), ",");
+  return s;
+}
+
+// Counts, volume and the worst scaled Jacobian per family: what each mesh stage reports.
+nlohmann::json mesh_summary(const Mesh& m, const QualityReport& q) {
+  nlohmann::json j{{"nodes", m.nodes.size()}, {"elements", m.num_elements()}, {"volume", q.total_volume}};
+  for (int t = 0; t < kNumElemTypes; ++t) {
+    const auto type = static_cast<ElemType>(t);
+    if (const std::size_t n = m.num_elements(type)) j["counts"][to_string(type)] = n;
+  }
+  for (const FamilyQuality& f : q.families) {
+    if (!f.count) continue;
+    j["min_scaled_jacobian"][to_string(f.family)] = f.min_scaled_jacobian;
+    j["volume_ratio"][to_string(f.family)] = f.volume_ratio;
+  }
+  return j;
+}
+
+std::string count_line(const Mesh& m) {
+  std::string s;
+  const std::pair<ElemType, const char*> kinds[] = {
+      {ElemType::Hex8, "hexes"}, {ElemType::Prism6, "prisms"}, {ElemType::Pyramid5, "pyramids"}, {ElemType::Tet4, "tets"}};
+  for (auto [t, name] : kinds)
+    if (const std::size_t n = m.num_elements(t)) s += (s.empty() ? "" : ", ") + thousands(n) + " " + name;
+  return s + ", " + thousands(m.nodes.size()) + " nodes";
+}
+
+nlohmann::json surface_read_json(const SurfaceReport& r) {
+  return {{"binary", r.binary},
+          {"input_triangles", r.input_triangles},
+          {"merged_vertices", r.merged_vertices},
+          {"merge_tolerance", r.merge_tolerance},
+          {"degenerate_triangles", r.degenerate_triangles},
+          {"duplicate_triangles", r.duplicate_triangles},
+          {"open_edges", r.open_edges},
+          {"nonmanifold_edges", r.nonmanifold_edges},
+          {"inconsistent_edges", r.inconsistent_edges},
+          {"nonmanifold_vertices", r.nonmanifold_vertices},
+          {"components", r.components},
+          {"enclosed_volume", r.enclosed_volume},
+          {"examples", r.examples}};
+}
+
+nlohmann::json tetgen_json(const TetgenReport& r) {
+  return {{"surface_points", r.surface_points}, {"surface_triangles", r.surface_triangles},
+          {"inserted_points", r.inserted_points}, {"interior_nodes", r.interior_nodes},
+          {"unused_points", r.unused_points},     {"switches", r.switches}};
+}
+
+nlohmann::json recombine_json(const RecombineReport& r) {
+  return {{"input_tets", r.input_tets},
+          {"hexes", r.hexes},
+          {"prisms", r.prisms},
+          {"tets", r.tets},
+          {"hex_volume_ratio", r.hex_volume_ratio},
+          {"prism_volume_ratio", r.prism_volume_ratio},
+          {"tet_volume_ratio", r.tet_volume_ratio},
+          {"hexes_from_prism_pairs", r.hexes_from_prism_pairs},
+          {"hexes_from_tet_groups", r.hexes_from_tet_groups},
+          {"rejected_for_requirements", r.rejected_for_requirements}};
+}
+
+class Runner {
+ public:
+  Runner(const PipelineOptions& opt, int stages) : opt_(opt), progress_(opt.quiet, stages) {}
+
+  // Runs f(record) as the named stage; f returns the one-line summary printed after the time.
+  template <class F>
+  void stage(const std::string& name, F&& f) {
+    StageRecord rec;
+    rec.name = name;
+    progress_.begin(name);
+    std::string summary;
+    try {
+      summary = f(rec);
+    } catch (...) {
+      rec.seconds = progress_.end("failed");
+      rec.peak_memory_mb = peak_memory_mb();
+      stages_.push_back(std::move(rec));
+      throw;
+    }
+    rec.seconds = progress_.end(summary);
+    rec.peak_memory_mb = peak_memory_mb();
+    stages_.push_back(std::move(rec));
+  }
+  std::function<void(double)> fraction() {
+    return [this](double f) { progress_.update(f); };
+  }
+  std::function<void(const std::string&, double)> named_fraction() {
+    return [this](const std::string&, double f) { progress_.update(f); };
+  }
+  void keep(const std::string& file, const Mesh& m) {
+    if (!opt_.keep_dir.empty()) write_mesh(opt_.keep_dir / file, m);
+  }
+  void keep(const std::string& file, const Surface& s) {
+    if (!opt_.keep_dir.empty()) write_stl(opt_.keep_dir / file, s);
+  }
+  std::vector<StageRecord>& stages() { return stages_; }
+
+ private:
+  const PipelineOptions& opt_;
+  StageProgress progress_;
+  std::vector<StageRecord> stages_;
+};
+
+nlohmann::json options_json(const PipelineOptions& o) {
+  return {{"size", o.size},
+          {"target_elements", o.target_elements},
+          {"stop_after", to_string(o.stop_after)},
+          {"repair", o.repair},
+          {"feature_angle_deg", o.feature_angle_deg},
+          {"threads", o.threads},
+          {"boundary_layers", o.boundary_layers},
+          {"tetgen_radius_edge", o.tetgen.radius_edge},
+          {"tetgen_min_dihedral_deg", o.tetgen.min_dihedral_deg}};
+}
+
+void write_report(const std::filesystem::path& p, const nlohmann::json& j) {
+  write_atomically(p, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
+}
+
+// Everything after reading: the stages on a surface, check, optional write.
+PipelineResult run(const Surface& input, const std::filesystem::path& output, const PipelineOptions& opt,
+                   Runner& run, nlohmann::json& report) {
+  PipelineResult res;
+  if (!opt.keep_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(opt.keep_dir, ec);
+    if (ec) throw Error(ErrorKind::BadInput, fmt::format("cannot create --keep folder {}: {}", opt.keep_dir.string(), ec.message()));
+  }
+  if (opt.size < 0 || !std::isfinite(opt.size))
+    throw Error(ErrorKind::BadInput, fmt::format("--size must be positive, not {}", opt.size));
+
+  // Prepare: check (and repair) at the input, then remesh at 2H.
+  Surface surface;
+  std::vector<Vec3> voids;
+  double H = opt.size;
+  run.stage("prepare surface", [&](StageRecord& rec) {
+    PrepareOptions po;
+    po.repair = opt.repair;
+    po.feature_angle_deg = opt.feature_angle_deg;
+    po.progress = run.fraction();
+    if (H == 0) H = default_mesh_size(input, opt.target_elements);
+    po.target_edge = 2 * H;
+    PrepareReport pr;
+    surface = prepare_surface(input, po, &pr, &voids);
+    rec.stats = pr.to_json();
+    rec.stats["size"] = H;
+    rec.stats["build_size"] = 2 * H;
+    rec.stats["size_from_default"] = opt.size == 0;
+    return fmt::format("{} triangles, H = {:.4g}{}", thousands(pr.triangles), H, pr.remeshed ? "" : " (not remeshed)");
+  });
+  res.size = H;
+  report["size"] = H;
+  run.keep("surface.stl", surface);
+
+  std::vector<Vec3> points;
+  run.stage("place points", [&](StageRecord& rec) {
+    PointOptions po;
+    po.spacing = 2 * H;
+    po.layers = opt.boundary_layers;
+    po.progress = run.fraction();
+    PointReport pr;
+    points = place_points(surface, po, &pr);
+    rec.stats = pr.to_json();
+    return fmt::format("{} interior points", thousands(points.size()));
+  });
+
+  Mesh mesh;
+  run.stage("tetrahedralize", [&](StageRecord& rec) {
+    TetgenReport tr;
+    mesh = tetrahedralize(surface, points, voids, opt.tetgen, &tr);
+    rec.stats = tetgen_json(tr);
+    rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+    return count_line(mesh);
+  });
+  run.keep("tets.vtu", mesh);
+
+  if (opt.stop_after != StopAfter::Tets) {
+    run.stage("recombine", [&](StageRecord& rec) {
+      RecombineOptions ro;
+      ro.progress = run.named_fraction();
+      RecombineReport rr;
+      mesh = recombine(mesh, ro, &rr);
+      rec.stats = recombine_json(rr);
+      rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+      return count_line(mesh);
+    });
+    run.keep("hexdom.vtu", mesh);
+  }
+  if (opt.stop_after == StopAfter::Conformal) {
+    run.stage("convert", [&](StageRecord& rec) {
+      ConvertOptions co;
+      co.threads = opt.threads;
+      co.progress = run.named_fraction();
+      mesh = convert_mesh(mesh, co, nullptr);
+      rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+      return count_line(mesh);
+    });
+    run.keep("conformal.vtu", mesh);
+  }
+
+  // The check decides whether the mesh may be written. The hex-dominant intermediate is
+  // non-conformal by design: it must only be free of inverted elements and pyramids.
+  run.stage("check", [&](StageRecord& rec) {
+    const CheckReport cr = check_mesh(mesh);
+    const QualityReport q = measure_quality(mesh);
+    rec.stats = check_to_json(cr);
+    report["quality"] = quality_to_json(q);
+    const double vin = enclosed_volume(surface);
+    report["volume"] = {{"mesh", q.total_volume}, {"surface", vin},
+                        {"relative_difference", vin > 0 ? (q.total_volume - vin) / vin : 0.0}};
+    report["check"] = rec.stats;
+    const bool ok = opt.stop_after == StopAfter::HexDominant
+                        ? cr.elements > 0 && cr.count(CheckRule::Inverted) == 0 && cr.count(CheckRule::Pyramid) == 0 &&
+                              cr.count(CheckRule::NonmanifoldFace) == 0
+                        : cr.passed();
+    report["check"]["accepted"] = ok;
+    if (!ok)
+      throw Error(ErrorKind::Validation,
+                  "the mesh fails the check, so it was not written:\n" + format_check_report(cr), {},
+                  "this is a bug in hexconform; please report it with the input");
+    return std::string(cr.conformal() ? "conformal, no inverted element" : "no inverted element (non-conformal by request)");
+  });
+
+  if (!output.empty()) {
+    run.stage("write", [&](StageRecord& rec) {
+      write_mesh(output, mesh);
+      rec.stats = {{"path", output.string()}, {"format", to_string(format_from_path(output))}};
+      return output.string();
+    });
+  }
+  res.mesh = std::move(mesh);
+  res.surface = std::move(surface);
+  return res;
+}
+
+int stage_count(const PipelineOptions& opt, bool read, bool write) {
+  int n = 4 + (read ? 1 : 0) + (write ? 1 : 0);  // prepare, points, tets, check
+  if (opt.stop_after != StopAfter::Tets) ++n;
+  if (opt.stop_after == StopAfter::Conformal) ++n;
+  return n;
+}
+
+nlohmann::json stages_json(const std::vector<StageRecord>& stages) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& s : stages)
+    a.push_back({{"name", s.name}, {"seconds", s.seconds}, {"peak_memory_mb", s.peak_memory_mb}, {"stats", s.stats}});
+  return a;
+}
+
+PipelineResult run_reported(const std::optional<std::filesystem::path>& input_path, const Surface* surface_in,
+                            const std::filesystem::path& output, const PipelineOptions& opt) {
+  if (input_path && !output.empty()) format_from_path(output);  // unknown extension: fail before the work
+  Runner runner(opt, stage_count(opt, input_path.has_value(), !output.empty()));
+  nlohmann::json report{{"program", "hexconform mesh"}, {"options", options_json(opt)}};
+  if (input_path) report["input"] = input_path->string();
+  if (!output.empty()) report["output"] = output.string();
+  const auto finish = [&](const std::string& status, const std::string& error) {
+    report["status"] = status;
+    if (!error.empty()) report["error"] = error;
+    report["stages"] = stages_json(runner.stages());
+    double total = 0;
+    for (const auto& s : runner.stages()) total += s.seconds;
+    report["total_seconds"] = total;
+    report["peak_memory_mb"] = peak_memory_mb();
+    if (!opt.report_path.empty()) write_report(opt.report_path, report);
+  };
+  try {
+    Surface read;
+    if (input_path) {
+      runner.stage("read surface", [&](StageRecord& rec) {
+        SurfaceReport sr;
+        read = read_stl(*input_path, &sr);
+        rec.stats = surface_read_json(sr);
+        return fmt::format("{} triangles, {} vertices", thousands(read.triangles.size()), thousands(read.vertices.size()));
+      });
+      surface_in = &read;
+    }
+    PipelineResult res = run(*surface_in, output, opt, runner, report);
+    finish("ok", {});
+    res.stages = runner.stages();
+    res.report = report;
+    return res;
+  } catch (const Error& e) {
+    finish(e.kind() == ErrorKind::Validation ? "invalid" : (e.kind() == ErrorKind::BadInput ? "bad input" : "internal error"),
+           e.what());
+    throw;
+  } catch (const std::exception& e) {
+    finish("internal error", e.what());
+    throw;
+  }
+}
+
+}  // namespace
+
+PipelineResult mesh_stl(const std::filesystem::path& input, const std::filesystem::path& output,
+                        const PipelineOptions& opt) {
+  return run_reported(input, nullptr, output, opt);
+}
+
+PipelineResult mesh_surface(const Surface& surface, const PipelineOptions& opt) {
+  return run_reported(std::nullopt, &surface, {}, opt);
+}
+
+}  // namespace hc

@@ -1,0 +1,66 @@
+// STL to conformal hex-dominant mesh, as named stages run one after the other:
+//   read surface -> prepare surface -> place points -> tetrahedralize -> recombine -> convert
+//   -> check -> write
+// Each stage prints its name, a progress bar when it runs longer than a second, and its time;
+// each records its statistics for the JSON report. The mesh is checked before it is written:
+// an invalid mesh is never written.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mesh/mesh.h"
+#include "mesher/tetrahedralize.h"
+
+namespace hc {
+
+enum class StopAfter { Tets, HexDominant, Conformal };
+// "tets", "hexdom", "conformal"; parse throws BadInput naming the choices.
+const char* to_string(StopAfter s);
+StopAfter parse_stop_after(const std::string& s);
+
+struct PipelineOptions {
+  // Edge length H of the final mesh (absolute units). The conversion halves every edge, so the
+  // surface, the lattice and the tets are built at 2H. 0: chosen for about target_elements.
+  double size = 0;
+  std::size_t target_elements = 100000;
+  StopAfter stop_after = StopAfter::Conformal;
+  std::filesystem::path keep_dir;     // when set, every stage's mesh is written there
+  std::filesystem::path report_path;  // when set, the JSON report is written there (also on failure)
+  bool quiet = false;
+  bool repair = false;
+  double feature_angle_deg = 60;
+  int threads = 0;  // 0 = all cores
+  int boundary_layers = 2;
+  TetgenOptions tetgen;
+};
+
+struct StageRecord {
+  std::string name;
+  double seconds = 0;
+  double peak_memory_mb = 0;  // of the process, after the stage
+  nlohmann::json stats;
+};
+
+struct PipelineResult {
+  Mesh mesh;        // the last stage's mesh (the one written)
+  Surface surface;  // the prepared surface
+  double size = 0;  // H used
+  std::vector<StageRecord> stages;
+  nlohmann::json report;  // input, options, stages, output quality and check
+};
+
+// Runs the pipeline on an STL file and writes the result to output (format by extension) when
+// output is not empty. Throws hc::Error: BadInput for a bad surface or option, Validation when
+// the result fails the check (nothing is written then), Internal otherwise.
+PipelineResult mesh_stl(const std::filesystem::path& input, const std::filesystem::path& output,
+                        const PipelineOptions& opt = {});
+
+// The same on a surface already in memory (no read stage; nothing written but keep_dir/report).
+PipelineResult mesh_surface(const Surface& surface, const PipelineOptions& opt = {});
+
+}  // namespace hc

@@ -1,0 +1,22 @@
+// The default element size: the final (conformal) edge length that gives about a requested
+// number of elements for this solid, from its volume and bounding box.
+#pragma once
+
+#include <cstddef>
+
+#include "mesh/mesh.h"
+
+namespace hc {
+
+// Elements of the conformal mesh per H^3 of volume, measured on the samples (see README):
+// the conversion makes about this many elements per cube of its edge length.
+inline constexpr double kElementsPerCubicSize = 2.0;
+
+// Final edge length H for about target_elements elements, capped at a quarter of the
+// smallest bounding-box extent so thin solids still get elements across. s: closed (either orientation).
+double default_mesh_size(const Surface& s, std::size_t target_elements = 100000);
+
+// Signed volume enclosed by a closed surface (positive when outward oriented).
+double enclosed_volume(const Surface& s);
+
+}  // namespace hc

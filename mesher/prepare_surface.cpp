@@ -1,0 +1,575 @@
+#include "mesher/prepare_surface.h"
+
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/border.h>
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/detect_features.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/Side_of_triangle_mesh.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <tuple>
+
+#include "mesh/geometry.h"
+#include "mesher/surface_distance.h"
+#include "util/error.h"
+
+namespace hc {
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+using SM = CGAL::Surface_mesh<Point>;
+using VD = SM::Vertex_index;
+using FD = SM::Face_index;
+using HD = SM::Halfedge_index;
+using ED = SM::Edge_index;
+namespace PMP = CGAL::Polygon_mesh_processing;
+using AabbTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<SM>>>;
+
+constexpr std::size_t kExamples = 5;  // defects listed in a message
+
+std::string xyz(const Vec3& p) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", p.x, p.y, p.z); }
+
+std::string vertex_text(const Surface& s, std::int32_t v) {
+  return fmt::format("vertex {} {}", v, xyz(s.vertices[static_cast<std::size_t>(v)]));
+}
+
+std::string edge_text(const Surface& s, std::int32_t a, std::int32_t b) {
+  return fmt::format("edge {}-{} from {} to {}", a, b, xyz(s.vertices[static_cast<std::size_t>(a)]),
+                     xyz(s.vertices[static_cast<std::size_t>(b)]));
+}
+
+// ids: the input triangle id of each working triangle (-1 for triangles added by repair).
+std::string triangle_text(const Surface& s, std::size_t t, const std::vector<std::int64_t>& ids) {
+  const auto& tr = s.triangles[t];
+  const Vec3 c = (s.vertices[static_cast<std::size_t>(tr[0])] + s.vertices[static_cast<std::size_t>(tr[1])] +
+                  s.vertices[static_cast<std::size_t>(tr[2])]) / 3.0;
+  const std::string id = ids[t] >= 0 ? fmt::format("triangle {}", ids[t]) : std::string("a hole-filling triangle");
+  return fmt::format("{} (vertices {} {} {}, centroid {})", id, tr[0], tr[1], tr[2], xyz(c));
+}
+
+[[noreturn]] void fail(const std::string& what, std::size_t count, const std::vector<std::string>& examples,
+                       const std::string& hint) {
+  std::string msg = fmt::format("the surface {} ({} found", what, count);
+  if (!examples.empty()) {
+    msg += ": ";
+    for (std::size_t i = 0; i < examples.size(); ++i) msg += (i ? "; " : "") + examples[i];
+    if (count > examples.size()) msg += "; ...";
+  }
+  msg += ")";
+  throw Error(ErrorKind::BadInput, msg, {}, hint);
+}
+
+const char* kRepairHint = "run with --repair to fix it, or fix the STL in its source";
+
+// One directed use of an undirected edge by a triangle.
+struct EdgeUse {
+  std::uint64_t key;  // min * 2^32 + max
+  std::uint32_t tri;
+  bool forward;       // the triangle runs min -> max
+};
+
+std::vector<EdgeUse> edge_uses(const Surface& s) {
+  std::vector<EdgeUse> e;
+  e.reserve(s.triangles.size() * 3);
+  for (std::uint32_t t = 0; t < s.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const auto a = static_cast<std::uint32_t>(s.triangles[t][static_cast<std::size_t>(k)]);
+      const auto b = static_cast<std::uint32_t>(s.triangles[t][static_cast<std::size_t>((k + 1) % 3)]);
+      e.push_back({(std::uint64_t{std::min(a, b)} << 32) | std::max(a, b), t, a < b});
+    }
+  std::sort(e.begin(), e.end(), [](const EdgeUse& x, const EdgeUse& y) { return std::tie(x.key, x.tri) < std::tie(y.key, y.tri); });
+  return e;
+}
+
+std::pair<std::int32_t, std::int32_t> edge_ends(std::uint64_t key) {
+  return {static_cast<std::int32_t>(key >> 32), static_cast<std::int32_t>(key & 0xffffffffu)};
+}
+
+double signed_volume(const Surface& s, const std::vector<std::size_t>& tris) {
+  double v = 0;
+  for (std::size_t t : tris) {
+    const auto& tr = s.triangles[t];
+    v += triple(s.vertices[static_cast<std::size_t>(tr[0])], s.vertices[static_cast<std::size_t>(tr[1])],
+                s.vertices[static_cast<std::size_t>(tr[2])]);
+  }
+  return v / 6.0;
+}
+
+double surface_volume(const Surface& s) {
+  std::vector<std::size_t> all(s.triangles.size());
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  return signed_volume(s, all);
+}
+
+double surface_area(const Surface& s) {
+  double a = 0;
+  for (const auto& tr : s.triangles)
+    a += 0.5 * norm(cross(s.vertices[static_cast<std::size_t>(tr[1])] - s.vertices[static_cast<std::size_t>(tr[0])],
+                          s.vertices[static_cast<std::size_t>(tr[2])] - s.vertices[static_cast<std::size_t>(tr[0])]));
+  return a;
+}
+
+void flip(std::array<std::int32_t, 3>& t) { std::swap(t[1], t[2]); }
+
+SM to_cgal(const Surface& s) {
+  SM m;
+  m.reserve(static_cast<SM::size_type>(s.vertices.size()), static_cast<SM::size_type>(s.triangles.size() * 3 / 2),
+            static_cast<SM::size_type>(s.triangles.size()));
+  for (const auto& p : s.vertices) m.add_vertex(Point(p.x, p.y, p.z));
+  for (const auto& t : s.triangles) {
+    const FD f = m.add_face(VD(static_cast<SM::size_type>(t[0])), VD(static_cast<SM::size_type>(t[1])),
+                            VD(static_cast<SM::size_type>(t[2])));
+    if (f == SM::null_face())
+      throw Error(ErrorKind::Internal, "a checked surface could not be turned into a halfedge mesh");
+  }
+  return m;
+}
+
+Surface from_cgal(SM m) {
+  m.collect_garbage();
+  Surface s;
+  s.vertices.reserve(m.number_of_vertices());
+  for (VD v : m.vertices()) {
+    const Point& p = m.point(v);
+    s.vertices.push_back({p.x(), p.y(), p.z()});
+  }
+  s.triangles.reserve(m.number_of_faces());
+  for (FD f : m.faces()) {
+    std::array<std::int32_t, 3> t{};
+    int k = 0;
+    for (VD v : CGAL::vertices_around_face(m.halfedge(f), m)) t[static_cast<std::size_t>(k++)] = static_cast<std::int32_t>(v.idx());
+    s.triangles.push_back(t);
+  }
+  return s;
+}
+
+// Vertex ids and coordinates must be finite, triangles must not repeat a vertex or be flat.
+void check_degenerate(const Surface& s, const std::vector<std::int64_t>& ids) {
+  for (std::size_t v = 0; v < s.vertices.size(); ++v)
+    if (!is_finite(s.vertices[v]))
+      throw Error(ErrorKind::BadInput, fmt::format("the surface has a non-finite coordinate at vertex {}", v));
+  std::vector<std::string> ex;
+  std::size_t n = 0;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    const auto& tr = s.triangles[t];
+    for (auto v : tr)
+      if (v < 0 || static_cast<std::size_t>(v) >= s.vertices.size())
+        throw Error(ErrorKind::BadInput, fmt::format("triangle {} refers to vertex {}, which does not exist", ids[t], v));
+    const auto P = [&](int k) {
+      const Vec3& p = s.vertices[static_cast<std::size_t>(tr[static_cast<std::size_t>(k)])];
+      return Point(p.x, p.y, p.z);
+    };
+    if (tr[0] == tr[1] || tr[1] == tr[2] || tr[0] == tr[2] || CGAL::collinear(P(0), P(1), P(2))) {
+      if (ex.size() < kExamples) ex.push_back(triangle_text(s, t, ids));
+      ++n;
+    }
+  }
+  if (n) fail("has degenerate (zero-area) triangles", n, ex, "remove them in the STL's source");
+}
+
+// Same vertex set twice: removed by repair (the first copy is kept), else an error.
+void handle_duplicates(Surface& s, std::vector<std::int64_t>& ids, bool repair, PrepareReport& r) {
+  std::vector<std::pair<std::array<std::int32_t, 3>, std::size_t>> keys(s.triangles.size());
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    auto k = s.triangles[t];
+    std::sort(k.begin(), k.end());
+    keys[t] = {k, t};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<char> drop(s.triangles.size(), 0);
+  std::vector<std::string> ex;
+  std::size_t n = 0;
+  for (std::size_t i = 1; i < keys.size(); ++i)
+    if (keys[i].first == keys[i - 1].first) {
+      const std::size_t t = std::max(keys[i].second, keys[i - 1].second);
+      if (drop[t]) continue;
+      drop[t] = 1;
+      ++n;
+      if (ex.size() < kExamples)
+        ex.push_back(fmt::format("{} repeats triangle {}", triangle_text(s, t, ids),
+                                 ids[std::min(keys[i].second, keys[i - 1].second)]));
+    }
+  if (!n) return;
+  if (!repair) fail("has duplicate triangles", n, ex, kRepairHint);
+  Surface out;
+  out.vertices = s.vertices;
+  std::vector<std::int64_t> out_ids;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t)
+    if (!drop[t]) {
+      out.triangles.push_back(s.triangles[t]);
+      out_ids.push_back(ids[t]);
+    }
+  s = std::move(out);
+  ids = std::move(out_ids);
+  r.removed_duplicates = n;
+}
+
+// Edges used by more than two triangles are never repaired; edges used twice in the same
+// direction are fixed by re-orienting each component from its first triangle. Returns the
+// number of open edges (used once).
+std::size_t check_edges(Surface& s, const std::vector<std::int64_t>& ids, bool repair) {
+  std::vector<EdgeUse> e = edge_uses(s);
+  std::vector<std::string> nm_ex, inc_ex, open_ex;
+  std::size_t nm = 0, inc = 0, open = 0;
+  for (std::size_t i = 0; i < e.size();) {
+    std::size_t j = i;
+    while (j < e.size() && e[j].key == e[i].key) ++j;
+    const auto [a, b] = edge_ends(e[i].key);
+    if (j - i > 2) {
+      ++nm;
+      if (nm_ex.size() < kExamples) nm_ex.push_back(fmt::format("{} is used by {} triangles", edge_text(s, a, b), j - i));
+    } else if (j - i == 2 && e[i].forward == e[i + 1].forward) {
+      ++inc;
+      if (inc_ex.size() < kExamples)
+        inc_ex.push_back(fmt::format("{} and {} run the same way along {}", triangle_text(s, e[i].tri, ids),
+                                     triangle_text(s, e[i + 1].tri, ids), edge_text(s, a, b)));
+    } else if (j - i == 1) {
+      ++open;
+      if (open_ex.size() < kExamples) open_ex.push_back(edge_text(s, a, b));
+    }
+    i = j;
+  }
+  if (nm) fail("is not manifold: edges are shared by more than two triangles", nm, nm_ex,
+               "each edge of a closed solid's surface must belong to exactly two triangles");
+  if (!repair && open)
+    fail("is not closed: edges belong to only one triangle", open, open_ex, kRepairHint + std::string(" (small holes)"));
+  if (inc && !repair) fail("is not consistently oriented", inc, inc_ex, kRepairHint);
+
+  if (inc) {
+    // Breadth-first re-orientation across manifold edges.
+    std::vector<std::vector<std::pair<std::uint32_t, std::size_t>>> nbr(s.triangles.size());  // (tri, use index)
+    for (std::size_t i = 0; i + 1 < e.size(); ++i)
+      if (e[i].key == e[i + 1].key && (i + 2 >= e.size() || e[i + 2].key != e[i].key) && (i == 0 || e[i - 1].key != e[i].key)) {
+        nbr[e[i].tri].push_back({e[i + 1].tri, i});
+        nbr[e[i + 1].tri].push_back({e[i].tri, i});
+      }
+    // forward flag of triangle t's use of each edge flips when t flips.
+    std::vector<signed char> state(s.triangles.size(), 0);  // 0 unvisited, 1 kept, -1 flipped
+    for (std::size_t seed = 0; seed < s.triangles.size(); ++seed) {
+      if (state[seed]) continue;
+      state[seed] = 1;
+      std::vector<std::size_t> queue{seed};
+      while (!queue.empty()) {
+        const std::size_t t = queue.back();
+        queue.pop_back();
+        for (auto [u, i] : nbr[t]) {
+          const bool tf = (e[i].tri == t ? e[i].forward : e[i + 1].forward) == (state[t] == 1);
+          const bool uf_raw = e[i].tri == u ? e[i].forward : e[i + 1].forward;
+          const signed char want = (uf_raw != tf) ? 1 : -1;  // u must run opposite to t
+          if (!state[u]) {
+            state[u] = want;
+            queue.push_back(u);
+          } else if (state[u] != want) {
+            fail("is not orientable (a Moebius-like band)", 1, {triangle_text(s, u, ids)},
+                 "a closed solid's surface is always orientable; fix the STL in its source");
+          }
+        }
+      }
+    }
+    for (std::size_t t = 0; t < s.triangles.size(); ++t)
+      if (state[t] == -1) flip(s.triangles[t]);
+  }
+  return open;
+}
+
+// A vertex whose triangles form more than one fan (two cones touching at a point).
+void check_vertex_manifold(const Surface& s) {
+  std::vector<std::vector<std::uint32_t>> vt(s.vertices.size());
+  for (std::uint32_t t = 0; t < s.triangles.size(); ++t)
+    for (auto v : s.triangles[t]) vt[static_cast<std::size_t>(v)].push_back(t);
+  std::vector<std::string> ex;
+  std::size_t n = 0;
+  std::vector<std::uint32_t> parent;
+  for (std::size_t v = 0; v < vt.size(); ++v) {
+    const auto& ts = vt[v];
+    if (ts.size() < 2) continue;
+    parent.resize(ts.size());
+    std::iota(parent.begin(), parent.end(), 0u);
+    const auto find = [&](std::uint32_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    // Two triangles around v are in one fan when they share a second vertex.
+    for (std::size_t i = 0; i < ts.size(); ++i)
+      for (std::size_t j = i + 1; j < ts.size(); ++j) {
+        int shared = 0;
+        for (auto a : s.triangles[ts[i]])
+          for (auto b : s.triangles[ts[j]]) shared += (a == b);
+        if (shared >= 2) parent[find(static_cast<std::uint32_t>(i))] = find(static_cast<std::uint32_t>(j));
+      }
+    std::size_t fans = 0;
+    for (std::uint32_t i = 0; i < ts.size(); ++i) fans += (find(i) == i);
+    if (fans > 1) {
+      ++n;
+      if (ex.size() < kExamples)
+        ex.push_back(fmt::format("{} joins {} separate fans of triangles", vertex_text(s, static_cast<std::int32_t>(v)), fans));
+    }
+  }
+  if (n) fail("is not manifold at vertices", n, ex, "separate the touching parts in the STL's source");
+}
+
+// Fills holes whose boundary is short; errors on the others.
+void fill_holes(SM& m, double max_perimeter, PrepareReport& r) {
+  std::vector<HD> borders;
+  PMP::extract_boundary_cycles(m, std::back_inserter(borders));
+  std::vector<std::string> big;
+  for (HD h : borders) {
+    double len = 0;
+    std::size_t n = 0;
+    for (HD x : CGAL::halfedges_around_face(h, m)) {
+      len += std::sqrt(CGAL::squared_distance(m.point(m.source(x)), m.point(m.target(x))));
+      ++n;
+    }
+    if (len > max_perimeter) {
+      const Point& p = m.point(m.target(h));
+      if (big.size() < kExamples)
+        big.push_back(fmt::format("a hole of {} edges, {:.4g} long, through vertex {} ({:.6g}, {:.6g}, {:.6g})", n, len,
+                                  m.target(h).idx(), p.x(), p.y(), p.z()));
+      continue;
+    }
+    std::vector<FD> fs;
+    std::vector<VD> vs;
+    PMP::triangulate_and_refine_hole(m, h, std::back_inserter(fs), std::back_inserter(vs));
+    if (fs.empty()) throw Error(ErrorKind::BadInput, "a hole of the surface could not be filled");
+    ++r.filled_holes;
+    r.hole_triangles += fs.size();
+  }
+  if (!big.empty())
+    fail("is not closed: it has holes too large to fill safely", big.size(), big,
+         "close the surface in its source (the repair fills only holes shorter than 10% of the bounding-box diagonal)");
+}
+
+// Component orientation: a component nested inside an odd number of others bounds a void and
+// must face inward; all others must face outward.
+void check_components(Surface& s, const std::vector<std::int64_t>& ids, bool repair, PrepareReport& r,
+                      std::vector<Vec3>* void_points) {
+  SM m = to_cgal(s);
+  auto fcc = m.add_property_map<FD, std::size_t>("f:cc").first;
+  const std::size_t nc = PMP::connected_components(m, fcc);
+  r.components = nc;
+  std::vector<std::vector<std::size_t>> tris(nc);
+  for (FD f : m.faces()) tris[fcc[f]].push_back(f.idx());
+  std::vector<double> vol(nc);
+  for (std::size_t c = 0; c < nc; ++c) vol[c] = signed_volume(s, tris[c]);
+
+  std::vector<int> depth(nc, 0);
+  if (nc > 1) {
+    for (std::size_t c = 0; c < nc; ++c) {
+      Surface sc;
+      sc.vertices = s.vertices;
+      for (std::size_t t : tris[c]) sc.triangles.push_back(s.triangles[t]);
+      SM mc = to_cgal(sc);
+      CGAL::Side_of_triangle_mesh<SM, K> inside(mc);
+      for (std::size_t d = 0; d < nc; ++d) {
+        if (d == c) continue;
+        const Vec3& p = s.vertices[static_cast<std::size_t>(s.triangles[tris[d][0]][0])];
+        if (inside(Point(p.x, p.y, p.z)) == CGAL::ON_BOUNDED_SIDE) ++depth[d];
+      }
+    }
+  }
+  std::vector<std::string> ex;
+  std::size_t wrong = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    const bool want_positive = depth[c] % 2 == 0;
+    if ((vol[c] > 0) == want_positive) continue;
+    ++wrong;
+    if (ex.size() < kExamples)
+      ex.push_back(fmt::format("the component with {} ({} triangles) {}", triangle_text(s, tris[c][0], ids), tris[c].size(),
+                               want_positive ? "has its normals pointing inward" : "bounds a void but faces outward"));
+    if (repair)
+      for (std::size_t t : tris[c]) flip(s.triangles[t]);
+  }
+  if (wrong && !repair) fail("is not outward oriented", wrong, ex, kRepairHint);
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (depth[c] % 2 == 0) continue;
+    ++r.voids;
+    if (!void_points) continue;
+    // Just off the largest triangle, on the side its normal points to (into the void).
+    std::size_t best = tris[c][0];
+    double best_a = -1;
+    for (std::size_t t : tris[c]) {
+      const auto& tr = s.triangles[t];
+      const Vec3 n = cross(s.vertices[static_cast<std::size_t>(tr[1])] - s.vertices[static_cast<std::size_t>(tr[0])],
+                           s.vertices[static_cast<std::size_t>(tr[2])] - s.vertices[static_cast<std::size_t>(tr[0])]);
+      if (norm(n) > best_a) best_a = norm(n), best = t;
+    }
+    const auto& tr = s.triangles[best];
+    const Vec3 a = s.vertices[static_cast<std::size_t>(tr[0])], b = s.vertices[static_cast<std::size_t>(tr[1])],
+               cc = s.vertices[static_cast<std::size_t>(tr[2])];
+    const Vec3 n = normalized(cross(b - a, cc - a));
+    void_points->push_back((a + b + cc) / 3.0 + n * (0.01 * std::sqrt(best_a)));
+  }
+}
+
+void check_self_intersections(const Surface& s, const std::vector<std::int64_t>& ids) {
+  const SM m = to_cgal(s);
+  std::vector<std::pair<FD, FD>> pairs;
+  PMP::self_intersections(m, std::back_inserter(pairs));
+  if (pairs.empty()) return;
+  std::vector<std::string> ex;
+  for (std::size_t i = 0; i < pairs.size() && i < kExamples; ++i)
+    ex.push_back(fmt::format("{} intersects {}", triangle_text(s, pairs[i].first.idx(), ids),
+                             triangle_text(s, pairs[i].second.idx(), ids)));
+  fail("intersects itself", pairs.size(), ex, "fix the STL in its source (self-intersections are not repaired)");
+}
+
+void edge_stats(const Surface& s, PrepareReport& r) {
+  double mn = std::numeric_limits<double>::infinity(), mx = 0, sum = 0;
+  std::size_t n = 0;
+  for (const auto& t : s.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const double l = norm(s.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 1) % 3)])] -
+                            s.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])]);
+      mn = std::min(mn, l), mx = std::max(mx, l), sum += l, ++n;
+    }
+  r.min_edge = n ? mn : 0, r.max_edge = mx, r.mean_edge = n ? sum / static_cast<double>(n) : 0;
+}
+
+// Isotropic remeshing of a checked surface, sharp edges kept, every vertex projected back to
+// the original surface after each iteration.
+SM remesh(const SM& original, double target, double feature_angle, int iterations,
+          const std::function<void(double)>& progress, PrepareReport& r) {
+  SM m = original;
+  AabbTree tree(faces(original).first, faces(original).second, original);
+  tree.accelerate_distance_queries();
+  auto ecm = m.add_property_map<ED, bool>("e:feature", false).first;
+  auto vdeg = m.add_property_map<VD, int>("v:feature_degree", 0).first;
+  PMP::detect_sharp_edges(m, feature_angle, ecm, CGAL::parameters::vertex_feature_degree_map(vdeg));
+  auto vcm = m.add_property_map<VD, bool>("v:corner", false).first;
+  r.feature_edges = 0;
+  for (ED e : m.edges()) r.feature_edges += ecm[e];
+  r.corners = 0;
+  for (VD v : m.vertices())
+    if (vdeg[v] != 0 && vdeg[v] != 2) vcm[v] = true, ++r.corners;
+  const auto project = [&](VD v) { return tree.closest_point(m.point(v)); };
+  for (int it = 0; it < iterations; ++it) {
+    PMP::isotropic_remeshing(faces(m), target, m,
+                             CGAL::parameters::number_of_iterations(1)
+                                 .edge_is_constrained_map(ecm)
+                                 .vertex_is_constrained_map(vcm)
+                                 .protect_constraints(false)
+                                 .relax_constraints(true)
+                                 .projection_functor(project));
+    if (progress) progress(0.1 + 0.7 * (it + 1) / iterations);
+  }
+  m.collect_garbage();
+  return m;
+}
+
+}  // namespace
+
+nlohmann::json PrepareReport::to_json() const {
+  return {{"input_vertices", input_vertices},
+          {"input_triangles", input_triangles},
+          {"removed_duplicates", removed_duplicates},
+          {"flipped_triangles", flipped_triangles},
+          {"filled_holes", filled_holes},
+          {"hole_triangles", hole_triangles},
+          {"components", components},
+          {"voids", voids},
+          {"feature_edges", feature_edges},
+          {"corners", corners},
+          {"vertices", vertices},
+          {"triangles", triangles},
+          {"input_volume", input_volume},
+          {"volume", volume},
+          {"input_area", input_area},
+          {"area", area},
+          {"min_edge", min_edge},
+          {"mean_edge", mean_edge},
+          {"max_edge", max_edge},
+          {"distance_input_to_output", distance_input_to_output},
+          {"distance_output_to_input", distance_output_to_input},
+          {"remeshed", remeshed},
+          {"remesh_note", remesh_note}};
+}
+
+Surface prepare_surface(const Surface& input, const PrepareOptions& opt, PrepareReport* report,
+                        std::vector<Vec3>* void_points) {
+  PrepareReport r;
+  r.input_vertices = input.vertices.size();
+  r.input_triangles = input.triangles.size();
+  if (input.triangles.size() < 4)
+    throw Error(ErrorKind::BadInput,
+                fmt::format("the surface has {} triangles: a closed surface needs at least 4", input.triangles.size()));
+  Surface s;
+  s.vertices = input.vertices;
+  s.triangles = input.triangles;
+  std::vector<std::int64_t> ids(s.triangles.size());
+  std::iota(ids.begin(), ids.end(), std::int64_t{0});
+  const double diag = bounding_box(s.vertices).diagonal();
+
+  check_degenerate(s, ids);
+  handle_duplicates(s, ids, opt.repair, r);
+  const std::size_t open = check_edges(s, ids, opt.repair);
+  check_vertex_manifold(s);
+  if (open) {
+    SM m = to_cgal(s);
+    fill_holes(m, opt.max_hole_perimeter * diag, r);
+    s = from_cgal(std::move(m));  // faces keep their order; added ones come last
+    ids.resize(s.triangles.size(), -1);
+  }
+  if (opt.progress) opt.progress(0.03);
+  std::vector<Vec3> voids;
+  check_components(s, ids, opt.repair, r, &voids);
+  check_self_intersections(s, ids);
+  if (opt.progress) opt.progress(0.1);
+  // Triangles whose winding differs from the input's (orientation repairs).
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    if (ids[t] < 0) continue;
+    const auto& a = s.triangles[t];
+    const auto& b = input.triangles[static_cast<std::size_t>(ids[t])];
+    const bool same = (a[0] == b[0] && a[1] == b[1]) || (a[0] == b[1] && a[1] == b[2]) || (a[0] == b[2] && a[1] == b[0]);
+    r.flipped_triangles += !same;
+  }
+  r.input_volume = surface_volume(s);
+  r.input_area = surface_area(s);
+  if (!(r.input_volume > 0)) throw Error(ErrorKind::BadInput, "the surface encloses no volume");
+
+  Surface out = s;
+  if (opt.target_edge > 0) {
+    const SM original = to_cgal(s);
+    // Remeshing can fold thin parts onto themselves: then retry finer, else keep the input.
+    for (double target : {opt.target_edge, 0.6 * opt.target_edge}) {
+      SM m = remesh(original, target, opt.feature_angle_deg, opt.remesh_iterations, opt.progress, r);
+      if (PMP::does_self_intersect(m)) {
+        r.remesh_note += fmt::format("remeshing at {:.4g} made the surface intersect itself; ", target);
+        continue;
+      }
+      out = from_cgal(std::move(m));
+      const SurfaceDistance d = hausdorff_distance(s, out, std::max(target / 4, 1e-6 * diag));
+      r.distance_input_to_output = d.a_to_b;
+      r.distance_output_to_input = d.b_to_a;
+      r.remeshed = true;
+      break;
+    }
+    if (!r.remeshed) r.remesh_note += "the input triangles are used as they are";
+  }
+  if (opt.progress) opt.progress(1.0);
+  r.vertices = out.vertices.size();
+  r.triangles = out.triangles.size();
+  r.volume = surface_volume(out);
+  r.area = surface_area(out);
+  edge_stats(out, r);
+  if (void_points) *void_points = voids;
+  if (report) *report = r;
+  return out;
+}
+
+}  // namespace hc

@@ -1,0 +1,44 @@
+// Console progress for the pipeline's named stages: "[3/6] tetrahedralize", a bar that appears
+// once a stage has run for a second (appended to the line, so it reads the same in a terminal
+// and in a log file), and the stage's time and summary at its end. Output goes to stderr.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace hc {
+
+class StageProgress {
+ public:
+  explicit StageProgress(bool quiet, int stages);
+  ~StageProgress();
+  StageProgress(const StageProgress&) = delete;
+  StageProgress& operator=(const StageProgress&) = delete;
+
+  void begin(const std::string& name);
+  // Fraction done in [0,1]; negative when the stage cannot tell (then dots mark the time).
+  void update(double fraction);
+  // Ends the current stage, printing its time and summary; returns its time in seconds.
+  double end(const std::string& summary = {});
+
+ private:
+  void tick();  // background thread: draws the bar
+  void draw_locked(bool final);
+
+  bool quiet_;
+  int stages_, index_ = 0;
+  std::string name_;
+  std::chrono::steady_clock::time_point start_;
+  std::atomic<double> fraction_{-1};
+  int drawn_ = 0;       // bar characters (or dots) printed so far
+  bool bar_open_ = false, dots_ = false, running_ = false, stop_ = false;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::thread thread_;
+};
+
+}  // namespace hc

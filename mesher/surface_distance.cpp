@@ -1,0 +1,71 @@
+#include "mesher/surface_distance.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <algorithm>
+
+#include "mesh/topology.h"
+#include "util/error.h"
+
+namespace hc {
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using SM = CGAL::Surface_mesh<K::Point_3>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+// Triangles as a face graph; non-manifold spots are fine for distance queries, so faces CGAL
+// cannot add to a halfedge mesh are added with their own copies of the vertices.
+SM to_cgal(const Surface& s) {
+  SM m;
+  for (const auto& p : s.vertices) m.add_vertex({p.x, p.y, p.z});
+  for (const auto& t : s.triangles) {
+    std::array<SM::Vertex_index, 3> v{};
+    for (int k = 0; k < 3; ++k) v[static_cast<std::size_t>(k)] = SM::Vertex_index(static_cast<SM::size_type>(t[static_cast<std::size_t>(k)]));
+    if (m.add_face(v[0], v[1], v[2]) == SM::null_face()) {
+      for (auto& x : v) x = m.add_vertex(m.point(x));
+      m.add_face(v[0], v[1], v[2]);
+    }
+  }
+  return m;
+}
+
+double one_sided(const SM& from, const SM& to, double spacing) {
+  const double area = PMP::area(from);
+  const auto n = static_cast<std::size_t>(std::clamp(area / (spacing * spacing), 1000.0, 300000.0));
+  return PMP::approximate_Hausdorff_distance<CGAL::Sequential_tag>(
+      from, to, CGAL::parameters::number_of_points_on_faces(n).random_seed(1));
+}
+
+}  // namespace
+
+Surface boundary_surface(const Mesh& m) {
+  Surface s;
+  std::vector<std::int32_t> id(m.nodes.size(), -1);
+  const auto node = [&](std::int32_t v) {
+    auto& i = id[static_cast<std::size_t>(v)];
+    if (i < 0) {
+      i = static_cast<std::int32_t>(s.vertices.size());
+      s.vertices.push_back(m.nodes[static_cast<std::size_t>(v)]);
+    }
+    return i;
+  };
+  for (const ElementFace& f : boundary_faces(m)) {
+    s.triangles.push_back({node(f.nodes[0]), node(f.nodes[1]), node(f.nodes[2])});
+    if (f.size == 4) s.triangles.push_back({node(f.nodes[0]), node(f.nodes[2]), node(f.nodes[3])});
+  }
+  return s;
+}
+
+SurfaceDistance hausdorff_distance(const Surface& a, const Surface& b, double spacing) {
+  if (a.triangles.empty() || b.triangles.empty())
+    throw Error(ErrorKind::Internal, "hausdorff_distance needs two non-empty surfaces");
+  const SM ma = to_cgal(a), mb = to_cgal(b);
+  return {one_sided(ma, mb, spacing), one_sided(mb, ma, spacing)};
+}
+
+}  // namespace hc

@@ -1,0 +1,22 @@
+// How far a volume mesh's boundary is from a surface: the boundary as triangles, and the
+// approximate two-sided Hausdorff distance between two closed triangulated surfaces (CGAL).
+#pragma once
+
+#include "mesh/mesh.h"
+
+namespace hc {
+
+// Boundary faces of a volume mesh (corner nodes only), outward; each quad split into two
+// triangles along its 0-2 diagonal. Vertices are the mesh's nodes used by the boundary.
+Surface boundary_surface(const Mesh& m);
+
+struct SurfaceDistance {
+  double a_to_b = 0;  // farthest sample of a from b
+  double b_to_a = 0;
+  double max() const { return a_to_b > b_to_a ? a_to_b : b_to_a; }
+};
+
+// Random samples about `spacing` apart on each surface (capped at a few hundred thousand).
+SurfaceDistance hausdorff_distance(const Surface& a, const Surface& b, double spacing);
+
+}  // namespace hc

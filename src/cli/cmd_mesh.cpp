@@ -1,0 +1,61 @@
+// hexconform mesh IN.stl -o OUT.inp: the whole pipeline, STL to a checked conformal
+// hex-dominant mesh (or an intermediate stage with --stop-after).
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include "cli/command.h"
+#include "mesher/mesh_pipeline.h"
+
+namespace {
+
+hc::cli::Command register_mesh(CLI::App& app) {
+  auto* sub = app.add_subcommand("mesh", "Mesh a closed STL surface: conformal hex-dominant mesh (hexes, prisms, tets)");
+  struct Args {
+    std::string input, output, stop_after = "conformal", keep, report;
+    double size = 0, feature_angle = 60;
+    bool quiet = false, repair = false;
+    int threads = 0;
+  };
+  auto a = std::make_shared<Args>();
+  sub->add_option("input", a->input, "closed, manifold, outward-oriented STL (ASCII or binary)")->required();
+  sub->add_option("-o,--output", a->output, "output mesh; format by extension: .inp (Abaqus/CalculiX), .vtu, .msh, .mesh")
+      ->required();
+  sub->add_option("--size", a->size,
+                  "edge length H of the final mesh, in the STL's units (default: about 100,000 elements)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--stop-after", a->stop_after, "stop after this stage and write its mesh: tets, hexdom or conformal")
+      ->check(CLI::IsMember({"tets", "hexdom", "conformal"}));
+  sub->add_option("--keep", a->keep, "write every stage's mesh into this folder (surface.stl, tets.vtu, hexdom.vtu, conformal.vtu)");
+  sub->add_option("--report", a->report, "write the statistics of every stage, quality and check as JSON");
+  sub->add_flag("--quiet,-q", a->quiet, "print nothing but errors");
+  sub->add_flag("--repair", a->repair, "fix inconsistent or inward orientation, duplicate triangles and small holes");
+  sub->add_option("--feature-angle", a->feature_angle,
+                  "edges where the normals of the two triangles differ by more than DEG degrees are kept as sharp features")
+      ->check(CLI::Range(0.0, 180.0));
+  sub->add_option("--threads", a->threads, "threads for the conversion (0 = all cores)")->check(CLI::NonNegativeNumber);
+
+  return {sub, [a]() {
+            hc::PipelineOptions o;
+            o.size = a->size;
+            o.stop_after = hc::parse_stop_after(a->stop_after);
+            o.keep_dir = a->keep;
+            o.report_path = a->report;
+            o.quiet = a->quiet;
+            o.repair = a->repair;
+            o.feature_angle_deg = a->feature_angle;
+            o.threads = a->threads;
+            const hc::PipelineResult r = hc::mesh_stl(a->input, a->output, o);
+            if (!a->quiet) {
+              std::cerr << "wrote " << a->output << " (" << r.mesh.num_elements() << " elements, " << r.mesh.nodes.size()
+                        << " nodes)";
+              if (!a->report.empty()) std::cerr << "; report " << a->report;
+              std::cerr << "\n";
+            }
+            return 0;
+          }};
+}
+
+const bool registered = hc::cli::add(&register_mesh);
+
+}  // namespace
