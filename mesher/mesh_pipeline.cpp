@@ -10,6 +10,7 @@
 
 #include "check/check_mesh.h"
 #include "convert/convert_mesh.h"
+#include "convert/convert_report.h"
 #include "io/mesh_io.h"
 #include "mesh/geometry.h"
 #include "mesher/mesh_size.h"
@@ -174,7 +175,7 @@ void write_report(const std::filesystem::path& p, const nlohmann::json& j) {
 }
 
 // Everything after reading: the stages on a surface, check, optional write.
-PipelineResult run(const Surface& input, const std::filesystem::path& output, const PipelineOptions& opt,
+PipelineResult run(const Surface& input, const std::vector<std::filesystem::path>& outputs, const PipelineOptions& opt,
                    Runner& run, nlohmann::json& report) {
   PipelineResult res;
   if (!opt.keep_dir.empty()) {
@@ -247,7 +248,9 @@ PipelineResult run(const Surface& input, const std::filesystem::path& output, co
       ConvertOptions co;
       co.threads = opt.threads;
       co.progress = run.named_fraction();
-      mesh = convert_mesh(mesh, co, nullptr);
+      ConvertReport cr;
+      mesh = convert_mesh(mesh, co, &cr);
+      rec.stats = cr.to_json();
       rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
       return count_line(mesh);
     });
@@ -277,11 +280,16 @@ PipelineResult run(const Surface& input, const std::filesystem::path& output, co
     return std::string(cr.conformal() ? "conformal, no inverted element" : "no inverted element (non-conformal by request)");
   });
 
-  if (!output.empty()) {
+  if (!outputs.empty()) {
     run.stage("write", [&](StageRecord& rec) {
-      write_mesh(output, mesh);
-      rec.stats = {{"path", output.string()}, {"format", to_string(format_from_path(output))}};
-      return output.string();
+      std::string names;
+      rec.stats = nlohmann::json::array();
+      for (const auto& out : outputs) {
+        write_mesh(out, mesh);
+        rec.stats.push_back({{"path", out.string()}, {"format", to_string(format_from_path(out))}});
+        names += (names.empty() ? "" : ", ") + out.string();
+      }
+      return names;
     });
   }
   res.mesh = std::move(mesh);
@@ -304,12 +312,12 @@ nlohmann::json stages_json(const std::vector<StageRecord>& stages) {
 }
 
 PipelineResult run_reported(const std::optional<std::filesystem::path>& input_path, const Surface* surface_in,
-                            const std::filesystem::path& output, const PipelineOptions& opt) {
-  if (input_path && !output.empty()) format_from_path(output);  // unknown extension: fail before the work
-  Runner runner(opt, stage_count(opt, input_path.has_value(), !output.empty()));
+                            const std::vector<std::filesystem::path>& outputs, const PipelineOptions& opt) {
+  for (const auto& out : outputs) format_from_path(out);  // unknown extension: fail before the work
+  Runner runner(opt, stage_count(opt, input_path.has_value(), !outputs.empty()));
   nlohmann::json report{{"program", "hexconform mesh"}, {"options", options_json(opt)}};
   if (input_path) report["input"] = input_path->string();
-  if (!output.empty()) report["output"] = output.string();
+  for (const auto& out : outputs) report["outputs"].push_back(out.string());
   const auto finish = [&](const std::string& status, const std::string& error) {
     report["status"] = status;
     if (!error.empty()) report["error"] = error;
@@ -331,7 +339,7 @@ PipelineResult run_reported(const std::optional<std::filesystem::path>& input_pa
       });
       surface_in = &read;
     }
-    PipelineResult res = run(*surface_in, output, opt, runner, report);
+    PipelineResult res = run(*surface_in, outputs, opt, runner, report);
     finish("ok", {});
     res.stages = runner.stages();
     res.report = report;
@@ -348,9 +356,9 @@ PipelineResult run_reported(const std::optional<std::filesystem::path>& input_pa
 
 }  // namespace
 
-PipelineResult mesh_stl(const std::filesystem::path& input, const std::filesystem::path& output,
+PipelineResult mesh_stl(const std::filesystem::path& input, const std::vector<std::filesystem::path>& outputs,
                         const PipelineOptions& opt) {
-  return run_reported(input, nullptr, output, opt);
+  return run_reported(input, nullptr, outputs, opt);
 }
 
 PipelineResult mesh_surface(const Surface& surface, const PipelineOptions& opt) {

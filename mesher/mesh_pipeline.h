@@ -54,10 +54,10 @@ struct PipelineResult {
   nlohmann::json report;  // input, options, stages, output quality and check
 };
 
-// Runs the pipeline on an STL file and writes the result to output (format by extension) when
-// output is not empty. Throws hc::Error: BadInput for a bad surface or option, Validation when
-// the result fails the check (nothing is written then), Internal otherwise.
-PipelineResult mesh_stl(const std::filesystem::path& input, const std::filesystem::path& output,
+// Runs the pipeline on an STL file and writes the result to every output (format by extension).
+// Throws hc::Error: BadInput for a bad surface or option, Validation when the result fails the
+// check (nothing is written then), Internal otherwise.
+PipelineResult mesh_stl(const std::filesystem::path& input, const std::vector<std::filesystem::path>& outputs,
                         const PipelineOptions& opt = {});
 
 // The same on a surface already in memory (no read stage; nothing written but keep_dir/report).

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "cli/command.h"
 #include "mesher/mesh_pipeline.h"
@@ -12,15 +13,19 @@ namespace {
 hc::cli::Command register_mesh(CLI::App& app) {
   auto* sub = app.add_subcommand("mesh", "Mesh a closed STL surface: conformal hex-dominant mesh (hexes, prisms, tets)");
   struct Args {
-    std::string input, output, stop_after = "conformal", keep, report;
+    std::string input, stop_after = "conformal", keep, report;
+    std::vector<std::string> outputs;
     double size = 0, feature_angle = 60;
     bool quiet = false, repair = false;
     int threads = 0;
   };
   auto a = std::make_shared<Args>();
   sub->add_option("input", a->input, "closed, manifold, outward-oriented STL (ASCII or binary)")->required();
-  sub->add_option("-o,--output", a->output, "output mesh; format by extension: .inp (Abaqus/CalculiX), .vtu, .msh, .mesh")
-      ->required();
+  sub->add_option("-o,--output", a->outputs,
+                  "output mesh, format by extension: .inp (Abaqus/CalculiX), .vtu, .msh, .mesh; repeat for several")
+      ->required()
+      ->expected(1)
+      ->take_all();
   sub->add_option("--size", a->size,
                   "edge length H of the final mesh, in the STL's units (default: about 100,000 elements)")
       ->check(CLI::PositiveNumber);
@@ -45,9 +50,12 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.repair = a->repair;
             o.feature_angle_deg = a->feature_angle;
             o.threads = a->threads;
-            const hc::PipelineResult r = hc::mesh_stl(a->input, a->output, o);
+            const std::vector<std::filesystem::path> outputs(a->outputs.begin(), a->outputs.end());
+            const hc::PipelineResult r = hc::mesh_stl(a->input, outputs, o);
             if (!a->quiet) {
-              std::cerr << "wrote " << a->output << " (" << r.mesh.num_elements() << " elements, " << r.mesh.nodes.size()
+              std::cerr << "wrote";
+              for (const auto& out : a->outputs) std::cerr << " " << out;
+              std::cerr << " (" << r.mesh.num_elements() << " elements, " << r.mesh.nodes.size()
                         << " nodes)";
               if (!a->report.empty()) std::cerr << "; report " << a->report;
               std::cerr << "\n";

@@ -1,0 +1,347 @@
+// The mesher: surface checks and repairs on tiny inline surfaces, the TetGen wrapper on a cube,
+// the points/tets stages on samples, the `mesh` command's contract, and the whole pipeline on
+// every sample (output checked, volume, boundary distance, outside readers).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "check/check_mesh.h"
+#include "io/mesh_io.h"
+#include "mesh/geometry.h"
+#include "mesh/topology.h"
+#include "mesher/mesh_pipeline.h"
+#include "mesher/mesh_size.h"
+#include "mesher/place_points.h"
+#include "mesher/prepare_surface.h"
+#include "mesher/surface_distance.h"
+#include "mesher/tetrahedralize.h"
+#include "util/error.h"
+
+namespace fs = std::filesystem;
+using namespace hc;
+
+namespace {
+
+fs::path tmp(const std::string& name) { return fs::path(HC_TEST_TMP) / ("mesher_" + name); }
+
+// Axis-aligned box surface, outward.
+Surface box(Vec3 lo, Vec3 hi, std::int32_t first = 0) {
+  Surface s;
+  for (int i = 0; i < 8; ++i) s.vertices.push_back({i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z});
+  const std::array<std::array<std::int32_t, 4>, 6> quads{{{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                                          {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}}};
+  for (const auto& q : quads) {
+    s.triangles.push_back({first + q[0], first + q[1], first + q[2]});
+    s.triangles.push_back({first + q[0], first + q[2], first + q[3]});
+  }
+  return s;
+}
+
+Surface unit_cube() { return box({0, 0, 0}, {1, 1, 1}); }
+
+Surface join(const Surface& a, const Surface& b) {
+  Surface s = a;
+  const auto off = static_cast<std::int32_t>(a.vertices.size());
+  s.vertices.insert(s.vertices.end(), b.vertices.begin(), b.vertices.end());
+  for (auto t : b.triangles) s.triangles.push_back({t[0] + off, t[1] + off, t[2] + off});
+  return s;
+}
+
+// Runs f, expects hc::Error of this kind whose message contains every needle.
+template <class F>
+void expect_error(F&& f, ErrorKind kind, std::initializer_list<const char*> needles) {
+  try {
+    f();
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), kind) << e.what();
+    for (const char* n : needles) EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << "'" << n << "' not in: " << e.what();
+  }
+}
+
+double mesh_volume(const Mesh& m) {
+  double v = 0;
+  for_each_element(m, [&](ElemRef, std::span<const std::int32_t> nodes, ElemType t) { v += element_volume(t, nodes, m.nodes); });
+  return v;
+}
+
+std::string run_capture(const std::string& cmd, int* rc) {
+  std::string out;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int st = pclose(p);
+  *rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return out;
+}
+
+}  // namespace
+
+// ---- surface checks ----------------------------------------------------------------------
+
+TEST(PrepareSurface, ClosedCubePassesUnchanged) {
+  PrepareReport r;
+  const Surface s = prepare_surface(unit_cube(), {}, &r);
+  EXPECT_EQ(s.triangles.size(), 12u);
+  EXPECT_NEAR(r.volume, 1.0, 1e-12);
+  EXPECT_EQ(r.components, 1u);
+  EXPECT_EQ(r.flipped_triangles, 0u);
+}
+
+TEST(PrepareSurface, OpenSurfaceIsRefusedNamingTheEdges) {
+  Surface s = unit_cube();
+  s.triangles.pop_back();  // removes triangle 11 (0-based): a hole with edges 1-7, 7-5, 5-1
+  expect_error([&] { prepare_surface(s); }, ErrorKind::BadInput, {"not closed", "3 found", "edge 1-7", "--repair"});
+  PrepareOptions o;
+  o.repair = true;
+  PrepareReport r;
+  const Surface fixed = prepare_surface(s, o, &r);
+  EXPECT_EQ(r.filled_holes, 1u);
+  EXPECT_TRUE(analyse_surface(fixed).closed());
+  EXPECT_NEAR(r.volume, 1.0, 1e-12);
+}
+
+TEST(PrepareSurface, OneFlippedTriangleIsNamedAndRepaired) {
+  Surface s = unit_cube();
+  std::swap(s.triangles[5][1], s.triangles[5][2]);
+  expect_error([&] { prepare_surface(s); }, ErrorKind::BadInput, {"not consistently oriented", "triangle 5"});
+  PrepareOptions o;
+  o.repair = true;
+  PrepareReport r;
+  const Surface fixed = prepare_surface(s, o, &r);
+  EXPECT_EQ(r.flipped_triangles, 1u);
+  EXPECT_NEAR(r.volume, 1.0, 1e-12);
+}
+
+TEST(PrepareSurface, InwardNormalsAreNamedAndRepaired) {
+  Surface s = unit_cube();
+  for (auto& t : s.triangles) std::swap(t[1], t[2]);
+  expect_error([&] { prepare_surface(s); }, ErrorKind::BadInput, {"not outward oriented", "inward"});
+  PrepareOptions o;
+  o.repair = true;
+  PrepareReport r;
+  prepare_surface(s, o, &r);
+  EXPECT_EQ(r.flipped_triangles, 12u);
+  EXPECT_NEAR(r.volume, 1.0, 1e-12);
+}
+
+TEST(PrepareSurface, SelfIntersectionIsRefusedEvenWithRepair) {
+  // Two interpenetrating boxes, each closed and outward: together they intersect.
+  const Surface s = join(unit_cube(), box({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}));
+  PrepareOptions o;
+  o.repair = true;
+  expect_error([&] { prepare_surface(s, o); }, ErrorKind::BadInput, {"intersects itself", "triangle", "centroid"});
+}
+
+TEST(PrepareSurface, DuplicateTriangleIsNamedAndRemoved) {
+  Surface s = unit_cube();
+  s.triangles.push_back(s.triangles[3]);
+  expect_error([&] { prepare_surface(s); }, ErrorKind::BadInput, {"duplicate", "triangle 12", "repeats triangle 3"});
+  PrepareOptions o;
+  o.repair = true;
+  PrepareReport r;
+  const Surface fixed = prepare_surface(s, o, &r);
+  EXPECT_EQ(r.removed_duplicates, 1u);
+  EXPECT_EQ(fixed.triangles.size(), 12u);
+}
+
+TEST(PrepareSurface, NonManifoldEdgeIsRefused) {
+  // Two boxes sharing the edge x=1,y=1 (z in [0,1]) through the same vertex ids.
+  Surface s = join(unit_cube(), box({1, 1, 0}, {2, 2, 1}));
+  // Merge the second box's vertices 0 (1,1,0) and 4 (1,1,1) into the first's 3 and 7.
+  for (auto& t : s.triangles)
+    for (auto& v : t) v = v == 8 ? 3 : (v == 12 ? 7 : v);
+  expect_error([&] { prepare_surface(s); }, ErrorKind::BadInput, {"not manifold", "edge 3-7"});
+}
+
+TEST(PrepareSurface, DegenerateTriangleIsRefused) {
+  Surface s = unit_cube();
+  s.vertices.push_back({0.5, 0, 0});
+  s.triangles.push_back({0, 8, 1});
+  expect_error([&] { prepare_surface(s); }, ErrorKind::BadInput, {"degenerate", "triangle 12"});
+}
+
+TEST(PrepareSurface, InnerVoidIsKeptAndMeshedAround) {
+  Surface inner = box({0.25, 0.25, 0.25}, {0.75, 0.75, 0.75});
+  for (auto& t : inner.triangles) std::swap(t[1], t[2]);  // faces into the void
+  const Surface s = join(unit_cube(), inner);
+  PrepareReport r;
+  std::vector<Vec3> voids;
+  const Surface p = prepare_surface(s, {}, &r, &voids);
+  EXPECT_EQ(r.voids, 1u);
+  ASSERT_EQ(voids.size(), 1u);
+  const Mesh m = tetrahedralize(p, {}, voids);
+  EXPECT_NEAR(mesh_volume(m), 1.0 - 0.125, 1e-12);
+}
+
+TEST(PrepareSurface, RemeshingKeepsTheCubeAndItsEdges) {
+  PrepareOptions o;
+  o.target_edge = 0.1;
+  PrepareReport r;
+  const Surface s = prepare_surface(unit_cube(), o, &r);
+  EXPECT_TRUE(r.remeshed);
+  EXPECT_EQ(r.feature_edges, 12u);  // the cube edges; face diagonals are flat
+  EXPECT_GT(s.triangles.size(), 500u);
+  EXPECT_NEAR(r.volume, 1.0, 1e-9);  // sharp edges kept: the cube stays a cube
+  EXPECT_LT(r.distance_output_to_input, 1e-9);
+  EXPECT_LT(r.distance_input_to_output, 1e-9);
+  EXPECT_GT(r.mean_edge, 0.07);
+  EXPECT_LT(r.mean_edge, 0.13);
+}
+
+// ---- TetGen wrapper ------------------------------------------------------------------------
+
+TEST(Tetrahedralize, CubeWithoutRefinementUsesOnlyItsCorners) {
+  TetgenOptions o;
+  o.radius_edge = 0;
+  TetgenReport r;
+  const Mesh m = tetrahedralize(unit_cube(), {}, {}, o, &r);
+  EXPECT_EQ(m.nodes.size(), 8u);
+  EXPECT_GE(m.num_elements(ElemType::Tet4), 5u);
+  EXPECT_LE(m.num_elements(ElemType::Tet4), 6u);
+  EXPECT_NEAR(mesh_volume(m), 1.0, 1e-14);
+  EXPECT_TRUE(check_mesh(m).passed());
+  EXPECT_EQ(boundary_faces(m).size(), 12u);  // Y: the surface triangles stay as they are
+}
+
+TEST(Tetrahedralize, InsertedPointsAreUsed) {
+  std::vector<Vec3> pts;
+  for (int i = 1; i <= 3; ++i)
+    for (int j = 1; j <= 3; ++j)
+      for (int k = 1; k <= 3; ++k) pts.push_back({i * 0.25, j * 0.25, k * 0.25});
+  TetgenOptions o;
+  o.radius_edge = 0;
+  TetgenReport r;
+  const Mesh m = tetrahedralize(unit_cube(), pts, {}, o, &r);
+  EXPECT_EQ(m.nodes.size(), 8u + 27u);
+  EXPECT_EQ(r.inserted_points, 27u);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(m.nodes[static_cast<std::size_t>(i)], unit_cube().vertices[static_cast<std::size_t>(i)]);
+  EXPECT_NEAR(mesh_volume(m), 1.0, 1e-14);
+  EXPECT_TRUE(check_mesh(m).passed());
+}
+
+TEST(Tetrahedralize, TetgenFailureBecomesBadInput) {
+  const Surface s = join(unit_cube(), box({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}));
+  expect_error([&] { tetrahedralize(s, {}); }, ErrorKind::BadInput, {"TetGen", "self-intersection"});
+}
+
+// ---- points and tets on samples ------------------------------------------------------------
+
+struct StageCase {
+  const char* file;
+  double size_fraction;  // H / bounding-box diagonal
+};
+
+class PointsAndTets : public ::testing::TestWithParam<StageCase> {};
+
+TEST_P(PointsAndTets, LatticeTetsFillTheSurfaceExactly) {
+  const Surface in = read_stl(fs::path(HC_SAMPLES) / GetParam().file);
+  const double diag = bounding_box(in.vertices).diagonal();
+  const double h = 2 * GetParam().size_fraction * diag;  // built at 2H
+  PrepareOptions po;
+  po.target_edge = h;
+  PrepareReport pr;
+  std::vector<Vec3> voids;
+  const Surface s = prepare_surface(in, po, &pr, &voids);
+  ASSERT_TRUE(pr.remeshed) << pr.remesh_note;
+  EXPECT_LT(std::max(pr.distance_input_to_output, pr.distance_output_to_input), 0.25 * h);
+  EXPECT_NEAR(pr.volume, pr.input_volume, 0.01 * pr.input_volume);
+  PointOptions pto;
+  pto.spacing = h;
+  PointReport ptr;
+  const auto pts = place_points(s, pto, &ptr);
+  EXPECT_GT(ptr.grid_points, 0u);
+  ASSERT_EQ(ptr.layer_points.size(), 2u);
+  EXPECT_GT(ptr.layer_points[0], s.vertices.size() / 3);
+  TetgenReport tr;
+  const Mesh m = tetrahedralize(s, pts, voids, {}, &tr);
+  const CheckReport cr = check_mesh(m);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+  EXPECT_EQ(cr.boundary_triangles, s.triangles.size());
+  EXPECT_NEAR(mesh_volume(m), enclosed_volume(s), 1e-9 * enclosed_volume(s));
+  // The lattice points are what TetGen meshes: refinement adds comparatively few points.
+  EXPECT_LT(tr.interior_nodes, 2 * pts.size() + 100);
+}
+
+INSTANTIATE_TEST_SUITE_P(Samples, PointsAndTets,
+                         ::testing::Values(StageCase{"pillow_block_prt2.stl", 0.02}, StageCase{"elephant.stl", 0.02}),
+                         [](const auto& info) { return fs::path(info.param.file).stem().string(); });
+
+// ---- the mesh command ----------------------------------------------------------------------
+
+TEST(MeshCommand, StopAfterTetsWritesACheckedMeshAndAReport) {
+  const fs::path out = tmp("cli_tets.vtu"), rep = tmp("cli_tets.json"), keep = tmp("cli_keep");
+  fs::remove(out);
+  fs::remove_all(keep);
+  int rc = -1;
+  const std::string log = run_capture(std::string(HC_EXE) + " mesh " + HC_SAMPLES + "/coupling.stl -o " + out.string() +
+                                          " --size 0.04 --stop-after tets --report " + rep.string() + " --keep " +
+                                          keep.string(),
+                                      &rc);
+  ASSERT_EQ(rc, 0) << log;
+  for (const char* stage : {"read surface", "prepare surface", "place points", "tetrahedralize", "check", "write"})
+    EXPECT_NE(log.find(stage), std::string::npos) << stage << " missing in\n" << log;
+  const Mesh m = read_mesh(out);
+  EXPECT_TRUE(check_mesh(m).passed());
+  EXPECT_TRUE(fs::exists(keep / "surface.stl"));
+  EXPECT_TRUE(fs::exists(keep / "tets.vtu"));
+  std::ifstream f(rep);
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["stages"].size(), 6u);
+  EXPECT_EQ(j["stages"][3]["name"], "tetrahedralize");
+  EXPECT_EQ(j["stages"][3]["stats"]["mesh"]["elements"].get<std::size_t>(), m.num_elements());
+  EXPECT_TRUE(j["check"]["accepted"].get<bool>());
+  EXPECT_NEAR(j["volume"]["relative_difference"].get<double>(), 0.0, 1e-9);
+}
+
+TEST(MeshCommand, QuietPrintsNothing) {
+  int rc = -1;
+  const std::string log = run_capture(std::string(HC_EXE) + " mesh " + HC_SAMPLES + "/pillow_block_prt2.stl -o " +
+                                          tmp("quiet.mesh").string() + " --size 8 --stop-after tets --quiet",
+                                      &rc);
+  EXPECT_EQ(rc, 0) << log;
+  EXPECT_EQ(log, "");
+}
+
+TEST(MeshCommand, BadSurfaceExitsTwoAndWritesNothing) {
+  Surface s = unit_cube();
+  std::swap(s.triangles[2][1], s.triangles[2][2]);
+  const fs::path in = tmp("flipped.stl"), out = tmp("flipped.inp"), rep = tmp("flipped.json");
+  write_stl(in, s);
+  fs::remove(out);
+  int rc = -1;
+  std::string log = run_capture(std::string(HC_EXE) + " mesh " + in.string() + " -o " + out.string() + " --report " +
+                                    rep.string() + " --stop-after tets",
+                                &rc);
+  EXPECT_EQ(rc, 2) << log;
+  EXPECT_NE(log.find("not consistently oriented"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out));
+  std::ifstream f(rep);
+  EXPECT_EQ(nlohmann::json::parse(f)["status"], "bad input");
+  // --repair fixes it.
+  log = run_capture(std::string(HC_EXE) + " mesh " + in.string() + " -o " + out.string() + " --repair --stop-after tets --size 0.2", &rc);
+  EXPECT_EQ(rc, 0) << log;
+  EXPECT_TRUE(fs::exists(out));
+}
+
+TEST(MeshCommand, UsageErrorsExitTwo) {
+  int rc = -1;
+  const std::string stl = std::string(HC_SAMPLES) + "/elephant.stl";
+  run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.xyz").string(), &rc);
+  EXPECT_EQ(rc, 2);
+  run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --stop-after nothing", &rc);
+  EXPECT_EQ(rc, 2);
+  run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --size -1", &rc);
+  EXPECT_EQ(rc, 2);
+  run_capture(std::string(HC_EXE) + " mesh " + tmp("does_not_exist.stl").string() + " -o " + tmp("x.inp").string(), &rc);
+  EXPECT_EQ(rc, 2);
+}
