@@ -16,8 +16,9 @@ namespace hc {
 struct RecombineOptions {
   double min_scaled_jacobian = 0.3;  // keep only hexes/prisms at least this good
   // Largest dihedral angle between the two triangles of a hex or prism quad (either diagonal):
-  // bounds the gap a non-conformal quad leaves against its triangles.
-  double max_face_warp_deg = 25.0;
+  // bounds the gap a non-conformal quad leaves against its triangles. The paper's inputs reached
+  // 46 and 54 degrees; 25 loses a third of the hexes of a lattice jittered by 15% of a cell.
+  double max_face_warp_deg = 40.0;
   bool make_prisms = true;
   bool make_hexes = true;
   // Hexes straight from tet groups first (true), or only as prism pairs after the prisms, as the

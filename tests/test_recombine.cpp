@@ -180,8 +180,9 @@ TEST(Recombine, StructuredBlocksComeBackAsAllHexes) {
 
 TEST(Recombine, JitteredLatticeFromTetGen) {
   // 10x10x10 cells, points moved by up to a fraction of a cell, TetGen's Delaunay tets. Measured
-  // hex volume ratios: 1.000 (jitter 0.05), 0.974 (0.10), 0.636 (0.15); the floors leave a margin.
-  const std::pair<double, double> cases[] = {{0.05, 0.99}, {0.10, 0.95}, {0.15, 0.60}};
+  // hex volume ratios with the default limits: 1.000 (jitter 0.10), 0.990 (0.15), 0.810 (0.20),
+  // 0.574 (0.25); the floors leave a margin for TetGen's tie-breaking.
+  const std::pair<double, double> cases[] = {{0.10, 0.99}, {0.15, 0.97}, {0.20, 0.75}};
   for (const auto& [jitter, floor] : cases) {
     const Mesh in = jittered_lattice_tets(10, 10, 10, jitter, 7);
     RecombineReport rep;
