@@ -10,7 +10,7 @@
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
-#include "util/error.h"
+#include "mesh/validate_references.h"
 #include "util/parallel_chunks.h"
 
 namespace hc {
@@ -25,13 +25,15 @@ const char* to_string(CheckRule r) {
     case CheckRule::HangingNode: return "hanging_node";
     case CheckRule::CoincidentNodes: return "coincident_nodes";
     case CheckRule::Orientation: return "orientation";
+    case CheckRule::MidsideMismatch: return "midside_mismatch";
   }
   return "?";
 }
 
 bool CheckReport::conformal() const {
   for (CheckRule r : {CheckRule::NonmanifoldFace, CheckRule::QuadTouchesTriangles, CheckRule::QuadSharesThreeNodes,
-                      CheckRule::HangingNode, CheckRule::CoincidentNodes, CheckRule::Orientation})
+                      CheckRule::HangingNode, CheckRule::CoincidentNodes, CheckRule::Orientation,
+                      CheckRule::MidsideMismatch})
     if (count(r) > 0) return false;
   return true;
 }
@@ -123,17 +125,21 @@ class FaceGrid {
  public:
   FaceGrid(const std::vector<UFace>& faces) {
     BoundingBox box;
-    double sum = 0;
+    double sum = 0, biggest = 0;
     for (const auto& f : faces) {
       box.add(f.lo - Vec3{f.tol, f.tol, f.tol});
       box.add(f.hi + Vec3{f.tol, f.tol, f.tol});
-      sum += std::max({f.hi.x - f.lo.x, f.hi.y - f.lo.y, f.hi.z - f.lo.z});
+      const double e = std::max({f.hi.x - f.lo.x, f.hi.y - f.lo.y, f.hi.z - f.lo.z});
+      sum += e;
+      biggest = std::max(biggest, e);
     }
     if (box.empty) return;
     origin_ = box.min;
     const Vec3 ext = box.max - box.min;
     const double emax = std::max({ext.x, ext.y, ext.z});
-    h_ = faces.empty() ? 1.0 : sum / static_cast<double>(faces.size());
+    // Cells about the mean face size, but never so small that the biggest face spans more
+    // than ~32 cells per axis (strongly graded meshes).
+    h_ = std::max(sum / static_cast<double>(faces.size()), biggest / 32.0);
     h_ = std::max(h_, emax / double(kAxis - 2));
     if (!(h_ > 0)) h_ = 1.0;
     for (std::uint32_t i = 0; i < faces.size(); ++i) {
@@ -302,30 +308,19 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
   CheckReport rep;
   rep.nodes = m.nodes.size();
   rep.elements = m.num_elements();
-  const auto num_nodes = static_cast<std::int64_t>(m.nodes.size());
   std::array<std::vector<Raw>, kNumCheckRules> raws;
   auto& R = raws;
   auto rule = [](CheckRule r) { return static_cast<int>(r); };
 
-  // Node references and unused nodes.
+  validate_references(m);
   std::vector<std::uint32_t> block_offset(m.blocks.size(), 0);
   {
     std::vector<char> used(m.nodes.size(), 0);
     std::size_t gid = 0;
     for (std::uint32_t b = 0; b < m.blocks.size(); ++b) {
       block_offset[b] = static_cast<std::uint32_t>(gid);
-      const auto& blk = m.blocks[b];
-      const std::size_t npe = static_cast<std::size_t>(nodes_per_element(blk.type));
-      for (std::size_t i = 0; i < blk.conn.size(); ++i) {
-        const std::int32_t v = blk.conn[i];
-        if (v < 0 || v >= num_nodes)
-          throw Error(ErrorKind::BadInput,
-                      fmt::format("element refers to node {} but the mesh has {} nodes", v, num_nodes),
-                      Location{{}, -1, static_cast<std::int64_t>(gid + i / npe)},
-                      "the mesh file is inconsistent; re-export it");
-        used[static_cast<std::size_t>(v)] = 1;
-      }
-      gid += blk.size();
+      for (const std::int32_t v : m.blocks[b].conn) used[static_cast<std::size_t>(v)] = 1;
+      gid += m.blocks[b].size();
     }
     rep.unused_nodes = static_cast<std::size_t>(std::count(used.begin(), used.end(), 0));
   }
@@ -408,45 +403,65 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
   std::vector<std::uint32_t> touch_tri(ng, kNone);  // per quad group: a triangle group touching it
   std::vector<std::uint8_t> touch_kind(ng, 0);      // 0 shares three nodes, 1 coplanar overlap
   {
+    // Entries bucketed by the triple's smallest node (counting sort), then sorted in each
+    // bucket by (other two nodes, triangle before quad, group).
     struct Entry {
-      std::array<std::int32_t, 3> key;
-      std::uint8_t quad;
-      std::uint32_t group;
-      bool operator<(const Entry& o) const {
-        return key != o.key ? key < o.key : (quad != o.quad ? quad < o.quad : group < o.group);
-      }
+      std::uint64_t rest;  // second << 32 | third node
+      std::uint32_t tag;   // quad << 31 | group
     };
+    auto tag_group = [](std::uint32_t tag) { return tag & 0x7FFFFFFFu; };
+    std::vector<std::uint32_t> start(m.nodes.size() + 1, 0);
     std::vector<Entry> e;
-    e.reserve(ng * 2);
-    for (std::size_t i = 0; i < ng; ++i) {
-      const FaceKey k = face_key(first_face(i));
-      const auto gi = static_cast<std::uint32_t>(i);
-      if (first_face(i).size == 3) {
-        e.push_back({{k[0], k[1], k[2]}, 0, gi});
-      } else {
-        e.push_back({{k[1], k[2], k[3]}, 1, gi});
-        e.push_back({{k[0], k[2], k[3]}, 1, gi});
-        e.push_back({{k[0], k[1], k[3]}, 1, gi});
-        e.push_back({{k[0], k[1], k[2]}, 1, gi});
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<std::uint32_t> fill;
+      if (pass == 1) {
+        for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+        e.resize(start.back());
+        fill.assign(start.begin(), start.end() - 1);
       }
-    }
-    std::sort(e.begin(), e.end());
-    for (std::size_t s = 0; s < e.size();) {
-      std::size_t t = s;
-      while (t < e.size() && e[t].key == e[s].key) ++t;
-      const bool has_tri = e[s].quad == 0;
-      const std::size_t q0 = has_tri ? s + 1 : s;
-      for (std::size_t i = q0; i < t; ++i) {
-        if (has_tri && touch_tri[e[i].group] == kNone) touch_tri[e[i].group] = e[s].group;
-        for (std::size_t j = i + 1; j < t; ++j) {
-          const auto ea = gid_of(first_face(e[i].group).elem), eb = gid_of(first_face(e[j].group).elem);
-          Raw r{std::min(ea, eb), std::max(ea, eb)};
-          r.face = ea <= eb ? e[i].group : e[j].group;
-          r.face2 = ea <= eb ? e[j].group : e[i].group;
-          R[rule(CheckRule::QuadSharesThreeNodes)].push_back(r);
+      auto emit = [&](std::int32_t a, std::int32_t b, std::int32_t c, std::uint32_t tag) {
+        if (pass == 0) {
+          ++start[static_cast<std::size_t>(a) + 1];
+        } else {
+          e[fill[static_cast<std::size_t>(a)]++] = {std::uint64_t(std::uint32_t(b)) << 32 | std::uint32_t(c), tag};
+        }
+      };
+      for (std::size_t i = 0; i < ng; ++i) {
+        const FaceKey k = face_key(first_face(i));
+        const auto gi = static_cast<std::uint32_t>(i);
+        if (first_face(i).size == 3) {
+          emit(k[0], k[1], k[2], gi);
+        } else {
+          const std::uint32_t q = gi | 0x80000000u;
+          emit(k[1], k[2], k[3], q);
+          emit(k[0], k[2], k[3], q);
+          emit(k[0], k[1], k[3], q);
+          emit(k[0], k[1], k[2], q);
         }
       }
-      s = t;
+    }
+    for (std::size_t b = 0; b + 1 < start.size(); ++b) {
+      const auto lo = e.begin() + start[b], hi = e.begin() + start[b + 1];
+      if (hi - lo < 2) continue;
+      std::sort(lo, hi, [](const Entry& x, const Entry& y) { return x.rest != y.rest ? x.rest < y.rest : x.tag < y.tag; });
+      for (auto s = lo; s != hi;) {
+        auto t = s;
+        while (t != hi && t->rest == s->rest) ++t;
+        const bool has_tri = (s->tag >> 31) == 0;
+        for (auto i = has_tri ? s + 1 : s; i < t; ++i) {
+          const std::uint32_t gi = tag_group(i->tag);
+          if (has_tri && touch_tri[gi] == kNone) touch_tri[gi] = tag_group(s->tag);
+          for (auto j = i + 1; j < t; ++j) {
+            const std::uint32_t gj = tag_group(j->tag);
+            const auto ea = gid_of(first_face(gi).elem), eb = gid_of(first_face(gj).elem);
+            Raw r{std::min(ea, eb), std::max(ea, eb)};
+            r.face = ea <= eb ? gi : gj;
+            r.face2 = ea <= eb ? gj : gi;
+            R[rule(CheckRule::QuadSharesThreeNodes)].push_back(r);
+          }
+        }
+        s = t;
+      }
     }
   }
 
@@ -524,6 +539,44 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
     R[rule(CheckRule::QuadTouchesTriangles)].push_back(r);
   }
 
+  // Quadratic meshes: every element on an edge must use the same mid-edge node (-1 = linear).
+  if (std::any_of(m.blocks.begin(), m.blocks.end(), [](const ElementBlock& b) { return is_quadratic(b.type) && b.size(); })) {
+    struct EdgeUse {
+      std::int32_t a, b, mid;
+      std::int64_t elem;
+    };
+    std::vector<EdgeUse> uses;
+    for_each_element(m, [&](ElemRef r, std::span<const std::int32_t> nodes, ElemType t) {
+      const auto& edges = element_table(t).edges;
+      const int nc = corners_per_element(t);
+      for (std::size_t k = 0; k < edges.size(); ++k) {
+        std::int32_t a = nodes[edges[k][0]], b = nodes[edges[k][1]];
+        if (a > b) std::swap(a, b);
+        uses.push_back({a, b, is_quadratic(t) ? nodes[static_cast<std::size_t>(nc) + k] : -1, gid_of(r)});
+      }
+    });
+    std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
+      if (x.a != y.a) return x.a < y.a;
+      if (x.b != y.b) return x.b < y.b;
+      return x.elem < y.elem;
+    });
+    for (std::size_t s = 0; s < uses.size();) {
+      std::size_t t = s;
+      while (t < uses.size() && uses[t].a == uses[s].a && uses[t].b == uses[s].b) ++t;
+      for (std::size_t i = s + 1; i < t; ++i)
+        if (uses[i].mid != uses[s].mid) {
+          Raw r{uses[s].elem, uses[i].elem};
+          r.a = uses[s].a;
+          r.b = uses[s].b;
+          r.face = static_cast<std::uint32_t>(uses[s].mid);
+          r.face2 = static_cast<std::uint32_t>(uses[i].mid);
+          R[rule(CheckRule::MidsideMismatch)].push_back(r);
+          break;
+        }
+      s = t;
+    }
+  }
+
   // Counts, then the first examples of each rule with their descriptions.
   auto nodes_str = [](const ElementFace& f) {
     std::string s = "(";
@@ -579,6 +632,14 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
           is.detail = fmt::format("{} is wound the same way (or its nodes ordered differently) by elements {} and {}",
                                   face_str(r.face), r.element, r.other);
           break;
+        case CheckRule::MidsideMismatch: {
+          auto mid = [](std::uint32_t v) {
+            return v == kNone ? std::string("no mid-edge node (linear)") : "mid-edge node " + std::to_string(v);
+          };
+          is.detail = fmt::format("edge ({} {}) has {} here but {} in element {}", r.a, r.b, mid(r.face),
+                                  mid(r.face2), r.other);
+          break;
+        }
       }
       rep.issues.push_back(std::move(is));
     }
