@@ -68,11 +68,9 @@ void check_orientation(WorkMesh& w, bool legalise, std::vector<LegalisedCase>& l
   for (std::size_t i = 0; i < w.cells.size(); ++i) {
     Cell& c = w.cells[i];
     const auto ids = c.nodes();
-    std::array<std::int32_t, 8> s{};
-    std::copy(ids.begin(), ids.end(), s.begin());
-    std::sort(s.begin(), s.begin() + static_cast<long>(ids.size()));
-    bool repeated = std::adjacent_find(s.begin(), s.begin() + static_cast<long>(ids.size())) !=
-                    s.begin() + static_cast<long>(ids.size());
+    bool repeated = false;
+    for (std::size_t a = 0; a < ids.size(); ++a)
+      for (std::size_t b = a + 1; b < ids.size(); ++b) repeated |= ids[a] == ids[b];
     bool out_of_range = std::any_of(ids.begin(), ids.end(), [&](std::int32_t v) {
       return v < 0 || static_cast<std::size_t>(v) >= w.nodes.size();
     });
@@ -99,7 +97,7 @@ void check_orientation(WorkMesh& w, bool legalise, std::vector<LegalisedCase>& l
   if (!flipped.empty()) log.push_back({Rule::Inverted, flipped, "re-oriented (all corner Jacobians were negative)"});
 }
 
-bool tetrahedralise_cell(WorkMesh& w, std::size_t ci, const FaceAnalysis& fa) {
+bool tetrahedralise_cell(WorkMesh& w, std::size_t ci, const FaceAnalysis& fa, std::array<Edge, 6>* used) {
   const Cell cell = w.cells[ci];
   Vec3 centre{};
   for (auto v : cell.nodes()) centre += w.nodes[static_cast<std::size_t>(v)];
@@ -122,6 +120,7 @@ bool tetrahedralise_cell(WorkMesh& w, std::size_t ci, const FaceAnalysis& fa) {
       const int lo = static_cast<int>(std::min_element(q.begin(), q.end()) - q.begin());
       d = make_edge(q[lo], q[(lo + 2) % 4]);
     }
+    if (used) (*used)[static_cast<std::size_t>(f)] = d;
     const int k = (q[0] == d[0] || q[0] == d[1]) ? 0 : 1;  // diagonal k-(k+2)
     add(q[k], q[k + 1], q[(k + 2) % 4]);
     add(q[k], q[(k + 2) % 4], q[(k + 3) % 4]);
@@ -132,6 +131,9 @@ bool tetrahedralise_cell(WorkMesh& w, std::size_t ci, const FaceAnalysis& fa) {
       w.nodes.pop_back();
       return false;
     }
+  double v = -element_volume(cell.type, cell.nodes(), w.nodes);
+  for (const Cell& t : tets) v += element_volume(ElemType::Tet4, t.nodes(), w.nodes);
+  w.volume_change += v;
   w.cells[ci] = tets[0];
   w.cells.insert(w.cells.end(), tets.begin() + 1, tets.end());
   return true;
@@ -182,15 +184,34 @@ FaceAnalysis check_input_requirements(WorkMesh& w, bool legalise, std::vector<Le
       split.insert(best);
       why.emplace_back(v.rule, best);
     }
-    // Split in descending cell order so that appended cells never disturb pending indices.
-    std::vector<std::pair<Rule, std::int32_t>> order(why.begin(), why.end());
-    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-    for (const auto& [rule, c] : order) {
-      const Cell before = w.cells[static_cast<std::size_t>(c)];
-      if (!tetrahedralise_cell(w, static_cast<std::size_t>(c), fa)) refuse(w, {{rule, {c}}}, legalise);
+    // Split in worklist order; a prism across a quad of a split cell follows along the same
+    // diagonal. Appended tets never disturb the indices of cells still to split.
+    std::vector<std::pair<Rule, std::int32_t>> work(why.begin(), why.end());
+    for (std::size_t wi = 0; wi < work.size(); ++wi) {
+      const auto [rule, c] = work[wi];
+      const auto ci = static_cast<std::size_t>(c);
+      const Cell before = w.cells[ci];
+      std::array<Edge, 6> used;
+      used.fill(kNoEdge);
+      if (!tetrahedralise_cell(w, ci, fa, &used)) refuse(w, {{rule, {c}}}, legalise);
       const int ntets = before.type == ElemType::Prism6 ? 8 : 12;
       log.push_back({rule, {before.origin},
-                     fmt::format("{} split into {} tets around its centroid", to_string(before.type), ntets)});
+                     fmt::format("{} split into {} tets around its centroid{}", to_string(before.type), ntets,
+                                 rule == Rule::PrismQuadContact && wi >= why.size()
+                                     ? " (its quad neighbour was split)"
+                                     : "")});
+      const auto nf = static_cast<int>(element_table(before.type).faces.size());
+      for (int f = 0; f < nf; ++f) {
+        const std::int32_t nb = fa.across[FaceAnalysis::at(ci, f)];
+        if (used[static_cast<std::size_t>(f)] == kNoEdge || nb < 0) continue;
+        const auto nbi = static_cast<std::size_t>(nb);
+        if (w.cells[nbi].type != ElemType::Prism6 || split.count(nb)) continue;
+        // The neighbour's face with the same nodes takes the same diagonal.
+        for (int g = 2; g < 5; ++g)
+          if (fa.across[FaceAnalysis::at(nbi, g)] == c) fa.diag[FaceAnalysis::at(nbi, g)] = used[static_cast<std::size_t>(f)];
+        split.insert(nb);
+        work.emplace_back(Rule::PrismQuadContact, nb);
+      }
     }
   }
 }

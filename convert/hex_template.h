@@ -63,12 +63,22 @@ int template_class(const FacePatterns& p);
 // "H0".."H9"
 std::string class_name(int class_id);
 
-// The template of one of the 64 assignments, built once and cached (thread-safe).
+// The template of one of the 64 assignments, built once and cached (thread-safe). Every
+// assignment is a cube rotation of its class's template, so all share their class's quality.
+// The reference node positions come from the embedded table (template_reference_nodes.inc);
+// a class whose table no longer fits its construction is optimised at first use instead.
 const HexTemplate& hex_template(const FacePatterns& p);
+
+// True when every class's reference nodes were taken from the embedded table.
+bool reference_tables_in_use();
+// Developer use: optimises every class's reference template from its closed form (ignoring
+// the table) and returns the C++ source of convert/template_reference_nodes.inc.
+std::string reference_nodes_source();
 
 struct PlaceOptions {
   bool optimise = true;  // move interior nodes to raise the minimum scaled Jacobian; never inverts
   int max_sweeps = 6;    // local node-move sweeps at most
+  double focus = 0.03;    // each sweep moves only nodes within this of the current minimum SJ
   // Skip the optimisation when the mapped template already reaches this fraction of the
   // reference template's minimum scaled Jacobian (a near-parallelepiped hex).
   double skip_fraction = 0.9;
