@@ -112,7 +112,10 @@ nlohmann::json recombine_json(const RecombineReport& r) {
           {"tet_volume_ratio", r.tet_volume_ratio},
           {"hexes_from_prism_pairs", r.hexes_from_prism_pairs},
           {"hexes_from_tet_groups", r.hexes_from_tet_groups},
-          {"rejected_for_requirements", r.rejected_for_requirements}};
+          {"rejected_for_requirements", r.rejected_for_requirements},
+          {"hex_candidates", r.hex_candidates},
+          {"prism_candidates", r.prism_candidates},
+          {"prisms_broken", r.prisms_broken}};
 }
 
 class Runner {
@@ -151,6 +154,8 @@ class Runner {
     if (!opt_.keep_dir.empty()) write_stl(opt_.keep_dir / file, s);
   }
   std::vector<StageRecord>& stages() { return stages_; }
+  void add_stages(int n) { progress_.add_stages(n); }
+  void note(const std::string& text) { progress_.note(text); }
 
  private:
   const PipelineOptions& opt_;
@@ -166,6 +171,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"feature_angle_deg", o.feature_angle_deg},
           {"threads", o.threads},
           {"boundary_layers", o.boundary_layers},
+          {"hex_min_scaled_jacobian", o.hex_min_scaled_jacobian},
           {"tetgen_radius_edge", o.tetgen.radius_edge},
           {"tetgen_min_dihedral_deg", o.tetgen.min_dihedral_deg}};
 }
@@ -231,30 +237,63 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   });
   run.keep("tets.vtu", mesh);
 
+  // Recombination and conversion. The conversion refuses hexes its templates cannot fill without
+  // inverting; then recombination is redone stricter (better hexes, then prisms only, then no
+  // recombination: tets alone always convert), so the user always gets a mesh, and the report
+  // says what was given up.
   if (opt.stop_after != StopAfter::Tets) {
-    run.stage("recombine", [&](StageRecord& rec) {
-      RecombineOptions ro;
-      ro.progress = run.named_fraction();
-      RecombineReport rr;
-      mesh = recombine(mesh, ro, &rr);
-      rec.stats = recombine_json(rr);
-      rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
-      return count_line(mesh);
-    });
-    run.keep("hexdom.vtu", mesh);
-  }
-  if (opt.stop_after == StopAfter::Conformal) {
-    run.stage("convert", [&](StageRecord& rec) {
-      ConvertOptions co;
-      co.threads = opt.threads;
-      co.progress = run.named_fraction();
-      ConvertReport cr;
-      mesh = convert_mesh(mesh, co, &cr);
-      rec.stats = cr.to_json();
-      rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
-      return count_line(mesh);
-    });
-    run.keep("conformal.vtu", mesh);
+    const Mesh tets = std::move(mesh);
+    struct Attempt {
+      double min_sj;
+      bool hexes, prisms;
+      const char* what;
+    };
+    const double sj = opt.hex_min_scaled_jacobian;
+    std::vector<Attempt> attempts{{sj, true, true, ""}};
+    if (opt.stop_after == StopAfter::Conformal) {
+      for (double s2 : {0.5, 0.7})
+        if (s2 > sj) attempts.push_back({s2, true, true, "better hexes"});
+      attempts.push_back({std::max(sj, 0.5), false, true, "prisms only"});
+      attempts.push_back({sj, false, false, "tets only"});
+    }
+    for (std::size_t i = 0; i < attempts.size(); ++i) {
+      const Attempt& at = attempts[i];
+      const std::string suffix = i == 0 ? "" : fmt::format(" (retry: {})", at.what);
+      if (i > 0) run.add_stages(2);
+      run.stage("recombine" + suffix, [&](StageRecord& rec) {
+        RecombineOptions ro;
+        ro.min_scaled_jacobian = at.min_sj;
+        ro.make_hexes = at.hexes;
+        ro.make_prisms = at.prisms;
+        ro.progress = run.named_fraction();
+        RecombineReport rr;
+        mesh = recombine(tets, ro, &rr);
+        rec.stats = recombine_json(rr);
+        rec.stats["min_scaled_jacobian"] = at.min_sj;
+        rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+        return count_line(mesh);
+      });
+      run.keep("hexdom.vtu", mesh);
+      if (opt.stop_after != StopAfter::Conformal) break;
+      try {
+        run.stage("convert" + suffix, [&](StageRecord& rec) {
+          ConvertOptions co;
+          co.threads = opt.threads;
+          co.progress = run.named_fraction();
+          ConvertReport cr;
+          mesh = convert_mesh(mesh, co, &cr);
+          rec.stats = cr.to_json();
+          rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+          return count_line(mesh);
+        });
+        run.keep("conformal.vtu", mesh);
+        break;
+      } catch (const Error& e) {
+        if (i + 1 == attempts.size()) throw;
+        report["retries"].push_back({{"attempt", i + 1}, {"error", e.what()}});
+        run.note(std::string("conversion refused this recombination: ") + e.what());
+      }
+    }
   }
 
   // The check decides whether the mesh may be written. The hex-dominant intermediate is

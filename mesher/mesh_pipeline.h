@@ -36,6 +36,8 @@ struct PipelineOptions {
   double feature_angle_deg = 60;
   int threads = 0;  // 0 = all cores
   int boundary_layers = 2;
+  // Hexes and prisms worse than this are left as tets by the recombination.
+  double hex_min_scaled_jacobian = 0.3;
   TetgenOptions tetgen;
 };
 

@@ -464,7 +464,7 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
                                  .edge_is_constrained_map(ecm)
                                  .vertex_is_constrained_map(vcm)
                                  .protect_constraints(false)
-                                 .relax_constraints(true)
+                                 .relax_constraints(false)
                                  .projection_functor(project));
     if (progress) progress(0.1 + 0.7 * (it + 1) / iterations);
   }
@@ -545,8 +545,9 @@ Surface prepare_surface(const Surface& input, const PrepareOptions& opt, Prepare
   Surface out = s;
   if (opt.target_edge > 0) {
     const SM original = to_cgal(s);
-    // Remeshing can fold thin parts onto themselves: then retry finer, else keep the input.
-    for (double target : {opt.target_edge, 0.6 * opt.target_edge}) {
+    // Remeshing can fold thin parts onto themselves: then retry finer, else only split the
+    // input's long edges (which cannot make it intersect itself).
+    for (double target : {opt.target_edge, 0.7 * opt.target_edge, 0.5 * opt.target_edge}) {
       SM m = remesh(original, target, opt.feature_angle_deg, opt.remesh_iterations, opt.progress, r);
       if (PMP::does_self_intersect(m)) {
         r.remesh_note += fmt::format("remeshing at {:.4g} made the surface intersect itself; ", target);
@@ -559,7 +560,12 @@ Surface prepare_surface(const Surface& input, const PrepareOptions& opt, Prepare
       r.remeshed = true;
       break;
     }
-    if (!r.remeshed) r.remesh_note += "the input triangles are used as they are";
+    if (!r.remeshed) {
+      SM m = original;
+      PMP::split_long_edges(edges(m), opt.target_edge, m);
+      out = from_cgal(std::move(m));
+      r.remesh_note += "the input's edges longer than the target were split instead";
+    }
   }
   if (opt.progress) opt.progress(1.0);
   r.vertices = out.vertices.size();

@@ -83,4 +83,14 @@ double StageProgress::end(const std::string& summary) {
   return secs;
 }
 
+void StageProgress::add_stages(int n) {
+  std::lock_guard lock(mu_);
+  stages_ += n;
+}
+
+void StageProgress::note(const std::string& text) {
+  std::lock_guard lock(mu_);
+  if (!quiet_) std::fprintf(stderr, "      note: %s\n", text.c_str());
+}
+
 }  // namespace hc

@@ -24,6 +24,10 @@ class StageProgress {
   void update(double fraction);
   // Ends the current stage, printing its time and summary; returns its time in seconds.
   double end(const std::string& summary = {});
+  // More stages than announced (a retry).
+  void add_stages(int n);
+  // A line of its own between stages ("  note: ...").
+  void note(const std::string& text);
 
  private:
   void tick();  // background thread: draws the bar

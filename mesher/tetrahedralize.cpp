@@ -43,12 +43,17 @@ Mesh tetrahedralize(const Surface& surface, std::span<const Vec3> interior_point
   const std::size_t nsurf = surface.vertices.size();
 
   // tetgenio frees its arrays with delete[] in its destructor, so they are allocated with new[].
-  tetgenio in, add, out;
+  // The interior points go in as isolated PLC vertices, not with -i: TetGen 1.5.0's -i path
+  // (insertconstrainedpoints) crashes on some lattices.
+  tetgenio in, out;
+  const std::size_t npts = nsurf + interior_points.size();
   in.firstnumber = 0;
-  in.numberofpoints = static_cast<int>(nsurf);
-  in.pointlist = new REAL[nsurf * 3];
-  for (std::size_t i = 0; i < nsurf; ++i)
-    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + static_cast<std::size_t>(k)] = surface.vertices[i][k];
+  in.numberofpoints = static_cast<int>(npts);
+  in.pointlist = new REAL[npts * 3];
+  for (std::size_t i = 0; i < npts; ++i) {
+    const Vec3& p = i < nsurf ? surface.vertices[i] : interior_points[i - nsurf];
+    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + static_cast<std::size_t>(k)] = p[k];
+  }
   in.numberoffacets = static_cast<int>(surface.triangles.size());
   in.facetlist = new tetgenio::facet[surface.triangles.size()];
   for (std::size_t f = 0; f < surface.triangles.size(); ++f) {
@@ -67,18 +72,10 @@ Mesh tetrahedralize(const Surface& surface, std::span<const Vec3> interior_point
     for (std::size_t i = 0; i < holes.size(); ++i)
       for (int k = 0; k < 3; ++k) in.holelist[3 * i + static_cast<std::size_t>(k)] = holes[i][k];
   }
-  if (!interior_points.empty()) {
-    add.firstnumber = 0;
-    add.numberofpoints = static_cast<int>(interior_points.size());
-    add.pointlist = new REAL[interior_points.size() * 3];
-    for (std::size_t i = 0; i < interior_points.size(); ++i)
-      for (int k = 0; k < 3; ++k) add.pointlist[3 * i + static_cast<std::size_t>(k)] = interior_points[i][k];
-  }
 
   // p: PLC; Y: no Steiner point on the boundary (the surface triangles stay as they are);
-  // z: zero-based; Q: quiet; i: insert the added points; q/a: quality and volume bounds.
+  // z: zero-based; Q: quiet; q/a: quality and volume bounds.
   std::string sw = "pYzQ";
-  if (!interior_points.empty()) sw += "i";
   if (opt.radius_edge > 0) {
     sw += fmt::format("q{:g}", opt.radius_edge);
     if (opt.min_dihedral_deg > 0) sw += fmt::format("/{:g}", opt.min_dihedral_deg);
@@ -89,7 +86,7 @@ Mesh tetrahedralize(const Surface& surface, std::span<const Vec3> interior_point
   std::string args = sw;
   if (!b.parse_commandline(args.data())) throw Error(ErrorKind::Internal, "TetGen rejected the switches " + sw);
   try {
-    ::tetrahedralize(&b, &in, &out, interior_points.empty() ? nullptr : &add, nullptr);
+    ::tetrahedralize(&b, &in, &out, nullptr, nullptr);
   } catch (int code) {
     throw tetgen_error(code);
   }

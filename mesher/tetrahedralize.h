@@ -1,6 +1,6 @@
 // Constrained Delaunay tetrahedralization of a closed surface with TetGen (library interface),
-// keeping the surface triangles exactly (no Steiner point on the boundary) and inserting given
-// interior points before quality refinement.
+// keeping the surface triangles exactly (no Steiner point on the boundary), with given interior
+// points as vertices, then quality refinement.
 #pragma once
 
 #include <cstddef>
@@ -23,7 +23,7 @@ struct TetgenOptions {
 
 struct TetgenReport {
   std::size_t surface_points = 0, surface_triangles = 0;
-  std::size_t inserted_points = 0;  // points offered with -i
+  std::size_t inserted_points = 0;  // interior points offered
   std::size_t nodes = 0, tets = 0;
   std::size_t interior_nodes = 0;   // inserted points kept plus TetGen's Steiner points
   std::size_t unused_points = 0;    // points TetGen output but no tet uses (dropped)

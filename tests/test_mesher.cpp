@@ -345,3 +345,80 @@ TEST(MeshCommand, UsageErrorsExitTwo) {
   run_capture(std::string(HC_EXE) + " mesh " + tmp("does_not_exist.stl").string() + " -o " + tmp("x.inp").string(), &rc);
   EXPECT_EQ(rc, 2);
 }
+
+// ---- the whole pipeline on every sample ------------------------------------------------------
+
+namespace {
+
+const char* const kSamples[] = {"pillow_block_prt2.stl", "housing_t13.stl", "coupling.stl",
+                                "fandisk.stl",           "elephant.stl",    "aortic_arch.stl",
+                                "hip_bone.stl",          "femur.stl",       "conrod_linkrod2.stl"};
+
+std::string sample_name(const ::testing::TestParamInfo<const char*>& info) { return fs::path(info.param).stem().string(); }
+
+// Meshes the sample and checks what a user relies on: the output passes the checker, holds the
+// enclosed volume within 1%, its boundary lies within 0.5 H of the input surface both ways, and
+// meshio and gmsh read the files written.
+void verify_sample(const std::string& file, const PipelineOptions& opt, const std::string& tag) {
+  const fs::path stl = fs::path(HC_SAMPLES) / file;
+  const fs::path msh = tmp(tag + "_" + fs::path(file).stem().string() + ".msh");
+  const fs::path vtu = fs::path(msh).replace_extension(".vtu");
+  const Surface in = read_stl(stl);
+  const PipelineResult r = mesh_stl(stl, {msh, vtu}, opt);
+  const double H = r.size;
+  const CheckReport cr = check_mesh(r.mesh);
+  ASSERT_TRUE(cr.passed()) << format_check_report(cr);
+  EXPECT_EQ(r.mesh.num_elements(ElemType::Pyramid5), 0u);
+  const double v_in = enclosed_volume(in), v = mesh_volume(r.mesh);
+  EXPECT_NEAR(v, v_in, 0.01 * v_in) << file;
+  const SurfaceDistance d = hausdorff_distance(boundary_surface(r.mesh), in, H / 4);
+  EXPECT_LT(d.max(), 0.5 * H) << file << ": mesh->input " << d.a_to_b << ", input->mesh " << d.b_to_a;
+  int rc = -1;
+  const std::string cells = run_capture(
+      "/usr/bin/python3 -c \"import meshio,sys; m=meshio.read(sys.argv[1]); print(sum(len(c.data) for c in m.cells))\" " +
+          vtu.string(),
+      &rc);
+  EXPECT_EQ(rc, 0) << cells;
+  EXPECT_EQ(std::stoul(cells.empty() ? "0" : cells), r.mesh.num_elements()) << cells;
+  const std::string g = run_capture("gmsh " + msh.string() + " -check", &rc);
+  EXPECT_NE(g.find("Done checking mesh coherence"), std::string::npos) << g.substr(0, 2000);
+  EXPECT_EQ(g.find("Error"), std::string::npos) << g.substr(0, 2000);
+}
+
+bool full_runs() { return std::getenv("HC_FULL") != nullptr; }
+
+}  // namespace
+
+// Default suite: every sample, coarser than the default size (about 20,000 elements instead of
+// 100,000) to keep the suite short; the default and half sizes run under LABELS full.
+class WholePipeline : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(WholePipeline, CoarseOutputIsValidAndFaithful) {
+  PipelineOptions o;
+  o.quiet = true;
+  o.target_elements = 20000;
+  verify_sample(GetParam(), o, "coarse");
+}
+
+INSTANTIATE_TEST_SUITE_P(Samples, WholePipeline, ::testing::ValuesIn(kSamples), sample_name);
+
+// Run by tests/scripts/mesher.cmake with HC_FULL=1 (LABELS full); skipped otherwise.
+class FullPipeline : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(FullPipeline, DefaultSize) {
+  if (!full_runs()) GTEST_SKIP() << "HC_FULL not set";
+  PipelineOptions o;
+  o.quiet = true;
+  verify_sample(GetParam(), o, "default");
+}
+
+TEST_P(FullPipeline, HalfDefaultSize) {
+  if (!full_runs()) GTEST_SKIP() << "HC_FULL not set";
+  const Surface in = read_stl(fs::path(HC_SAMPLES) / GetParam());
+  PipelineOptions o;
+  o.quiet = true;
+  o.size = 0.5 * default_mesh_size(in);
+  verify_sample(GetParam(), o, "half");
+}
+
+INSTANTIATE_TEST_SUITE_P(Samples, FullPipeline, ::testing::ValuesIn(kSamples), sample_name);

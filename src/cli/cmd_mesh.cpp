@@ -15,7 +15,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
   struct Args {
     std::string input, stop_after = "conformal", keep, report;
     std::vector<std::string> outputs;
-    double size = 0, feature_angle = 60;
+    double size = 0, feature_angle = 60, hex_min_sj = 0.3;
     bool quiet = false, repair = false;
     int threads = 0;
   };
@@ -38,6 +38,10 @@ hc::cli::Command register_mesh(CLI::App& app) {
   sub->add_option("--feature-angle", a->feature_angle,
                   "edges where the normals of the two triangles differ by more than DEG degrees are kept as sharp features")
       ->check(CLI::Range(0.0, 180.0));
+  sub->add_option("--hex-min-sj", a->hex_min_sj,
+                  "hexes and prisms with a lower scaled Jacobian are left as tets by the recombination")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   sub->add_option("--threads", a->threads, "threads for the conversion (0 = all cores)")->check(CLI::NonNegativeNumber);
 
   return {sub, [a]() {
@@ -50,6 +54,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.repair = a->repair;
             o.feature_angle_deg = a->feature_angle;
             o.threads = a->threads;
+            o.hex_min_scaled_jacobian = a->hex_min_sj;
             const std::vector<std::filesystem::path> outputs(a->outputs.begin(), a->outputs.end());
             const hc::PipelineResult r = hc::mesh_stl(a->input, outputs, o);
             if (!a->quiet) {
