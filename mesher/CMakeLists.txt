@@ -10,6 +10,7 @@ add_library(hexconform_mesher STATIC
   place_points.cpp
   tetrahedralize.cpp
   stage_progress.cpp
+  fit_boundary.cpp
   mesh_pipeline.cpp
   tet_adjacency.cpp
   recombine.cpp

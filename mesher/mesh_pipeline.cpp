@@ -13,6 +13,7 @@
 #include "convert/convert_report.h"
 #include "io/mesh_io.h"
 #include "mesh/geometry.h"
+#include "mesher/fit_boundary.h"
 #include "mesher/mesh_size.h"
 #include "mesher/place_points.h"
 #include "mesher/prepare_surface.h"
@@ -259,7 +260,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     for (std::size_t i = 0; i < attempts.size(); ++i) {
       const Attempt& at = attempts[i];
       const std::string suffix = i == 0 ? "" : fmt::format(" (retry: {})", at.what);
-      if (i > 0) run.add_stages(2);
+      if (i > 0) run.add_stages(2);  // recombine and convert again
       run.stage("recombine" + suffix, [&](StageRecord& rec) {
         RecombineOptions ro;
         ro.min_scaled_jacobian = at.min_sj;
@@ -285,6 +286,13 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           rec.stats = cr.to_json();
           rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
           return count_line(mesh);
+        });
+        run.stage("fit boundary", [&](StageRecord& rec) {
+          FitReport fr;
+          fit_boundary(mesh, input, 0.05, &fr);
+          rec.stats = fr.to_json();
+          return fmt::format("{} of {} boundary nodes moved onto the input surface (at most {:.3g})", thousands(fr.moved),
+                             thousands(fr.boundary_nodes), fr.max_move);
         });
         run.keep("conformal.vtu", mesh);
         break;
@@ -339,7 +347,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
 int stage_count(const PipelineOptions& opt, bool read, bool write) {
   int n = 4 + (read ? 1 : 0) + (write ? 1 : 0);  // prepare, points, tets, check
   if (opt.stop_after != StopAfter::Tets) ++n;
-  if (opt.stop_after == StopAfter::Conformal) ++n;
+  if (opt.stop_after == StopAfter::Conformal) n += 2;  // convert, fit boundary
   return n;
 }
 

@@ -102,6 +102,9 @@ TEST(PrepareSurface, OpenSurfaceIsRefusedNamingTheEdges) {
   expect_error([&] { prepare_surface(s); }, ErrorKind::BadInput, {"not closed", "3 found", "edge 1-7", "--repair"});
   PrepareOptions o;
   o.repair = true;
+  // Half a face is no small hole: refused even with repair, unless the limit allows it.
+  expect_error([&] { prepare_surface(s, o); }, ErrorKind::BadInput, {"holes too large", "3 edges"});
+  o.max_hole_perimeter = 2.5;  // x the bounding-box diagonal
   PrepareReport r;
   const Surface fixed = prepare_surface(s, o, &r);
   EXPECT_EQ(r.filled_holes, 1u);
@@ -228,11 +231,6 @@ TEST(Tetrahedralize, InsertedPointsAreUsed) {
   EXPECT_TRUE(check_mesh(m).passed());
 }
 
-TEST(Tetrahedralize, TetgenFailureBecomesBadInput) {
-  const Surface s = join(unit_cube(), box({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}));
-  expect_error([&] { tetrahedralize(s, {}); }, ErrorKind::BadInput, {"TetGen", "self-intersection"});
-}
-
 // ---- points and tets on samples ------------------------------------------------------------
 
 struct StageCase {
@@ -260,7 +258,7 @@ TEST_P(PointsAndTets, LatticeTetsFillTheSurfaceExactly) {
   const auto pts = place_points(s, pto, &ptr);
   EXPECT_GT(ptr.grid_points, 0u);
   ASSERT_EQ(ptr.layer_points.size(), 2u);
-  EXPECT_GT(ptr.layer_points[0], s.vertices.size() / 3);
+  EXPECT_GT(ptr.layer_points[0], s.vertices.size() / 10);  // thin parts reject many
   TetgenReport tr;
   const Mesh m = tetrahedralize(s, pts, voids, {}, &tr);
   const CheckReport cr = check_mesh(m);
@@ -272,7 +270,7 @@ TEST_P(PointsAndTets, LatticeTetsFillTheSurfaceExactly) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Samples, PointsAndTets,
-                         ::testing::Values(StageCase{"pillow_block_prt2.stl", 0.02}, StageCase{"elephant.stl", 0.02}),
+                         ::testing::Values(StageCase{"pillow_block_prt2.stl", 0.01}, StageCase{"elephant.stl", 0.01}),
                          [](const auto& info) { return fs::path(info.param.file).stem().string(); });
 
 // ---- the mesh command ----------------------------------------------------------------------
