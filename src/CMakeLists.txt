@@ -5,6 +5,11 @@ add_library(hexconform_core STATIC
   mesh/mesh.cpp
   mesh/topology.cpp
   mesh/geometry.cpp
+  mesh/surface_projector.cpp
+  mesh/make_quadratic.cpp
+  mesh/boundary_patches.cpp
+  mesh/face_loads.cpp
+  io/fe_analysis.cpp
 )
 target_include_directories(hexconform_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hexconform_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)
