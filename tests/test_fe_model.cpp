@@ -226,7 +226,7 @@ TEST(FeAnalysis, ParsesTheSchemaAndRejectsMistakes) {
     "fixed": [{"surface": "P1"}, {"surface": "P4", "dofs": [2]}],
     "pressure": [{"surface": "P5", "value": 2.5}],
     "force": [{"surface": "TOP_END", "total": [0, 0, -1]}],
-    "output": {"print_u": true}})");
+    "output": {"print_u": ["TOP_END"]}})");
   const FeAnalysis a = parse_fe_analysis(j);
   EXPECT_EQ(a.material.name, "steel");
   EXPECT_DOUBLE_EQ(*a.material.density, 7.85e-9);
@@ -235,7 +235,7 @@ TEST(FeAnalysis, ParsesTheSchemaAndRejectsMistakes) {
   ASSERT_TRUE(a.surfaces[0].box.has_value());
   EXPECT_EQ(a.fixed[0].dofs, (std::vector<int>{1, 2, 3}));
   EXPECT_EQ(a.fixed[1].dofs, (std::vector<int>{2}));
-  EXPECT_TRUE(a.print_u);
+  EXPECT_EQ(a.print_u, (std::vector<std::string>{"TOP_END"}));
   EXPECT_TRUE(a.frd);
   const char* bad[] = {
       R"({"material": {"E": 1, "nu": 0.3}, "pressure": [{"surface": "P1", "value": 1}]})",  // no support

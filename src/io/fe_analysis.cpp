@@ -150,7 +150,17 @@ FeAnalysis parse_fe_analysis(const json& j, const std::string& origin) {
       v = o[k].get<bool>();
     };
     flag("frd", a.frd);
-    flag("print_u", a.print_u);
+    if (o.contains("print_u")) {
+      const json& pu = o["print_u"];
+      if (pu.is_boolean()) {
+        if (pu.get<bool>()) a.print_u = {"NALL"};
+      } else if (pu.is_array()) {
+        for (const auto& x : pu) {
+          if (!x.is_string()) bad(origin + ": output", "\"print_u\" holds surface names");
+          a.print_u.push_back(x.get<std::string>());
+        }
+      } else bad(origin + ": output", "\"print_u\" must be true, false or an array of surface names");
+    }
     flag("print_s", a.print_s);
     flag("print_reactions", a.print_reactions);
   }

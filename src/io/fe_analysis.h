@@ -54,7 +54,7 @@ struct FeAnalysis {
   std::vector<FePressure> pressure;
   std::vector<FeForce> force;
   bool frd = true;          // *NODE FILE U, *EL FILE S (results for viewers, .frd)
-  bool print_u = false;     // *NODE PRINT U of every node (.dat)
+  std::vector<std::string> print_u;  // *NODE PRINT U of these node sets (.dat); JSON true = NALL
   bool print_s = false;     // *EL PRINT S at integration points (.dat)
   bool print_reactions = true;  // *NODE PRINT RF totals of each fixed surface (.dat)
 };

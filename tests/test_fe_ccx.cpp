@@ -1,0 +1,466 @@
+// Decks written by io/abaqus_deck.h, checked against the Abaqus rules and run by CalculiX:
+// face labels against ccx's own pressure loads, every element type through ccx without error or
+// warning, a cantilever against Euler-Bernoulli, TetGen tets against our hexes, and the CLI.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <tetgen.h>
+
+#include "fe/ccx_run.h"
+#include "fe/fe_meshes.h"
+#include "io/abaqus.h"
+#include "io/abaqus_deck.h"
+#include "io/mesh_io.h"
+#include "mesh/boundary_patches.h"
+#include "mesh/element_tables.h"
+#include "util/error.h"
+#include "mesh/geometry.h"
+#include "mesh/make_quadratic.h"
+#include "mesh/topology.h"
+
+#include <nlohmann/json.hpp>
+
+using namespace hc;
+using namespace hc::fe_test;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::path(HC_TEST_TMP) / ("fe_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A conformal mesh of every linear type: a hex, two prisms beside it (sharing its x = 1 quad),
+// two tets on the prisms' top triangles.
+Mesh mixed_mesh() {
+  Mesh m = hex_block(2, 1, 1, 2, 1, 1);
+  const auto hex = m.blocks[0].element(1);
+  const std::vector<std::int32_t> n(hex.begin(), hex.end());
+  m.blocks[0].conn.resize(8);  // keep the first hex only
+  m.block(ElemType::Prism6).add({n[0], n[1], n[2], n[4], n[5], n[6]});
+  m.block(ElemType::Prism6).add({n[0], n[2], n[3], n[4], n[6], n[7]});
+  const auto apex = static_cast<std::int32_t>(m.nodes.size());
+  m.nodes.push_back({1.5, 0.5, 1.6});
+  for (std::array<std::int32_t, 4> t : {std::array<std::int32_t, 4>{n[4], n[5], n[6], apex}, {n[4], n[6], n[7], apex}}) {
+    if (tet_volume(m.nodes[t[0]], m.nodes[t[1]], m.nodes[t[2]], m.nodes[t[3]]) < 0) std::swap(t[1], t[2]);
+    m.block(ElemType::Tet4).add({t[0], t[1], t[2], t[3]});
+  }
+  return m;
+}
+
+// TetGen (library) tets of the box [0,lx]x[0,ly]x[0,lz] with a volume bound.
+Mesh tetgen_box(double lx, double ly, double lz, double max_volume) {
+  tetgenio in, out;
+  in.firstnumber = 0;
+  in.numberofpoints = 8;
+  in.pointlist = new REAL[24];
+  for (int i = 0; i < 8; ++i) {
+    in.pointlist[3 * i] = (i & 1) ? lx : 0;
+    in.pointlist[3 * i + 1] = (i & 2) ? ly : 0;
+    in.pointlist[3 * i + 2] = (i & 4) ? lz : 0;
+  }
+  const int quads[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+  in.numberoffacets = 6;
+  in.facetlist = new tetgenio::facet[6];
+  for (int f = 0; f < 6; ++f) {
+    tetgenio::facet& fc = in.facetlist[f];
+    tetgenio::init(&fc);
+    fc.numberofpolygons = 1;
+    fc.polygonlist = new tetgenio::polygon[1];
+    tetgenio::init(&fc.polygonlist[0]);
+    fc.polygonlist[0].numberofvertices = 4;
+    fc.polygonlist[0].vertexlist = new int[4];
+    for (int k = 0; k < 4; ++k) fc.polygonlist[0].vertexlist[k] = quads[f][k];
+  }
+  const std::string sw = "pq1.4a" + std::to_string(max_volume) + "Q";
+  std::vector<char> s(sw.begin(), sw.end());
+  s.push_back(0);
+  tetrahedralize(s.data(), &in, &out);
+  Mesh m;
+  for (int i = 0; i < out.numberofpoints; ++i)
+    m.nodes.push_back({out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2]});
+  auto& b = m.block(ElemType::Tet4);
+  for (int t = 0; t < out.numberoftetrahedra; ++t) {
+    std::array<std::int32_t, 4> v{};
+    for (int k = 0; k < 4; ++k) v[k] = out.tetrahedronlist[4 * t + k];
+    if (tet_volume(m.nodes[v[0]], m.nodes[v[1]], m.nodes[v[2]], m.nodes[v[3]]) < 0) std::swap(v[1], v[2]);
+    b.add({v[0], v[1], v[2], v[3]});
+  }
+  return m;
+}
+
+// The analysis of the cantilever [0,L]x[0,1]x[0,1]: x = 0 clamped, total force P down on x = L.
+FeAnalysis cantilever_analysis(double L, double E, double nu, double P) {
+  const nlohmann::json j = {
+      {"title", "cantilever"},
+      {"material", {{"name", "STEEL"}, {"E", E}, {"nu", nu}}},
+      {"surfaces",
+       {{"ROOT", {{"from", {"BOUNDARY"}}, {"half_space", {{"point", {1e-6 * L, 0, 0}}, {"normal", {-1, 0, 0}}}}}},
+        {"TIP", {{"from", {"BOUNDARY"}}, {"half_space", {{"point", {L * (1 - 1e-6), 0, 0}}, {"normal", {1, 0, 0}}}}}}}},
+      {"fixed", {{{"surface", "ROOT"}}}},
+      {"force", {{{"surface", "TIP"}, {"total", {0, 0, -P}}}}},
+      {"output", {{"frd", false}, {"print_u", {"TIP"}}}}};
+  return parse_fe_analysis(j, "cantilever");
+}
+
+// Runs the cantilever deck of mesh m and returns the mean tip deflection (z) and the ccx run.
+double cantilever_tip(const Mesh& m, int order, const std::string& name, CcxRun* run_out = nullptr) {
+  const double L = 10, E = 210000, nu = 0.3, P = 1;
+  const FeAnalysis a = cantilever_analysis(L, E, nu, P);
+  FeDeckOptions opt;
+  opt.order = order;
+  opt.analysis = &a;
+  const fs::path dir = scratch(name);
+  const FeDeckReport rep = write_fe_deck(dir / "job.inp", m, opt);
+  CcxRun run = run_ccx(dir, "job");
+  EXPECT_TRUE(run.ok()) << name << ": exit " << run.exit_code << "\n"
+                        << (run.problems.empty() ? run.log.substr(0, 3000) : run.problems.front());
+  const auto rows = dat_block(slurp(run.dat), "displacements", "TIP");
+  const auto rf = dat_block(slurp(run.dat), "total force", "ROOT");
+  if (rf.size() == 1) {
+    EXPECT_NEAR(rf[0][2], P, 1e-6 * P) << name << ": the reaction balances the load";
+  } else {
+    ADD_FAILURE() << name << ": no reaction totals";
+  }
+  if (run_out) *run_out = run;
+  if (rows.empty()) return NAN;
+  double sum = 0;
+  for (const auto& r : rows) sum += r.at(3);
+  std::cout << "[ cantilever ] " << name << ": " << rep.nodes << " nodes, " << rep.elements
+            << " elements, tip deflection " << -sum / rows.size() << "\n";
+  return -sum / static_cast<double>(rows.size());
+}
+
+double euler_bernoulli_tip() {
+  const double L = 10, E = 210000, P = 1, I = 1.0 / 12;
+  return P * L * L * L / (3 * E * I);
+}
+
+// The deck split into keyword blocks: keyword line -> data lines.
+struct DeckBlock {
+  std::string keyword;  // the whole keyword line
+  std::vector<std::string> data;
+};
+std::vector<DeckBlock> parse_deck(const std::string& text) {
+  std::vector<DeckBlock> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("**", 0) == 0) continue;
+    if (!line.empty() && line[0] == '*') out.push_back({line, {}});
+    else if (!out.empty()) out.back().data.push_back(line);
+  }
+  return out;
+}
+std::string param(const std::string& kw, const std::string& name) {
+  std::smatch mm;
+  if (std::regex_search(kw, mm, std::regex(name + "=([A-Za-z0-9_]+)"))) return mm[1];
+  return "";
+}
+std::vector<long long> ints(const std::vector<std::string>& lines) {
+  std::vector<long long> v;
+  for (const auto& l : lines) {
+    std::string s = l;
+    std::replace(s.begin(), s.end(), ',', ' ');
+    std::istringstream ls(s);
+    for (long long x; ls >> x;) v.push_back(x);
+  }
+  return v;
+}
+
+// Abaqus manual face node lists (1-based local numbers), independent of element_tables.h.
+const std::map<std::string, std::vector<std::vector<int>>> kAbaqusFaces = {
+    {"C3D4", {{1, 2, 3}, {1, 4, 2}, {2, 4, 3}, {3, 4, 1}}},
+    {"C3D6", {{1, 2, 3}, {4, 6, 5}, {1, 4, 5, 2}, {2, 5, 6, 3}, {3, 6, 4, 1}}},
+    {"C3D8", {{1, 2, 3, 4}, {5, 8, 7, 6}, {1, 5, 6, 2}, {2, 6, 7, 3}, {3, 7, 8, 4}, {4, 8, 5, 1}}}};
+// Abaqus manual mid-edge node numbers: node -> its two corners.
+const std::map<std::string, std::map<int, std::pair<int, int>>> kAbaqusMidEdges = {
+    {"C3D10", {{5, {1, 2}}, {6, {2, 3}}, {7, {3, 1}}, {8, {1, 4}}, {9, {2, 4}}, {10, {3, 4}}}},
+    {"C3D15", {{7, {1, 2}}, {8, {2, 3}}, {9, {3, 1}}, {10, {4, 5}}, {11, {5, 6}}, {12, {6, 4}}, {13, {1, 4}},
+               {14, {2, 5}}, {15, {3, 6}}}},
+    {"C3D20", {{9, {1, 2}}, {10, {2, 3}}, {11, {3, 4}}, {12, {4, 1}}, {13, {5, 6}}, {14, {6, 7}}, {15, {7, 8}},
+               {16, {8, 5}}, {17, {1, 5}}, {18, {2, 6}}, {19, {3, 7}}, {20, {4, 8}}}}};
+std::string linear_name(const std::string& t) {
+  return t == "C3D10" ? "C3D4" : t == "C3D15" ? "C3D6" : t == "C3D20" ? "C3D8" : t;
+}
+
+// Checks every *SURFACE face of a written deck: the face's nodes by the Abaqus manual (corners
+// and the mid-edge nodes between them) are in the node set of the same name, each face is on
+// the boundary (no other element has that corner set), and BOUNDARY holds every boundary face
+// exactly once. Also the line rules. Returns the number of surface faces checked.
+std::size_t check_deck(const std::string& text) {
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    EXPECT_LE(line.size(), 132u) << line;
+    EXPECT_NE(line, "*END") << "bare *END";
+    if (!line.empty() && line[0] != '*') {
+      const auto entries = std::count(line.begin(), line.end(), ',') + (line.back() == ',' ? 0 : 1);
+      EXPECT_LE(entries, 16) << line;
+    }
+  }
+  const auto blocks = parse_deck(text);
+  std::map<long long, std::pair<std::string, std::vector<long long>>> elems;  // number -> (type, nodes)
+  std::map<std::string, std::set<long long>> nsets, elsets;
+  std::map<std::string, std::vector<std::pair<std::string, int>>> surfaces;  // name -> (elset, label)
+  for (const auto& b : blocks) {
+    const std::string kw = b.keyword;
+    for (const char* p : {"NSET=", "ELSET=", "NAME="}) {
+      const auto pos = kw.find(p);
+      if (pos != std::string::npos) {
+        const std::string n = param(kw, std::string(p).substr(0, std::string(p).size() - 1));
+        EXPECT_TRUE(is_abaqus_name(n)) << kw;
+        EXPECT_LE(n.size(), 80u) << kw;
+      }
+    }
+    if (kw.rfind("*ELEMENT", 0) == 0) {
+      const std::string type = param(kw, "TYPE");
+      const int nn = type == "C3D4" ? 4 : type == "C3D6" ? 6 : type == "C3D8" ? 8 : type == "C3D10" ? 10
+                   : type == "C3D15" ? 15 : 20;
+      // Continuation: a line ending with a comma goes on; every element is one logical record.
+      std::string rec;
+      for (const auto& l : b.data) {
+        rec += l;
+        if (!l.empty() && l.back() == ',') continue;
+        const auto v = ints({rec});
+        EXPECT_EQ(v.size(), static_cast<std::size_t>(nn + 1)) << rec;
+        elems[v[0]] = {type, std::vector<long long>(v.begin() + 1, v.end())};
+        rec.clear();
+      }
+      EXPECT_TRUE(rec.empty()) << "dangling continuation in " << kw;
+      if (nn > 15) {
+        EXPECT_FALSE(b.data.empty());
+        if (!b.data.empty()) {
+          EXPECT_EQ(b.data[0].back(), ',') << "C3D20 needs a continuation line";
+        }
+      }
+    } else if (kw.rfind("*NSET", 0) == 0 && kw.find("GENERATE") == std::string::npos && param(kw, "NSET") != "NALL") {
+      for (long long n : ints(b.data)) nsets[param(kw, "NSET")].insert(n);
+    } else if (kw.rfind("*ELSET", 0) == 0 && kw.find("GENERATE") == std::string::npos) {
+      for (long long e : ints(b.data)) elsets[param(kw, "ELSET")].insert(e);
+    } else if (kw.rfind("*SURFACE", 0) == 0) {
+      EXPECT_NE(kw.find("TYPE=ELEMENT"), std::string::npos);
+      for (const auto& l : b.data) {
+        const auto c = l.find(", S");
+        EXPECT_NE(c, std::string::npos) << l;
+        surfaces[param(kw, "NAME")].push_back({l.substr(0, c), std::stoi(l.substr(c + 3))});
+      }
+    }
+  }
+  // Corner sets of every element face, to tell boundary faces.
+  std::map<std::vector<long long>, int> face_count;
+  auto face_nodes = [&](long long e, int label, bool corners_only) {
+    const auto& [type, nodes] = elems.at(e);
+    const auto& corner_lists = kAbaqusFaces.at(linear_name(type));
+    EXPECT_LE(label, static_cast<int>(corner_lists.size())) << type << " S" << label;
+    std::vector<long long> out;
+    const auto& c = corner_lists.at(label - 1);
+    for (int k : c) out.push_back(nodes.at(k - 1));
+    if (!corners_only && kAbaqusMidEdges.count(type))
+      for (const auto& [mid, ends] : kAbaqusMidEdges.at(type))
+        if (std::count(c.begin(), c.end(), ends.first) && std::count(c.begin(), c.end(), ends.second))
+          out.push_back(nodes.at(mid - 1));
+    return out;
+  };
+  for (const auto& [e, tn] : elems) {
+    const auto& lists = kAbaqusFaces.at(linear_name(tn.first));
+    for (std::size_t f = 0; f < lists.size(); ++f) {
+      auto k = face_nodes(e, static_cast<int>(f + 1), true);
+      std::sort(k.begin(), k.end());
+      ++face_count[k];
+    }
+  }
+  std::size_t boundary = 0;
+  for (const auto& [k, c] : face_count) boundary += c == 1;
+  std::size_t checked = 0;
+  for (const auto& [name, entries] : surfaces) {
+    std::set<std::pair<long long, int>> faces;
+    for (const auto& [set, label] : entries) {
+      EXPECT_TRUE(elsets.count(set)) << "surface " << name << " uses unknown element set " << set;
+      for (long long e : elsets[set]) {
+        EXPECT_TRUE(faces.insert({e, label}).second) << name << ": face listed twice";
+        auto k = face_nodes(e, label, true);
+        std::sort(k.begin(), k.end());
+        EXPECT_EQ(face_count[k], 1) << name << ": element " << e << " S" << label << " is not a boundary face";
+        for (long long n : face_nodes(e, label, false))
+          EXPECT_TRUE(nsets[name].count(n)) << name << ": node " << n << " of element " << e << " S" << label
+                                            << " is not in the node set";
+        ++checked;
+      }
+    }
+    if (name == "BOUNDARY") {
+      EXPECT_EQ(faces.size(), boundary) << "BOUNDARY must hold every boundary face";
+    }
+  }
+  EXPECT_TRUE(surfaces.count("BOUNDARY"));
+  return checked;
+}
+
+}  // namespace
+
+// The deck's BOUNDARY surface, loaded by ccx's own *DLOAD Pk on its face labels, must be exactly
+// the outer faces: a uniform pressure p on the closed boundary of an (affine-element) block, with
+// statically determinate supports, gives the exact stress -p I at every integration point (the
+// patch test). A label naming another face than ours loads an interior face and leaves an outer
+// one free, and the stress is no longer uniform. Blocks of each type, linear and quadratic, so
+// that every label is outer in some elements and interior in others.
+TEST(FeCcx, FaceLabelsMatchCalculiX) {
+  const double p = 2.0, E = 1000, nu = 0.3;
+  const std::vector<std::pair<std::string, Mesh>> meshes = {{"hex", hex_block(2, 2, 2, 2, 1.5, 1)},
+                                                            {"prism", prism_block(2, 2, 2, 2, 1.5, 1)},
+                                                            {"tet", tet_block(2, 2, 2, 2, 1.5, 1)},
+                                                            {"mixed", mixed_mesh()}};
+  for (const auto& [name, lin] : meshes)
+    for (int order : {1, 2}) {
+      const std::string tag = name + std::to_string(order);
+      const fs::path dir = scratch("labels_" + tag);
+      FeDeckOptions opt;
+      opt.order = order;
+      write_fe_deck(dir / "job.inp", lin, opt);
+      const std::string deck = slurp(dir / "job.inp");
+      EXPECT_GT(check_deck(deck), 0u) << tag;
+      {
+        // Supports: node 0 at the origin (x, y, z), node 1 on the x axis (y, z), the first node
+        // on the y axis (z).
+        std::int32_t ny = -1;
+        for (std::size_t n = 0; n < lin.nodes.size() && ny < 0; ++n)
+          if (lin.nodes[n].x == 0 && lin.nodes[n].z == 0 && lin.nodes[n].y > 0) ny = static_cast<std::int32_t>(n);
+        ASSERT_GE(ny, 0);
+        std::ofstream os(dir / "job.inp", std::ios::app);
+        os << "*MATERIAL, NAME=M\n*ELASTIC\n" << E << ", " << nu << "\n*SOLID SECTION, ELSET=EALL, MATERIAL=M\n";
+        os << "*STEP\n*STATIC\n*BOUNDARY\n1, 1, 3\n2, 2, 3\n" << ny + 1 << ", 3, 3\n*DLOAD\n";
+        for (int k = 1; k <= 6; ++k)
+          if (deck.find("*ELSET, ELSET=BOUNDARY_S" + std::to_string(k) + "\n") != std::string::npos)
+            os << "BOUNDARY_S" << k << ", P" << k << ", " << p << "\n";
+        os << "*EL PRINT, ELSET=EALL\nS\n*END STEP\n";
+      }
+      const CcxRun run = run_ccx(dir, "job");
+      ASSERT_TRUE(run.ok()) << tag << ": " << (run.problems.empty() ? run.log : run.problems.front());
+      const auto rows = dat_block(slurp(run.dat), "stresses", "EALL");
+      std::set<long long> elems;
+      double worst = 0;
+      for (const auto& r : rows) {
+        ASSERT_EQ(r.size(), 8u);
+        elems.insert(static_cast<long long>(r[0]));
+        for (int c = 0; c < 6; ++c) worst = std::max(worst, std::abs(r[2 + c] - (c < 3 ? -p : 0.0)));
+      }
+      EXPECT_LT(worst, 1e-6 * p) << tag << ": stress differs from -p I by " << worst;
+      EXPECT_EQ(elems.size(), lin.num_elements()) << tag;
+    }
+}
+
+// The deck of a mixed hex/prism/tet mesh obeys the Abaqus rules and its surfaces are exact; ccx
+// runs it (linear and quadratic) without error or warning.
+TEST(FeCcx, MixedDeckIsExactAndRuns) {
+  const Mesh m = mixed_mesh();
+  const nlohmann::json j = {
+      {"material", {{"E", 1000}, {"nu", 0.3}, {"density", 1e-9}}},
+      {"surfaces", {{"LEFT", {{"from", {"BOUNDARY"}}, {"normal", {-1, 0, 0}}, {"normal_min_cos", 0.99}}},
+                    {"RIGHT", {{"from", {"BOUNDARY"}}, {"normal", {1, 0, 0}}, {"normal_min_cos", 0.99}}},
+                    {"TOP", {{"from", {"BOUNDARY"}}, {"half_space", {{"point", {0, 0, 0.99}}, {"normal", {0, 0, 1}}}}}}}},
+      {"fixed", {{{"surface", "LEFT"}}}},
+      {"pressure", {{{"surface", "TOP"}, {"value", 1.0}}}},
+      {"force", {{{"surface", "RIGHT"}, {"total", {0.5, 0, 0}}}}},
+      {"output", {{"print_u", true}, {"print_s", true}}}};
+  const FeAnalysis a = parse_fe_analysis(j);
+  for (int order : {1, 2}) {
+    FeDeckOptions opt;
+    opt.order = order;
+    opt.analysis = &a;
+    const fs::path dir = scratch("mixed" + std::to_string(order));
+    const FeDeckReport rep = write_fe_deck(dir / "job.inp", m, opt);
+    EXPECT_EQ(rep.element_counts.size(), 3u);
+    const std::string text = slurp(dir / "job.inp");
+    EXPECT_GT(check_deck(text), 0u);
+    if (order == 2) {
+      EXPECT_NE(text.find("TYPE=C3D20"), std::string::npos);
+    }
+    const CcxRun run = run_ccx(dir, "job");
+    EXPECT_TRUE(run.ok()) << "order " << order << ": exit " << run.exit_code << " "
+                          << (run.problems.empty() ? run.log.substr(0, 2000) : run.problems.front());
+    // Equilibrium: the support carries the pressure on TOP (area-weighted) and the force.
+    const auto rf = dat_block(slurp(run.dat), "total force", "LEFT");
+    ASSERT_EQ(rf.size(), 1u);
+    EXPECT_NEAR(rf[0][0], -0.5, 1e-6);
+  }
+}
+
+// Names that are not valid Abaqus names or unknown surfaces are refused, with the list of known ones.
+TEST(FeCcx, AnalysisErrorsAreBadInput) {
+  const Mesh m = hex_block(2, 1, 1, 2, 1, 1);
+  const char* bad[] = {
+      R"({"material": {"E": 1, "nu": 0.3}, "fixed": [{"surface": "NOPE"}], "pressure": [{"surface": "P1", "value": 1}]})",
+      R"({"material": {"E": 1, "nu": 0.3}, "surfaces": {"9X": {"from": "P1"}}, "fixed": [{"surface": "P1"}],
+          "pressure": [{"surface": "P1", "value": 1}]})",
+      R"({"material": {"E": 1, "nu": 0.3}, "surfaces": {"EMPTY": {"from": "P1", "box": {"min": [5,5,5], "max": [6,6,6]}}},
+          "fixed": [{"surface": "P1"}], "pressure": [{"surface": "P2", "value": 1}]})"};
+  for (const char* b : bad) {
+    const FeAnalysis a = parse_fe_analysis(nlohmann::json::parse(b));
+    FeDeckOptions opt;
+    opt.analysis = &a;
+    std::ostringstream os;
+    try {
+      write_fe_deck(os, m, opt);
+      ADD_FAILURE() << "accepted " << b;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::BadInput) << e.what();
+    }
+  }
+}
+
+// A 10 x 1 x 1 cantilever, clamped at x = 0, unit tip load: quadratic hexes within 3% of
+// Euler-Bernoulli, quadratic TetGen tets within 2% of the hexes.
+TEST(FeCcx, CantileverMatchesEulerBernoulli) {
+  const double eb = euler_bernoulli_tip();
+  const double hex20 = cantilever_tip(hex_block(20, 2, 2, 10, 1, 1), 2, "cantilever_hex20");
+  std::cout << "[ cantilever ] Euler-Bernoulli " << eb << ", hex20 error " << 100 * (hex20 - eb) / eb << " %\n";
+  EXPECT_NEAR(hex20, eb, 0.03 * eb);
+  const double tet10 = cantilever_tip(tetgen_box(10, 1, 1, 0.01), 2, "cantilever_tetgen_tet10");
+  std::cout << "[ cantilever ] tet10 vs hex20 " << 100 * (tet10 - hex20) / hex20 << " %\n";
+  EXPECT_NEAR(tet10, hex20, 0.02 * hex20);
+  // Linear hexes lock in bending (full integration): recorded, not a pass criterion.
+  const double hex8 = cantilever_tip(hex_block(40, 4, 4, 10, 1, 1), 1, "cantilever_hex8");
+  std::cout << "[ cantilever ] hex8 error " << 100 * (hex8 - eb) / eb << " %\n";
+  EXPECT_LT(hex8, eb);
+}
+
+// The CLI: hexconform deck on a mesh file, with and without an analysis; bad input is exit 2.
+TEST(FeCcx, DeckCommand) {
+  const fs::path dir = scratch("cli");
+  write_mesh(dir / "block.inp", hex_block(10, 2, 2, 10, 1, 1));
+  nlohmann::json a = {{"material", {{"E", 210000}, {"nu", 0.3}}},
+                      {"surfaces", {{"ROOT", {{"from", "BOUNDARY"}, {"normal", {-1, 0, 0}}, {"normal_min_cos", 0.99},
+                                              {"box", {{"max", {0.001, 2, 2}}, {"min", {-1, -1, -1}}}}}}}},
+                      {"fixed", {{{"surface", "ROOT"}}}},
+                      {"pressure", {{{"surface", "P2"}, {"value", 0.01}}}}};
+  std::ofstream(dir / "a.json") << a.dump(1);
+  const std::string exe = HC_EXE;
+  auto run = [&](const std::string& args) {
+    const int rc = std::system(("cd '" + dir.string() + "' && '" + exe + "' deck " + args + " > out.txt 2>&1").c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  ASSERT_EQ(run("block.inp -o job.inp --order 2 --analysis a.json --surfaces-json s.json"), 0) << slurp(dir / "out.txt");
+  const std::string out = slurp(dir / "out.txt");
+  EXPECT_NE(out.find("BOUNDARY"), std::string::npos) << out;
+  EXPECT_NE(out.find("C3D20"), std::string::npos) << out;
+  const auto sj = nlohmann::json::parse(slurp(dir / "s.json"));
+  EXPECT_EQ(sj["surfaces"].size(), 1u + 6u + 1u);  // BOUNDARY, six sides, ROOT
+  EXPECT_GT(check_deck(slurp(dir / "job.inp")), 0u);
+  const CcxRun r = run_ccx(dir, "job");
+  EXPECT_TRUE(r.ok()) << (r.problems.empty() ? r.log.substr(0, 2000) : r.problems.front());
+  EXPECT_EQ(run("block.inp -o job2.inp --analysis missing.json"), 2);
+  EXPECT_EQ(run("block.inp -o job2.vtu"), 2);
+  std::ofstream(dir / "bad.json") << R"({"material": {"E": 1, "nu": 0.3}, "fixed": [{"surface": "XX"}],
+                                        "pressure": [{"surface": "P1", "value": 1}]})";
+  EXPECT_EQ(run("block.inp -o job2.inp --analysis bad.json"), 2);
+  EXPECT_FALSE(fs::exists(dir / "job2.inp"));
+}
