@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 
+#include <Eigen/Dense>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -69,6 +70,7 @@ FeSurfaceSummary summarise(const Mesh& m, const NamedFaces& s, const std::vector
     r.centroid /= r.area;
     r.mean_normal /= r.area;
   }
+  r.cylinder = fit_cylinder(m, s.faces);
   return r;
 }
 
@@ -89,6 +91,9 @@ void write_face_set(std::ostream& os, const Mesh& m, const NamedFaces& s, const 
      << sum.faces << " faces, " << sum.nodes << " nodes, area " << num(sum.area) << '\n';
   os << "**   centroid " << vec(sum.centroid) << ", mean normal " << vec(sum.mean_normal) << '\n';
   os << "**   box " << vec(sum.box.min) << " .. " << vec(sum.box.max) << '\n';
+  if (sum.cylinder.valid && sum.cylinder.rms < 0.05 * sum.cylinder.radius)
+    os << "**   cylinder " << (sum.cylinder.hole ? "(hole)" : "(boss)") << " radius " << num(sum.cylinder.radius)
+       << ", axis " << vec(sum.cylinder.axis) << " through " << vec(sum.cylinder.point) << '\n';
   os << "*NSET, NSET=" << s.name << '\n';
   {
     ListWriter w(os);
@@ -179,6 +184,64 @@ void write_step(std::ostream& os, const Mesh& m, const FeAnalysis& a, const std:
 }
 
 }  // namespace
+
+FeSurfaceSummary::Cylinder fit_cylinder(const Mesh& m, const std::vector<ElementFace>& faces) {
+  FeSurfaceSummary::Cylinder cyl;
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  double total = 0, height = 0;
+  std::vector<std::pair<Vec3, Vec3>> cn;  // centroid, unit normal
+  std::vector<double> area;
+  for (const ElementFace& f : faces) {
+    const Vec3 n = normalized(face_normal(f, m.nodes)), c = face_centroid(f, m.nodes);
+    const double a = face_area(f, m.nodes);
+    if (!(a > 0)) continue;
+    const Eigen::Vector3d e(n.x, n.y, n.z);
+    M += a * e * e.transpose();
+    cn.emplace_back(c, n);
+    area.push_back(a);
+    total += a;
+  }
+  if (cn.size() < 3 || !(total > 0)) return cyl;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M / total);
+  // Eigenvalues ascending: a cylinder has one near zero (the axis) and two that share the rest.
+  if (es.eigenvalues()[1] < 0.05) return cyl;  // planar or nearly: no axis
+  const Eigen::Vector3d ax = es.eigenvectors().col(0);
+  cyl.axis = normalized(Vec3{ax[0], ax[1], ax[2]});
+  const Vec3 u = normalized(std::abs(cyl.axis.x) < 0.9 ? cross(cyl.axis, {1, 0, 0}) : cross(cyl.axis, {0, 1, 0}));
+  const Vec3 v = cross(cyl.axis, u);
+  // Unknowns (px, py, rho): centroid_2d = p + rho * normal_2d; rho < 0 for a hole.
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < cn.size(); ++i) {
+    const auto& [c, n] = cn[i];
+    double nx = dot(n, u), ny = dot(n, v);
+    const double len = std::hypot(nx, ny);
+    if (len < 1e-6) continue;
+    nx /= len;
+    ny /= len;
+    const double cx = dot(c, u), cy = dot(c, v);
+    Eigen::Matrix<double, 2, 3> J;
+    J << 1, 0, nx, 0, 1, ny;
+    A += area[i] * J.transpose() * J;
+    b += area[i] * J.transpose() * Eigen::Vector2d(cx, cy);
+    height += area[i] * dot(c, cyl.axis);
+  }
+  if (std::abs(A.determinant()) < 1e-300) return cyl;
+  const Eigen::Vector3d x = A.ldlt().solve(b);
+  double res = 0;
+  for (std::size_t i = 0; i < cn.size(); ++i) {
+    const auto& [c, n] = cn[i];
+    // Distance of the centroid from the axis, against the radius.
+    const double dx = dot(c, u) - x[0], dy = dot(c, v) - x[1];
+    res += area[i] * std::pow(std::hypot(dx, dy) - std::abs(x[2]), 2);
+  }
+  cyl.valid = true;
+  cyl.radius = std::abs(x[2]);
+  cyl.hole = x[2] < 0;
+  cyl.rms = std::sqrt(res / total);
+  cyl.point = u * x[0] + v * x[1] + cyl.axis * (height / total);
+  return cyl;
+}
 
 bool is_abaqus_name(const std::string& s) {
   if (s.empty() || s.size() > 80 || !std::isalpha(static_cast<unsigned char>(s[0]))) return false;
@@ -345,6 +408,12 @@ nlohmann::json to_json(const FeDeckReport& r) {
     j["surfaces"].push_back({{"name", s.name}, {"kind", s.kind}, {"solid", s.solid}, {"faces", s.faces},
                              {"nodes", s.nodes}, {"area", s.area}, {"centroid", v(s.centroid)},
                              {"mean_normal", v(s.mean_normal)}, {"box_min", v(s.box.min)}, {"box_max", v(s.box.max)}});
+  for (std::size_t i = 0; i < r.surfaces.size(); ++i) {
+    const auto& c = r.surfaces[i].cylinder;
+    if (c.valid)
+      j["surfaces"][i]["cylinder"] = {{"axis", v(c.axis)}, {"point", v(c.point)}, {"radius", c.radius},
+                                      {"hole", c.hole}, {"rms", c.rms}};
+  }
   return j;
 }
 

@@ -39,7 +39,19 @@ struct FeSurfaceSummary {
   double area = 0;
   Vec3 centroid{}, mean_normal{};
   BoundingBox box;
+  // Least-squares cylinder through the faces (centroids and normals), so scripts can find bores
+  // and bosses: valid when the normals spread around an axis; trust it when rms << radius.
+  struct Cylinder {
+    bool valid = false;
+    Vec3 axis{}, point{};  // unit axis, a point on it (at the patch's centroid height)
+    double radius = 0;
+    bool hole = false;     // normals point at the axis (a bore), else away (a boss)
+    double rms = 0;        // area-weighted distance of the face centroids from the fit
+  } cylinder;
 };
+
+// The cylinder fit of a set of faces (see FeSurfaceSummary::Cylinder).
+FeSurfaceSummary::Cylinder fit_cylinder(const Mesh& m, const std::vector<ElementFace>& faces);
 
 struct FeDeckReport {
   std::size_t nodes = 0, elements = 0;
