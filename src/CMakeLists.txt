@@ -15,6 +15,7 @@ add_library(hexconform_core STATIC
   io/medit.cpp
   mesh/surface_projector.cpp
   mesh/make_quadratic.cpp
+  mesh/quadratic_jacobian.cpp
   mesh/boundary_patches.cpp
   mesh/face_loads.cpp
   io/fe_analysis.cpp
