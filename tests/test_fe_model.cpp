@@ -13,6 +13,7 @@
 #include "mesh/face_loads.h"
 #include "mesh/geometry.h"
 #include "mesh/make_quadratic.h"
+#include "mesh/quadratic_jacobian.h"
 #include "mesh/surface_projector.h"
 #include "mesh/topology.h"
 #include "util/error.h"
@@ -252,4 +253,40 @@ TEST(FeAnalysis, ParsesTheSchemaAndRejectsMistakes) {
       EXPECT_EQ(e.kind(), ErrorKind::BadInput);
     }
   }
+}
+
+TEST(QuadraticJacobian, StraightIsOneAndFoldingIsNegative) {
+  for (const Mesh& lin : {tet_block(1, 1, 1, 1, 1, 1), prism_block(1, 1, 1, 1, 1, 1), hex_block(1, 1, 1, 1, 1, 1)}) {
+    Mesh q = make_quadratic(lin);
+    const auto& b = q.blocks[0];
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      const auto e = b.element(i);
+      EXPECT_NEAR(jacobian_ratio(b.type, e, q.nodes), 1.0, 1e-6) << to_string(b.type);
+      EXPECT_NEAR(jacobian_ratio(lin.blocks[0].type, lin.blocks[0].element(i), lin.nodes), 1.0, 1e-6);
+    }
+    // Push the first mid-edge node of element 0 across the element: it folds.
+    const auto e = b.element(0);
+    const int nc = corners_per_element(b.type);
+    Vec3 c{};
+    for (int k = 0; k < nc; ++k) c += q.nodes[e[k]] / nc;
+    const std::int32_t mid = e[nc];
+    q.nodes[mid] = q.nodes[mid] + (c - q.nodes[mid]) * 2.5;
+    EXPECT_LT(jacobian_ratio(b.type, e, q.nodes), 0.0) << to_string(b.type);
+  }
+}
+
+TEST(MakeQuadratic, MovesThatFoldElementsAreReverted) {
+  const Mesh lin = tet_block(2, 2, 2, 1, 1, 1);
+  QuadraticOptions opt;
+  opt.max_relative_move = 10;
+  // A hostile "surface": every boundary mid-edge node pulled deep inside, toward the block centre.
+  opt.boundary_midpoint = [](std::int32_t, std::int32_t, const Vec3& a, const Vec3& b) {
+    const Vec3 mid = (a + b) * 0.5;
+    return mid + (Vec3{0.5, 0.5, 0.5} - mid) * 0.9;
+  };
+  QuadraticReport rep;
+  const Mesh q = make_quadratic(lin, opt, &rep);
+  EXPECT_GT(rep.reverted, 0u);
+  for (std::size_t i = 0; i < q.blocks[0].size(); ++i)
+    EXPECT_GT(jacobian_ratio(ElemType::Tet10, q.blocks[0].element(i), q.nodes), 0.0) << "element " << i;
 }

@@ -189,16 +189,19 @@ FeSurfaceSummary::Cylinder fit_cylinder(const Mesh& m, const std::vector<Element
   FeSurfaceSummary::Cylinder cyl;
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
   double total = 0, height = 0;
-  std::vector<std::pair<Vec3, Vec3>> cn;  // centroid, unit normal
+  // Corner nodes (on the surface, unlike the centroids of chords) with their face's normal.
+  std::vector<std::pair<Vec3, Vec3>> cn;  // point, unit normal
   std::vector<double> area;
   for (const ElementFace& f : faces) {
-    const Vec3 n = normalized(face_normal(f, m.nodes)), c = face_centroid(f, m.nodes);
+    const Vec3 n = normalized(face_normal(f, m.nodes));
     const double a = face_area(f, m.nodes);
     if (!(a > 0)) continue;
     const Eigen::Vector3d e(n.x, n.y, n.z);
     M += a * e * e.transpose();
-    cn.emplace_back(c, n);
-    area.push_back(a);
+    for (int i = 0; i < f.size; ++i) {
+      cn.emplace_back(m.nodes[f.nodes[i]], n);
+      area.push_back(a / f.size);
+    }
     total += a;
   }
   if (cn.size() < 3 || !(total > 0)) return cyl;
@@ -231,7 +234,7 @@ FeSurfaceSummary::Cylinder fit_cylinder(const Mesh& m, const std::vector<Element
   double res = 0;
   for (std::size_t i = 0; i < cn.size(); ++i) {
     const auto& [c, n] = cn[i];
-    // Distance of the centroid from the axis, against the radius.
+    // Distance of the point from the axis, against the radius.
     const double dx = dot(c, u) - x[0], dy = dot(c, v) - x[1];
     res += area[i] * std::pow(std::hypot(dx, dy) - std::abs(x[2]), 2);
   }
@@ -387,7 +390,8 @@ void print_deck_report(std::ostream& os, const FeDeckReport& r) {
   if (r.quadratic.new_nodes > 0)
     os << "quadratic: " << r.quadratic.new_nodes << " mid-edge nodes, " << r.quadratic.moved << " of "
        << r.quadratic.boundary_edges << " boundary ones moved onto the surface (largest move "
-       << num(r.quadratic.max_move) << "), " << r.quadratic.kept_straight << " kept straight\n";
+       << num(r.quadratic.max_move) << "), " << r.quadratic.kept_straight + r.quadratic.reverted
+       << " kept straight (" << r.quadratic.reverted << " to keep elements from folding)\n";
   os << "surfaces (node set and element-face surface of the same name):\n";
   os << fmt::format("  {:<12} {:>8} {:>8} {:>12}  {:<32} {}\n", "name", "faces", "nodes", "area", "centroid",
                     "mean normal");

@@ -39,14 +39,14 @@ struct FeSurfaceSummary {
   double area = 0;
   Vec3 centroid{}, mean_normal{};
   BoundingBox box;
-  // Least-squares cylinder through the faces (centroids and normals), so scripts can find bores
+  // Least-squares cylinder through the faces (corner nodes and face normals), so scripts can find bores
   // and bosses: valid when the normals spread around an axis; trust it when rms << radius.
   struct Cylinder {
     bool valid = false;
     Vec3 axis{}, point{};  // unit axis, a point on it (at the patch's centroid height)
     double radius = 0;
     bool hole = false;     // normals point at the axis (a bore), else away (a boss)
-    double rms = 0;        // area-weighted distance of the face centroids from the fit
+    double rms = 0;        // area-weighted distance of the face corners from the fit
   } cylinder;
 };
 

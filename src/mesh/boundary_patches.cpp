@@ -111,12 +111,18 @@ std::vector<BoundaryPatch> boundary_patches(const Mesh& m, const PatchOptions& o
   // Patch label per boundary face, and the order key of each label.
   std::vector<std::int32_t> label(faces.size(), 0);
   std::vector<std::string> label_solid;
+  std::map<std::int32_t, int> number;  // label -> patch number (with a surface: over all STL patches)
   if (opt.surface) {
     const Surface& s = *opt.surface;
     const std::size_t nt = s.triangles.size();
     const std::vector<std::int32_t> tl = surface_patch_labels(s, opt.feature_angle_deg);
     const SurfaceProjector proj(s);
     label = face_patch_labels(m, faces, proj, tl);
+    // Numbered over every STL patch, empty or not, so a name means the same piece of the STL on
+    // every mesh of it (coarse meshes may miss tiny patches).
+    for (std::int32_t l : tl) number.emplace(l, 0);
+    int k = 0;
+    for (auto& [l, n] : number) n = ++k;
     label_solid.resize(nt);
     if (!s.solid.empty())
       for (std::size_t t = 0; t < nt; ++t)
@@ -156,7 +162,7 @@ std::vector<BoundaryPatch> boundary_patches(const Mesh& m, const PatchOptions& o
       p.mean_normal /= p.area;
     }
     if (!label_solid.empty()) p.solid = label_solid[l];
-    p.name = fmt::format("P{}", out.size() + 1);
+    p.name = fmt::format("P{}", number.empty() ? static_cast<int>(out.size()) + 1 : number.at(l));
     out.push_back(std::move(p));
   }
   return out;

@@ -31,7 +31,9 @@ struct PatchOptions {
 };
 
 // Patches ordered by their first STL triangle (or first boundary face without a surface), named
-// P1..Pn in that order. Empty STL patches (no mesh face maps to them) are left out.
+// P1..Pn in that order. With a surface, the number is that of the STL patch among all of them, so
+// names are the same on every mesh of one STL; empty STL patches (no mesh face maps to them) are
+// left out, leaving gaps.
 std::vector<BoundaryPatch> boundary_patches(const Mesh& m, const PatchOptions& opt = {});
 
 // Patch label of every STL triangle: triangles joined across manifold edges where their normals

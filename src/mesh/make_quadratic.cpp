@@ -8,6 +8,7 @@
 #include "mesh/boundary_patches.h"
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
+#include "mesh/quadratic_jacobian.h"
 #include "mesh/topology.h"
 #include "util/error.h"
 
@@ -17,6 +18,53 @@ namespace {
 std::uint64_t edge_code(std::int32_t a, std::int32_t b) {
   if (a > b) std::swap(a, b);
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+// Puts moved mid-edge nodes back on their straight edges wherever curving spoiled an element;
+// repeats because a reverted node also changes the neighbours that share it.
+void revert_folding(Mesh& q, std::size_t first_new, double min_ratio, QuadraticReport& rep) {
+  const std::vector<Vec3> curved = q.nodes;
+  std::vector<Vec3> straight = q.nodes;
+  std::vector<char> moved(q.nodes.size(), 0);
+  for (const auto& b : q.blocks) {
+    if (!is_quadratic(b.type)) continue;
+    const auto& edges = element_table(b.type).edges;
+    const int nc = corners_per_element(b.type);
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      const auto e = b.element(i);
+      for (std::size_t k = 0; k < edges.size(); ++k) {
+        const std::int32_t mid = e[nc + k];
+        if (static_cast<std::size_t>(mid) < first_new) continue;
+        straight[mid] = (q.nodes[e[edges[k][0]]] + q.nodes[e[edges[k][1]]]) * 0.5;
+        moved[mid] = norm2(straight[mid] - curved[mid]) > 0;
+      }
+    }
+  }
+  for (int pass = 0; pass < 20; ++pass) {
+    std::size_t changed = 0;
+    for (const auto& b : q.blocks) {
+      if (!is_quadratic(b.type)) continue;
+      const int n = nodes_per_element(b.type);
+      for (std::size_t i = 0; i < b.size(); ++i) {
+        const auto e = b.element(i);
+        bool any = false;
+        for (int k = 0; k < n; ++k) any |= moved[e[k]] != 0;
+        if (!any) continue;
+        const double r = jacobian_ratio(b.type, e, q.nodes);
+        if (r >= min_ratio) continue;
+        const double r0 = jacobian_ratio(b.type, e, straight);
+        if (r >= 0.5 * r0 && r > 0) continue;  // no worse than half of what straight edges give
+        for (int k = 0; k < n; ++k)
+          if (moved[e[k]]) {
+            q.nodes[e[k]] = straight[e[k]];
+            moved[e[k]] = 0;
+            ++changed;
+          }
+      }
+    }
+    rep.reverted += changed;
+    if (changed == 0) break;
+  }
 }
 
 }  // namespace
@@ -95,6 +143,7 @@ Mesh make_quadratic(const Mesh& m, const QuadraticOptions& opt, QuadraticReport*
     }
     out.blocks.push_back(std::move(q));
   }
+  if (rep.moved > 0) revert_folding(out, m.nodes.size(), opt.min_jacobian_ratio, rep);
   if (report) *report = rep;
   return out;
 }

@@ -20,6 +20,10 @@ struct QuadraticOptions {
   // A boundary mid-edge node moved farther than this x edge length stays straight (the callback
   // found a far piece of surface, e.g. across a thin wall: curving would fold the element).
   double max_relative_move = 0.25;
+  // After moving, an element whose Jacobian ratio (quadratic_jacobian.h) falls below
+  // min(min_jacobian_ratio, half its straight-sided ratio) gets its moved mid-edge nodes back
+  // on the straight edges (a coarse element on a tight curve would fold: CalculiX stops there).
+  double min_jacobian_ratio = 0.1;
 };
 
 struct QuadraticReport {
@@ -27,6 +31,7 @@ struct QuadraticReport {
   std::size_t boundary_edges = 0;
   std::size_t moved = 0;            // boundary mid-edge nodes moved by the callback
   std::size_t kept_straight = 0;    // rejected by max_relative_move
+  std::size_t reverted = 0;         // moved, then put back straight to keep an element valid
   double max_move = 0;              // largest accepted move, absolute
 };
 
