@@ -263,6 +263,15 @@ def main():
     routes = a.routes.split(",")
     orders = [int(o) for o in a.orders.split(",")]
     os.makedirs(a.out, exist_ok=True)
+    helptext = subprocess.run([a.exe, "--help"], capture_output=True, text=True).stdout
+    if "\n  mesh " not in helptext:
+        need = [r for r in routes if r == "hexdom" or (r == "tet" and a.tet_route == "hexconform")]
+        if need:
+            print(f"{a.exe} has no `mesh` subcommand (the mesher is not built in): routes {need} cannot run;"
+                  " use --routes tet --tet-route gmsh for the tet meshes alone", file=sys.stderr)
+            routes = [r for r in routes if r not in need]
+            if not routes:
+                return 2
     rows = []
     csv_path = os.path.join(a.out, "fe_study.csv")
     fields = ["route", "order", "size", "nodes", "elements", "elements_per_node", "max_displacement", "max_von_mises",

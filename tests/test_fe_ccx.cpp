@@ -433,6 +433,33 @@ TEST(FeCcx, CantileverMatchesEulerBernoulli) {
   EXPECT_LT(hex8, eb);
 }
 
+// The same cantilever through the real pipeline: `hexconform mesh` on a box STL gives a conformal
+// hex-dominant mesh; quadratic, it must match Euler-Bernoulli within 3%, and TetGen's quadratic
+// tets of the same box within 2% of it.
+TEST(FeCcx, CantileverHexDominantPipeline) {
+  const std::string exe = HC_EXE;
+  if (std::system(("'" + exe + "' --help | grep -q '^  mesh '").c_str()) != 0)
+    GTEST_SKIP() << "hexconform mesh is not in this build (the mesher is not merged yet)";
+  const fs::path dir = scratch("cantilever_pipeline");
+  write_stl(dir / "box.stl", box_surface_h(10, 1, 1, 0.25));
+  const std::string cmd = "'" + exe + "' mesh '" + (dir / "box.stl").string() + "' -o '" + (dir / "box.vtu").string() +
+                          "' --size 0.25 > '" + (dir / "mesh.log").string() + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  ASSERT_EQ(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, 0) << slurp(dir / "mesh.log");
+  const Mesh m = read_mesh(dir / "box.vtu");
+  std::cout << "[ cantilever ] hex-dominant mesh: " << m.num_elements(ElemType::Hex8) << " hexes, "
+            << m.num_elements(ElemType::Prism6) << " prisms, " << m.num_elements(ElemType::Tet4) << " tets\n";
+  EXPECT_EQ(m.num_elements(ElemType::Pyramid5), 0u);
+  EXPECT_GT(m.num_elements(ElemType::Hex8), 0u);
+  const double eb = euler_bernoulli_tip();
+  const double ours = cantilever_tip(m, 2, "cantilever_hexdom_o2");
+  std::cout << "[ cantilever ] hex-dominant quadratic error " << 100 * (ours - eb) / eb << " %\n";
+  EXPECT_NEAR(ours, eb, 0.03 * eb);
+  const double tet10 = cantilever_tip(tetgen_box(10, 1, 1, 0.01), 2, "cantilever_tetgen_vs_hexdom");
+  std::cout << "[ cantilever ] TetGen tet10 vs hex-dominant " << 100 * (tet10 - ours) / ours << " %\n";
+  EXPECT_NEAR(tet10, ours, 0.02 * ours);
+}
+
 // The CLI: hexconform deck on a mesh file, with and without an analysis; bad input is exit 2.
 TEST(FeCcx, DeckCommand) {
   const fs::path dir = scratch("cli");

@@ -17,7 +17,7 @@ namespace hc::cli {
 namespace {
 
 Command register_deck(CLI::App& app) {
-  auto* sub = app.add_subcommand("deck", "write a CalculiX/Abaqus deck from a volume mesh: *NSET and *SURFACE for "
+  auto* sub = app.add_subcommand("deck", "Write a CalculiX/Abaqus deck from a volume mesh: *NSET and *SURFACE for "
                                          "the whole boundary (BOUNDARY) and each patch (P1..Pn), optionally "
                                          "quadratic, optionally a complete linear static analysis");
   struct Args {

@@ -17,7 +17,9 @@ struct DeckCliOptions {
   std::string analysis;  // JSON file, empty: none
   double feature_angle = 30;
 
-  void add_to(CLI::App& app) {
+  // angle_flag: `mesh` has a --feature-angle of its own (surface preparation), so it names this
+  // one differently (e.g. --patch-angle).
+  void add_to(CLI::App& app, const std::string& angle_flag = "--feature-angle") {
     app.add_option("--order", order, "element order in the .inp deck: 1 (C3D8/C3D6/C3D4) or 2 "
                                       "(C3D20/C3D15/C3D10, boundary mid-edge nodes on the input surface)")
         ->check(CLI::IsMember({1, 2}))
@@ -25,7 +27,7 @@ struct DeckCliOptions {
     app.add_option("--analysis", analysis, "JSON file with material, supports and loads (README: FE decks): "
                                            "writes a complete linear static CalculiX/Abaqus deck")
         ->check(CLI::ExistingFile);
-    app.add_option("--feature-angle", feature_angle, "boundary patches P1..Pn split where face normals differ "
+    app.add_option(angle_flag, feature_angle, "boundary patches P1..Pn split where face normals differ "
                                                      "by more than this (degrees)")
         ->check(CLI::Range(0.0, 180.0))
         ->capture_default_str();

@@ -2,6 +2,7 @@
 // and cylinder surfaces.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -81,6 +82,44 @@ inline Surface box_surface(double lx, double ly, double lz, int n = 1) {
   quad({0, 0, 0}, {0, 0, lz}, {0, ly, 0});    // x = 0
   quad({lx, 0, 0}, {0, ly, 0}, {0, 0, lz});   // x = lx
   return s;  // vertices along shared edges are duplicated: fine for projection and patches by normal
+}
+
+// Closed box surface with near-square triangles of about size h (vertices shared, outward).
+inline Surface box_surface_h(double lx, double ly, double lz, double h) {
+  const int nx = std::max(1, static_cast<int>(std::lround(lx / h)));
+  const int ny = std::max(1, static_cast<int>(std::lround(ly / h)));
+  const int nz = std::max(1, static_cast<int>(std::lround(lz / h)));
+  // Grid points on the box's surface only, numbered through a full (nx+1)(ny+1)(nz+1) index.
+  Surface s;
+  std::vector<std::int32_t> id((nx + 1) * (ny + 1) * (nz + 1), -1);
+  auto v = [&](int i, int j, int k) {
+    std::int32_t& r = id[i + (nx + 1) * (j + (ny + 1) * k)];
+    if (r < 0) {
+      r = static_cast<std::int32_t>(s.vertices.size());
+      s.vertices.push_back({lx * i / nx, ly * j / ny, lz * k / nz});
+    }
+    return r;
+  };
+  auto quad = [&](std::int32_t a, std::int32_t b, std::int32_t c, std::int32_t d) {  // counter-clockwise outside
+    s.triangles.push_back({a, b, c});
+    s.triangles.push_back({a, c, d});
+  };
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) {
+      quad(v(i, j, 0), v(i, j + 1, 0), v(i + 1, j + 1, 0), v(i + 1, j, 0));
+      quad(v(i, j, nz), v(i + 1, j, nz), v(i + 1, j + 1, nz), v(i, j + 1, nz));
+    }
+  for (int i = 0; i < nx; ++i)
+    for (int k = 0; k < nz; ++k) {
+      quad(v(i, 0, k), v(i + 1, 0, k), v(i + 1, 0, k + 1), v(i, 0, k + 1));
+      quad(v(i, ny, k), v(i, ny, k + 1), v(i + 1, ny, k + 1), v(i + 1, ny, k));
+    }
+  for (int j = 0; j < ny; ++j)
+    for (int k = 0; k < nz; ++k) {
+      quad(v(0, j, k), v(0, j, k + 1), v(0, j + 1, k + 1), v(0, j + 1, k));
+      quad(v(nx, j, k), v(nx, j + 1, k), v(nx, j + 1, k + 1), v(nx, j, k + 1));
+    }
+  return s;
 }
 
 // A hex mesh of the cylinder x^2 + y^2 <= r^2, 0 <= z <= h: a square core and a ring of
