@@ -16,6 +16,13 @@ add_library(hexconform_core STATIC
   io/vtk.cpp
   io/abaqus.cpp
   io/medit.cpp
+  mesh/surface_projector.cpp
+  mesh/make_quadratic.cpp
+  mesh/quadratic_jacobian.cpp
+  mesh/boundary_patches.cpp
+  mesh/face_loads.cpp
+  io/fe_analysis.cpp
+  io/abaqus_deck.cpp
 )
 target_include_directories(hexconform_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(ZLIB REQUIRED)  # compressed .vtu input
