@@ -126,7 +126,11 @@ Result gmsh(const fs::path& stl, double clmax, const fs::path& dir) {
   const fs::path geo = dir / "gmsh.geo", out = dir / "gmsh.msh";
   {
     std::ofstream g(geo);
-    g << "Merge \"" << fs::absolute(stl).string() << "\";\nCreateTopology;\nSurface Loop(1) = Surface{:};\nVolume(1) = {1};\n";
+    // CreateTopology alone keeps the STL triangles as the surface mesh: Gmsh 4.8.4 then fails
+    // boundary recovery on the CAD-like samples (pillow_block_prt2), and the size could not
+    // follow ours. Classifying the STL into patches lets Gmsh remesh the surface at -clmax.
+    g << "Merge \"" << fs::absolute(stl).string()
+      << "\";\nClassifySurfaces{40*Pi/180, 1, 1, Pi};\nCreateGeometry;\nSurface Loop(1) = Surface{:};\nVolume(1) = {1};\n";
   }
   const ChildRun c = run({"gmsh", "-3", geo.string(), "-setnumber", "Mesh.SubdivisionAlgorithm", "2", "-clmax",
                           fmt::format("{:g}", clmax), "-format", "msh41", "-o", out.string()},
@@ -145,7 +149,7 @@ Result gmsh(const fs::path& stl, double clmax, const fs::path& dir) {
 Result tetgen(const fs::path& stl, double max_volume, const fs::path& dir) {
   Result r{"tetgen"};
   const fs::path copy = dir / "tetgen.stl";
-  fs::copy_file(stl, copy, fs::copy_options::overwrite_existing);
+  hc::write_stl(copy, hc::read_stl(stl), true);  // TetGen 1.5 reads ASCII STL only
   const ChildRun c = run({"tetgen", fmt::format("-pq1.4a{:g}", max_volume), "-gQ", copy.string()}, dir / "tetgen.log");
   r.seconds = c.seconds, r.peak_mb = c.peak_mb;
   const fs::path out = dir / "tetgen.1.mesh";
