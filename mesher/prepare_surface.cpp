@@ -1,8 +1,5 @@
 #include "mesher/prepare_surface.h"
 
-#include <CGAL/AABB_face_graph_triangle_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
@@ -39,7 +36,6 @@ using FD = SM::Face_index;
 using HD = SM::Halfedge_index;
 using ED = SM::Edge_index;
 namespace PMP = CGAL::Polygon_mesh_processing;
-using AabbTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<SM>>>;
 
 constexpr std::size_t kExamples = 5;  // defects listed in a message
 
@@ -446,8 +442,6 @@ void edge_stats(const Surface& s, PrepareReport& r) {
 SM remesh(const SM& original, double target, double feature_angle, int iterations,
           const std::function<void(double)>& progress, PrepareReport& r) {
   SM m = original;
-  AabbTree tree(faces(original).first, faces(original).second, original);
-  tree.accelerate_distance_queries();
   auto ecm = m.add_property_map<ED, bool>("e:feature", false).first;
   auto vdeg = m.add_property_map<VD, int>("v:feature_degree", 0).first;
   PMP::detect_sharp_edges(m, feature_angle, ecm, CGAL::parameters::vertex_feature_degree_map(vdeg));
@@ -457,17 +451,15 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
   r.corners = 0;
   for (VD v : m.vertices())
     if (vdeg[v] != 0 && vdeg[v] != 2) vcm[v] = true, ++r.corners;
-  const auto project = [&](VD v) { return tree.closest_point(m.point(v)); };
-  for (int it = 0; it < iterations; ++it) {
-    PMP::isotropic_remeshing(faces(m), target, m,
-                             CGAL::parameters::number_of_iterations(1)
-                                 .edge_is_constrained_map(ecm)
-                                 .vertex_is_constrained_map(vcm)
-                                 .protect_constraints(false)
-                                 .relax_constraints(false)
-                                 .projection_functor(project));
-    if (progress) progress(0.1 + 0.7 * (it + 1) / iterations);
-  }
+  // CGAL projects onto the surface it was given: one call per iteration would project onto the
+  // previous iterate and drift, so all iterations run in one call.
+  PMP::isotropic_remeshing(faces(m), target, m,
+                           CGAL::parameters::number_of_iterations(static_cast<unsigned>(iterations))
+                               .edge_is_constrained_map(ecm)
+                               .vertex_is_constrained_map(vcm)
+                               .protect_constraints(false)
+                               .relax_constraints(false));
+  if (progress) progress(0.8);
   m.collect_garbage();
   return m;
 }
