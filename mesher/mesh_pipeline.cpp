@@ -229,6 +229,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   });
 
   Mesh mesh;
+  std::optional<Mesh> unfitted;  // the converted mesh before fit boundary, in case the fit breaks it
   run.stage("tetrahedralize", [&](StageRecord& rec) {
     TetgenReport tr;
     mesh = tetrahedralize(surface, points, voids, opt.tetgen, &tr);
@@ -287,6 +288,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
           return count_line(mesh);
         });
+        unfitted = mesh;
         run.stage("fit boundary", [&](StageRecord& rec) {
           FitReport fr;
           fit_boundary(mesh, input, 0.05, &fr);
@@ -307,7 +309,15 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   // The check decides whether the mesh may be written. The hex-dominant intermediate is
   // non-conformal by design: it must only be free of inverted elements and pyramids.
   run.stage("check", [&](StageRecord& rec) {
-    const CheckReport cr = check_mesh(mesh);
+    CheckReport cr = check_mesh(mesh);
+    if (!cr.passed() && unfitted && check_mesh(*unfitted).passed()) {
+      // Moving boundary nodes onto the input made the mesh fail (e.g. a node now lies in a
+      // neighbour's face): the unfitted mesh is valid, so it is the one written.
+      mesh = std::move(*unfitted);
+      report["fit_boundary_dropped"] = format_check_report(cr);
+      run.note("fitting the boundary to the input broke the mesh; the unfitted mesh is used");
+      cr = check_mesh(mesh);
+    }
     const QualityReport q = measure_quality(mesh);
     rec.stats = check_to_json(cr);
     report["quality"] = quality_to_json(q);
