@@ -489,6 +489,7 @@ nlohmann::json PrepareReport::to_json() const {
           {"distance_input_to_output", distance_input_to_output},
           {"distance_output_to_input", distance_output_to_input},
           {"remeshed", remeshed},
+          {"features_kept", features_kept},
           {"remesh_note", remesh_note}};
 }
 
@@ -539,12 +540,18 @@ Surface prepare_surface(const Surface& input, const PrepareOptions& opt, Prepare
     const SM original = to_cgal(s);
     // Remeshing can fold thin parts onto themselves: then retry finer, else only split the
     // input's long edges (which cannot make it intersect itself).
-    for (double target : {opt.target_edge, 0.7 * opt.target_edge, 0.5 * opt.target_edge}) {
-      SM m = remesh(original, target, opt.feature_angle_deg, opt.remesh_iterations, opt.progress, r);
+    // Feature constraints are what folds scanned (noisy) surfaces: each size is tried with
+    // them, then without (measured on femur.stl at 2H = 7.3: 2 intersecting pairs with, 0 without).
+    const double t0 = opt.target_edge;
+    const std::pair<double, bool> attempts[] = {{t0, true}, {t0, false}, {0.7 * t0, true}, {0.7 * t0, false}};
+    for (const auto& [target, features] : attempts) {
+      SM m = remesh(original, target, features ? opt.feature_angle_deg : 180.0, opt.remesh_iterations, opt.progress, r);
       if (PMP::does_self_intersect(m)) {
-        r.remesh_note += fmt::format("remeshing at {:.4g} made the surface intersect itself; ", target);
+        r.remesh_note += fmt::format("remeshing at {:.4g}{} made the surface intersect itself; ", target,
+                                     features ? "" : " without feature edges");
         continue;
       }
+      r.features_kept = features;
       out = from_cgal(std::move(m));
       const SurfaceDistance d = hausdorff_distance(s, out, std::max(target / 4, 1e-6 * diag));
       r.distance_input_to_output = d.a_to_b;

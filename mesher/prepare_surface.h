@@ -43,6 +43,7 @@ struct PrepareReport {
   // Approximate two-sided Hausdorff distance between the input and the prepared surface.
   double distance_input_to_output = 0, distance_output_to_input = 0;
   bool remeshed = false;
+  bool features_kept = false;  // sharp edges were constrained (dropped when they fold the surface)
   std::string remesh_note;  // why remeshing fell back, when it did
   nlohmann::json to_json() const;
 };
