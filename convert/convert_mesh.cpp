@@ -14,6 +14,7 @@
 #include "convert/smooth_interior.h"
 #include "convert/split_pyramids.h"
 #include "convert/subdivide_cells.h"
+#include "convert/suppress_caps.h"
 #include "convert/work_mesh.h"
 #include "util/error.h"
 
@@ -109,6 +110,10 @@ Mesh convert_mesh(const Mesh& input, const ConvertOptions& opt, ConvertReport* r
   rep.non_planar_volume_change = ss.non_planar_volume_change + w.volume_change;
   stage("subdivide", 0.7);
 
+  if (opt.suppress_caps) {
+    rep.caps_suppressed = conv::suppress_caps(sub.mesh, sub.parent, w, fa);
+    stage("suppress_caps", 0.75);
+  }
   Mesh out = std::move(sub.mesh);
   if (opt.smooth) {
     const auto st = conv::smooth_interior(out);

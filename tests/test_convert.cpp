@@ -190,6 +190,55 @@ TEST(Convert, PrismsOnHexFaceFanAndHexTakesH1) {
   EXPECT_EQ(c.report.t_faces, 1u);
 }
 
+// Two hexes side by side in y, each with two prisms on its top face: both take H1 with the T
+// face on top, a core along x and caps on the y faces, so both put an R cap on the shared face
+// y = 1 with parallel core axes. Suppression removes the two 10-hex caps.
+static Mesh two_h1_side_by_side() {
+  Mesh m;
+  auto n = [](int x, int y, int z) { return x + 2 * y + 6 * z; };
+  for (int z = 0; z < 3; ++z)
+    for (int y = 0; y < 3; ++y)
+      for (int x = 0; x < 2; ++x) m.nodes.push_back({double(x), double(y), double(z)});
+  for (int y = 0; y < 2; ++y) {
+    m.block(ElemType::Hex8).add({n(0, y, 0), n(1, y, 0), n(1, y + 1, 0), n(0, y + 1, 0), n(0, y, 1), n(1, y, 1),
+                                 n(1, y + 1, 1), n(0, y + 1, 1)});
+    m.block(ElemType::Prism6).add({n(0, y, 1), n(1, y, 1), n(1, y + 1, 1), n(0, y, 2), n(1, y, 2), n(1, y + 1, 2)});
+    m.block(ElemType::Prism6).add({n(0, y, 1), n(1, y + 1, 1), n(0, y + 1, 1), n(0, y, 2), n(1, y + 1, 2), n(0, y + 1, 2)});
+  }
+  return m;
+}
+
+TEST(Convert, CapsOnASharedFaceAreSuppressed) {
+  const Mesh m = two_h1_side_by_side();
+  ConvertOptions off = exact();
+  off.suppress_caps = false;
+  const auto a = convert_ok(m, off);
+  EXPECT_EQ(a.report.template_classes[1], 2u);
+  EXPECT_EQ(a.report.caps_suppressed, 0u);
+  EXPECT_EQ(a.mesh.num_elements(ElemType::Hex8), 2u * 48u);
+  EXPECT_EQ(a.mesh.num_elements(ElemType::Prism6), 2u * 16u + 4u * 8u);
+
+  const auto b = convert_ok(m, exact());
+  EXPECT_EQ(b.report.caps_suppressed, 1u);
+  EXPECT_EQ(b.mesh.num_elements(ElemType::Hex8), 2u * 48u - 2u * 10u);
+  EXPECT_EQ(b.mesh.num_elements(ElemType::Prism6), 2u * 16u + 4u * 8u);
+  // Per cap: its 3 pipe nodes go, the face centre goes, and the 15 interior B-face and F-face
+  // nodes of one side merge into the other's.
+  EXPECT_EQ(a.mesh.nodes.size() - b.mesh.nodes.size(), 2u * 3u + 1u + 15u);
+  EXPECT_NEAR(volume(b.mesh), 4.0, 1e-12);
+  EXPECT_GT(b.report.output.min_sj[3], 0.0);
+  EXPECT_GT(b.report.output.min_sj[2], 0.0);
+
+  const auto c = convert_ok(m);  // smoothed
+  EXPECT_EQ(c.report.caps_suppressed, 1u);
+  EXPECT_NEAR(volume(c.mesh), 4.0, 1e-12);
+  EXPECT_GE(std::min(c.report.output.min_sj[3], c.report.output.min_sj[2]),
+            std::min(b.report.output.min_sj[3], b.report.output.min_sj[2]) - 1e-12);
+  std::printf("  min SJ hex/prism: caps kept %.3f/%.3f, suppressed %.3f/%.3f, smoothed %.3f/%.3f\n",
+              a.report.output.min_sj[3], a.report.output.min_sj[2], b.report.output.min_sj[3],
+              b.report.output.min_sj[2], c.report.output.min_sj[3], c.report.output.min_sj[2]);
+}
+
 TEST(Convert, PyramidOnHexBecomesTwoFannedTets) {
   Mesh m = unit_hex();
   m.nodes.push_back({0.5, 0.5, 1.6});
