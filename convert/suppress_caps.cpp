@@ -140,7 +140,9 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
   };
   std::size_t count = 0;
   std::vector<std::int32_t> tmp;
-  for (const auto& [a, b] : pairs) {
+  for (const auto& pair : pairs) {
+    const Side& a = pair.first;
+    const Side& b = pair.second;
     if (blocked(a) || blocked(b)) continue;
     for (auto e : a.caps) deleted[e] = 2;  // 2: tentatively
     for (auto e : b.caps) deleted[e] = 2;
