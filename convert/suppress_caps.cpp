@@ -34,6 +34,10 @@ struct Side {
   std::vector<std::uint32_t> caps;  // global element ids of the cap
 };
 
+// A suppression must keep the two cells' minimum scaled Jacobian at or above this (or above what
+// they had with their caps, if that was lower): fewer elements are not worth a much worse one.
+constexpr double kFloor = 0.1;
+
 constexpr int kAdjacentFaces[6][4] = {{2, 3, 4, 5}, {2, 3, 4, 5}, {0, 1, 3, 5}, {0, 1, 2, 4}, {0, 1, 3, 5}, {0, 1, 2, 4}};
 
 }  // namespace
@@ -144,6 +148,15 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
     const Side& a = pair.first;
     const Side& b = pair.second;
     if (blocked(a) || blocked(b)) continue;
+    // Minimum scaled Jacobian of the two cells as the templates left them.
+    double before = 1;
+    for (std::size_t cell : {a.cell, b.cell})
+      for (std::uint32_t k = begin[cell]; k < begin[cell + 1]; ++k) {
+        if (deleted[items[k]]) continue;
+        const auto [bi, i] = ref_of(items[k]);
+        const auto& blk = m.blocks[static_cast<std::size_t>(bi)];
+        before = std::min(before, min_scaled_jacobian(blk.type, blk.element(i), m.nodes));
+      }
     for (auto e : a.caps) deleted[e] = 2;  // 2: tentatively
     for (auto e : b.caps) deleted[e] = 2;
     std::vector<Vec3> saved(a.nodes.size());
@@ -158,6 +171,7 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
       return v;
     };
     bool valid = true;
+    double after = 1;
     for (std::size_t cell : {a.cell, b.cell})
       for (std::uint32_t k = begin[cell]; k < begin[cell + 1] && valid; ++k) {
         const std::uint32_t e = items[k];
@@ -168,7 +182,9 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
         tmp.assign(el.begin(), el.end());
         for (auto& v : tmp) v = remap(v);
         valid = min_corner_jacobian(blk.type, tmp, m.nodes) > 0;
+        after = std::min(after, min_scaled_jacobian(blk.type, tmp, m.nodes));
       }
+    valid = valid && after >= std::min(kFloor, before);
     if (!valid) {
       for (std::size_t i = 0; i < a.nodes.size(); ++i) m.nodes[static_cast<std::size_t>(a.nodes[i].id)] = saved[i];
       for (auto e : a.caps) deleted[e] = 0;

@@ -7,8 +7,8 @@
 // (16 prisms + 2 hexes per T cap) and the face centre and pipe nodes disappear. The nodes on the
 // shared face's edges stay what they are, so the cells around those edges are untouched.
 //
-// A pair is suppressed only when every corner Jacobian of the elements around the merged nodes
-// stays positive; within one hex, caps on adjacent faces (which share an F-face) are never both
+// A pair is suppressed only when every corner Jacobian of the two hexes' remaining elements stays
+// positive and their minimum scaled Jacobian stays >= 0.1 (or >= what the caps had, if lower); within one hex, caps on adjacent faces (which share an F-face) are never both
 // suppressed, so every F-face is merged at most once. Pairs are processed in cell order, so the
 // result does not depend on the thread count.
 #pragma once

@@ -433,6 +433,7 @@ TEST(ConvertRandom, AdmissibleConvertInadmissibleRefused) {
       if (rep.chains_nonconf_both) ++count["  with a chain between two non-conformal faces"];
       if (rep.chains_nonconf_one) ++count["  with a chain on one non-conformal face"];
       if (rep.pyramids_split) ++count["  with pyramids split"];
+      if (rep.caps_suppressed) ++count["  with caps suppressed"];
       std::size_t nontrivial = 0;
       for (int k = 1; k < 9; ++k) nontrivial += rep.template_classes[k];
       if (nontrivial) ++count["  with non-trivial templates"];
