@@ -190,16 +190,16 @@ TEST(Convert, PrismsOnHexFaceFanAndHexTakesH1) {
   EXPECT_EQ(c.report.t_faces, 1u);
 }
 
-// Two hexes side by side in y, each with two prisms on its top face: both take H1 with the T
-// face on top, a core along x and caps on the y faces, so both put an R cap on the shared face
-// y = 1 with parallel core axes. Suppression removes the two 10-hex caps.
-static Mesh two_h1_side_by_side() {
+// A row of hexes along y, each with two prisms on its top face: each takes H1 with the T face on
+// top, a core along x and caps on the y faces, so neighbours put R caps on their shared face with
+// parallel core axes. Suppression removes two 10-hex caps per shared face.
+static Mesh h1_row(int count) {
   Mesh m;
-  auto n = [](int x, int y, int z) { return x + 2 * y + 6 * z; };
+  auto n = [count](int x, int y, int z) { return x + 2 * y + 2 * (count + 1) * z; };
   for (int z = 0; z < 3; ++z)
-    for (int y = 0; y < 3; ++y)
+    for (int y = 0; y <= count; ++y)
       for (int x = 0; x < 2; ++x) m.nodes.push_back({double(x), double(y), double(z)});
-  for (int y = 0; y < 2; ++y) {
+  for (int y = 0; y < count; ++y) {
     m.block(ElemType::Hex8).add({n(0, y, 0), n(1, y, 0), n(1, y + 1, 0), n(0, y + 1, 0), n(0, y, 1), n(1, y, 1),
                                  n(1, y + 1, 1), n(0, y + 1, 1)});
     m.block(ElemType::Prism6).add({n(0, y, 1), n(1, y, 1), n(1, y + 1, 1), n(0, y, 2), n(1, y, 2), n(1, y + 1, 2)});
@@ -209,7 +209,7 @@ static Mesh two_h1_side_by_side() {
 }
 
 TEST(Convert, CapsOnASharedFaceAreSuppressed) {
-  const Mesh m = two_h1_side_by_side();
+  const Mesh m = h1_row(2);
   ConvertOptions off = exact();
   off.suppress_caps = false;
   const auto a = convert_ok(m, off);
@@ -237,6 +237,18 @@ TEST(Convert, CapsOnASharedFaceAreSuppressed) {
   std::printf("  min SJ hex/prism: caps kept %.3f/%.3f, suppressed %.3f/%.3f, smoothed %.3f/%.3f\n",
               a.report.output.min_sj[3], a.report.output.min_sj[2], b.report.output.min_sj[3],
               b.report.output.min_sj[2], c.report.output.min_sj[3], c.report.output.min_sj[2]);
+}
+
+// The middle hex of three loses the caps on both of its (opposite) shared faces.
+TEST(Convert, CapsOnBothSidesOfAHexAreSuppressed) {
+  const auto c = convert_ok(h1_row(3), exact());
+  EXPECT_EQ(c.report.caps_suppressed, 2u);
+  EXPECT_EQ(c.mesh.num_elements(ElemType::Hex8), 3u * 48u - 4u * 10u);
+  EXPECT_EQ(c.mesh.num_elements(ElemType::Prism6), 3u * 16u + 6u * 8u);
+  EXPECT_NEAR(volume(c.mesh), 6.0, 1e-12);
+  ConvertOptions off = exact();
+  off.suppress_caps = false;
+  EXPECT_EQ(convert_ok(h1_row(3), off).mesh.num_elements(ElemType::Hex8), 3u * 48u);
 }
 
 TEST(Convert, PyramidOnHexBecomesTwoFannedTets) {
