@@ -190,6 +190,67 @@ TEST(Convert, PrismsOnHexFaceFanAndHexTakesH1) {
   EXPECT_EQ(c.report.t_faces, 1u);
 }
 
+// A row of hexes along y, each with two prisms on its top face: each takes H1 with the T face on
+// top, a core along x and caps on the y faces, so neighbours put R caps on their shared face with
+// parallel core axes. Suppression removes two 10-hex caps per shared face.
+static Mesh h1_row(int count) {
+  Mesh m;
+  auto n = [count](int x, int y, int z) { return x + 2 * y + 2 * (count + 1) * z; };
+  for (int z = 0; z < 3; ++z)
+    for (int y = 0; y <= count; ++y)
+      for (int x = 0; x < 2; ++x) m.nodes.push_back({double(x), double(y), double(z)});
+  for (int y = 0; y < count; ++y) {
+    m.block(ElemType::Hex8).add({n(0, y, 0), n(1, y, 0), n(1, y + 1, 0), n(0, y + 1, 0), n(0, y, 1), n(1, y, 1),
+                                 n(1, y + 1, 1), n(0, y + 1, 1)});
+    m.block(ElemType::Prism6).add({n(0, y, 1), n(1, y, 1), n(1, y + 1, 1), n(0, y, 2), n(1, y, 2), n(1, y + 1, 2)});
+    m.block(ElemType::Prism6).add({n(0, y, 1), n(1, y + 1, 1), n(0, y + 1, 1), n(0, y, 2), n(1, y + 1, 2), n(0, y + 1, 2)});
+  }
+  return m;
+}
+
+TEST(Convert, CapsOnASharedFaceAreSuppressed) {
+  const Mesh m = h1_row(2);
+  ConvertOptions off = exact();
+  off.suppress_caps = false;
+  const auto a = convert_ok(m, off);
+  EXPECT_EQ(a.report.template_classes[1], 2u);
+  EXPECT_EQ(a.report.caps_suppressed, 0u);
+  EXPECT_EQ(a.mesh.num_elements(ElemType::Hex8), 2u * 48u);
+  EXPECT_EQ(a.mesh.num_elements(ElemType::Prism6), 2u * 16u + 4u * 8u);
+
+  const auto b = convert_ok(m, exact());
+  EXPECT_EQ(b.report.caps_suppressed, 1u);
+  EXPECT_EQ(b.mesh.num_elements(ElemType::Hex8), 2u * 48u - 2u * 10u);
+  EXPECT_EQ(b.mesh.num_elements(ElemType::Prism6), 2u * 16u + 4u * 8u);
+  // Per cap: its 3 pipe nodes go, the face centre goes, and the 15 interior B-face and F-face
+  // nodes of one side merge into the other's.
+  EXPECT_EQ(a.mesh.nodes.size() - b.mesh.nodes.size(), 2u * 3u + 1u + 15u);
+  EXPECT_NEAR(volume(b.mesh), 4.0, 1e-12);
+  EXPECT_GT(b.report.output.min_sj[3], 0.0);
+  EXPECT_GT(b.report.output.min_sj[2], 0.0);
+
+  const auto c = convert_ok(m);  // smoothed
+  EXPECT_EQ(c.report.caps_suppressed, 1u);
+  EXPECT_NEAR(volume(c.mesh), 4.0, 1e-12);
+  EXPECT_GE(std::min(c.report.output.min_sj[3], c.report.output.min_sj[2]),
+            std::min(b.report.output.min_sj[3], b.report.output.min_sj[2]) - 1e-12);
+  std::printf("  min SJ hex/prism: caps kept %.3f/%.3f, suppressed %.3f/%.3f, smoothed %.3f/%.3f\n",
+              a.report.output.min_sj[3], a.report.output.min_sj[2], b.report.output.min_sj[3],
+              b.report.output.min_sj[2], c.report.output.min_sj[3], c.report.output.min_sj[2]);
+}
+
+// The middle hex of three loses the caps on both of its (opposite) shared faces.
+TEST(Convert, CapsOnBothSidesOfAHexAreSuppressed) {
+  const auto c = convert_ok(h1_row(3), exact());
+  EXPECT_EQ(c.report.caps_suppressed, 2u);
+  EXPECT_EQ(c.mesh.num_elements(ElemType::Hex8), 3u * 48u - 4u * 10u);
+  EXPECT_EQ(c.mesh.num_elements(ElemType::Prism6), 3u * 16u + 6u * 8u);
+  EXPECT_NEAR(volume(c.mesh), 6.0, 1e-12);
+  ConvertOptions off = exact();
+  off.suppress_caps = false;
+  EXPECT_EQ(convert_ok(h1_row(3), off).mesh.num_elements(ElemType::Hex8), 3u * 48u);
+}
+
 TEST(Convert, PyramidOnHexBecomesTwoFannedTets) {
   Mesh m = unit_hex();
   m.nodes.push_back({0.5, 0.5, 1.6});
@@ -384,6 +445,7 @@ TEST(ConvertRandom, AdmissibleConvertInadmissibleRefused) {
       if (rep.chains_nonconf_both) ++count["  with a chain between two non-conformal faces"];
       if (rep.chains_nonconf_one) ++count["  with a chain on one non-conformal face"];
       if (rep.pyramids_split) ++count["  with pyramids split"];
+      if (rep.caps_suppressed) ++count["  with caps suppressed"];
       std::size_t nontrivial = 0;
       for (int k = 1; k < 9; ++k) nontrivial += rep.template_classes[k];
       if (nontrivial) ++count["  with non-trivial templates"];
