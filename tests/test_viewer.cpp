@@ -435,8 +435,8 @@ TEST_F(Xvfb, ViewDirectionsAndPyramidsRender) {
 // ---- The CLI: hexconform view --------------------------------------------------------------------
 
 namespace {
-int run(const std::string& args) {
-  const int st = std::system((std::string(HC_EXE) + " " + args + " >/dev/null 2>&1").c_str());
+int run(const std::string& args, const std::string& env = "") {
+  const int st = std::system((env + std::string(HC_EXE) + " " + args + " >/dev/null 2>&1").c_str());
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 }  // namespace
@@ -451,6 +451,8 @@ TEST(ViewCli, BadUsageIsExit2) {
   EXPECT_EQ(run("view " + mesh.string() + " --view diagonal --screenshot x.png"), 2);
   EXPECT_EQ(run("view " + mesh.string() + " --size 100 --screenshot x.png"), 2);
   EXPECT_EQ(run("view " + mesh.string() + " --threshold abc --screenshot x.png"), 2);
+  // No X display: a clear refusal, before the mesh is read.
+  EXPECT_EQ(run("view " + mesh.string() + " --screenshot x.png", "env -u DISPLAY "), 2);
   EXPECT_FALSE(fs::exists("x.png"));
 }
 

@@ -458,6 +458,8 @@ RgbImage render_image(const Mesh& m, const ViewOptions& opt) {
   return img;
 }
 
+void check_display() { GlfwSession glfw; }
+
 int view_mesh(const Mesh& m, const ViewOptions& opt) {
   if (m.num_elements() == 0) throw Error(ErrorKind::BadInput, "the mesh has no elements to show");
   if (!opt.screenshot.empty()) {

@@ -37,6 +37,10 @@ struct ViewOptions {
 // Returns 0; throws hc::Error (BadInput when no display can be opened, with a hint to use xvfb-run).
 int view_mesh(const Mesh& m, const ViewOptions& opt);
 
+// Throws what view_mesh would throw when no window or context can be opened (no X display), so
+// that a caller can refuse before reading a large mesh.
+void check_display();
+
 // The frame a screenshot would hold, rendered offscreen (needs an X display, e.g. Xvfb).
 RgbImage render_image(const Mesh& m, const ViewOptions& opt);
 

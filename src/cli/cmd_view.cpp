@@ -109,6 +109,7 @@ Command register_view(CLI::App& app) {
   return {sub, [a]() -> int {
 #ifdef HEXCONFORM_HAVE_VIEWER
             const ViewOptions opt = to_options(*a);
+            check_display();
             std::cout << "hexconform view: reading " << a->mesh << std::endl;
             const Mesh m = read_mesh(a->mesh);
             std::cout << fmt::format("hexconform view: {} nodes, {} elements", m.nodes.size(), m.num_elements());
