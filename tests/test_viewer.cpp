@@ -499,6 +499,32 @@ Window find_window(Display* d, Window w, const std::string& name) {
   return found;
 }
 
+void send_pointer(Display* d, Window w, int type, int x, int y, unsigned button = 0) {
+  XEvent ev{};
+  if (type == MotionNotify) {
+    ev.xmotion = XMotionEvent{};
+    ev.xmotion.type = MotionNotify;
+    ev.xmotion.display = d;
+    ev.xmotion.window = w;
+    ev.xmotion.root = DefaultRootWindow(d);
+    ev.xmotion.x = x, ev.xmotion.y = y;
+    ev.xmotion.state = Button1Mask;
+    ev.xmotion.same_screen = True;
+    XSendEvent(d, w, True, PointerMotionMask, &ev);
+  } else {
+    ev.xbutton = XButtonEvent{};
+    ev.xbutton.type = type;
+    ev.xbutton.display = d;
+    ev.xbutton.window = w;
+    ev.xbutton.root = DefaultRootWindow(d);
+    ev.xbutton.x = x, ev.xbutton.y = y;
+    ev.xbutton.button = button;
+    ev.xbutton.same_screen = True;
+    XSendEvent(d, w, True, type == ButtonPress ? ButtonPressMask : ButtonReleaseMask, &ev);
+  }
+  XFlush(d);
+}
+
 void send_key(Display* d, Window w, KeySym sym) {
   for (int type : {KeyPress, KeyRelease}) {
     XKeyEvent ev{};
@@ -558,8 +584,27 @@ TEST_F(Xvfb, InteractiveWindowAnswersKeys) {
     send_key(d, w, XK_q);
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     send_key(d, w, XK_s);
-    for (int i = 0; i < 600 && !fs::exists(dir / "hexconform-view-1.png"); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    auto wait_for = [&](const char* f) {
+      for (int i = 0; i < 600 && !fs::exists(dir / f); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    };
+    wait_for("hexconform-view-1.png");
+    // Zoom in with the wheel and orbit with a left drag: a different picture.
+    for (int i = 0; i < 3; ++i) {
+      send_pointer(d, w, ButtonPress, 320, 240, 4);
+      send_pointer(d, w, ButtonRelease, 320, 240, 4);
+    }
+    send_pointer(d, w, MotionNotify, 320, 240);
+    send_pointer(d, w, ButtonPress, 320, 240, 1);
+    for (int x = 330; x <= 420; x += 10) send_pointer(d, w, MotionNotify, x, 240 + (x - 320) / 4);
+    send_pointer(d, w, ButtonRelease, 420, 265, 1);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    send_key(d, w, XK_s);
+    wait_for("hexconform-view-2.png");
+    // R resets the camera (the clip and colouring stay): the first picture again.
+    send_key(d, w, XK_r);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    send_key(d, w, XK_s);
+    wait_for("hexconform-view-3.png");
     // Escape until the window is gone (the viewer may still be busy drawing).
     for (int i = 0; i < 100 && find_window(d, DefaultRootWindow(d), name); ++i) {
       send_key(d, w, XK_Escape);
@@ -585,6 +630,13 @@ TEST_F(Xvfb, InteractiveWindowAnswersKeys) {
   ASSERT_EQ(img.height, 480);
   EXPECT_GT(count_like(img, quality_colour(0.38)), 500u);        // tets seen through the x clip
   EXPECT_LT(count_like(img, type_colour(ElemType::Tet4)), 20u);  // and no longer in type colours
+  const RgbImage moved = read_own_png(dir / "hexconform-view-2.png");
+  const RgbImage reset = read_own_png(dir / "hexconform-view-3.png");
+  ASSERT_EQ(moved.rgb.size(), img.rgb.size());
+  ASSERT_EQ(reset.rgb.size(), img.rgb.size());
+  EXPECT_GT(differing_pixels(img, moved), img.rgb.size() / 3 / 10);
+  // Same view after the reset; only the timing line of the text may change.
+  EXPECT_LT(differing_pixels(img, reset), img.rgb.size() / 3 / 100);
 }
 #endif
 

@@ -360,7 +360,6 @@ class Window {
       drag_ = Drag::None;
       return;
     }
-    glfwGetCursorPos(win_, &last_x_, &last_y_);
     if (button == GLFW_MOUSE_BUTTON_LEFT)
       drag_ = mods & GLFW_MOD_CONTROL ? Drag::Clip : (mods & GLFW_MOD_SHIFT ? Drag::Pan : Drag::Orbit);
     else
