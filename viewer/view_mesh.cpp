@@ -360,7 +360,6 @@ class Window {
       drag_ = Drag::None;
       return;
     }
-    glfwGetCursorPos(win_, &last_x_, &last_y_);
     if (button == GLFW_MOUSE_BUTTON_LEFT)
       drag_ = mods & GLFW_MOD_CONTROL ? Drag::Clip : (mods & GLFW_MOD_SHIFT ? Drag::Pan : Drag::Orbit);
     else
@@ -457,6 +456,8 @@ RgbImage render_image(const Mesh& m, const ViewOptions& opt) {
   if (!complete) throw Error(ErrorKind::Internal, fmt::format("cannot create a {}x{} offscreen framebuffer", w, h));
   return img;
 }
+
+void check_display() { GlfwSession glfw; }
 
 int view_mesh(const Mesh& m, const ViewOptions& opt) {
   if (m.num_elements() == 0) throw Error(ErrorKind::BadInput, "the mesh has no elements to show");
