@@ -7,6 +7,10 @@
 
 #include "cli/command.h"
 #include "mesher/mesh_pipeline.h"
+#include "util/error.h"
+#ifdef HEXCONFORM_HAVE_VIEWER
+#include "viewer/view_mesh.h"
+#endif
 
 namespace {
 
@@ -16,7 +20,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
     std::string input, stop_after = "conformal", keep, report;
     std::vector<std::string> outputs;
     double size = 0, feature_angle = 60, hex_min_sj = 0.3;
-    bool quiet = false, repair = false;
+    bool quiet = false, repair = false, view = false;
     int threads = 0;
   };
   auto a = std::make_shared<Args>();
@@ -43,8 +47,16 @@ hc::cli::Command register_mesh(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   sub->add_option("--threads", a->threads, "threads for the conversion (0 = all cores)")->check(CLI::NonNegativeNumber);
+  sub->add_flag("--view", a->view, "open the result in the viewer when meshing ends");
 
   return {sub, [a]() {
+#ifdef HEXCONFORM_HAVE_VIEWER
+            if (a->view) hc::check_display();  // refuse before spending the meshing time
+#else
+            if (a->view)
+              throw hc::Error(hc::ErrorKind::BadInput, "this build has no viewer", {},
+                              "install libglfw3-dev and rebuild, or drop --view");
+#endif
             hc::PipelineOptions o;
             o.size = a->size;
             o.stop_after = hc::parse_stop_after(a->stop_after);
@@ -65,6 +77,9 @@ hc::cli::Command register_mesh(CLI::App& app) {
               if (!a->report.empty()) std::cerr << "; report " << a->report;
               std::cerr << "\n";
             }
+#ifdef HEXCONFORM_HAVE_VIEWER
+            if (a->view) return hc::view_mesh(r.mesh, hc::ViewOptions{});
+#endif
             return 0;
           }};
 }
