@@ -247,9 +247,37 @@ def plot(rows, outdir):
     return files
 
 
+def plot_only(a):
+    rows = []
+    for path in a.plot_only:
+        with open(path) as f:
+            for r in csv.DictReader(f):
+                for k in ("order", "nodes", "elements", "ccx_problems"):
+                    r[k] = int(r[k])
+                for k in ("size", "elements_per_node", "max_displacement", "max_von_mises", "max_von_mises_away",
+                          "ccx_cpu_s", "ccx_wall_s", "mesh_wall_s", "pressure"):
+                    r[k] = float(r[k])
+                rows.append(r)
+    os.makedirs(a.out, exist_ok=True)
+    csv_path = os.path.join(a.out, "fe_study.csv")
+    with open(csv_path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    pngs = plot(rows, a.out)
+    print("wrote", csv_path, *pngs)
+    if a.docs:
+        os.makedirs(a.docs, exist_ok=True)
+        for p in pngs + [csv_path]:
+            shutil.copy(p, a.docs)
+    return 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--exe", default=os.path.join(ROOT, "build", "hexconform"))
+    ap.add_argument("--mesh-exe", default=None,
+                    help="the hexconform that runs `mesh` (default: --exe), e.g. a build of the mesher branch")
     ap.add_argument("--stl", default=os.path.join(ROOT, "samples", "conrod_linkrod2.stl"))
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "fe_study"))
     ap.add_argument("--sizes", default="0.32,0.26,0.21,0.17,0.14,0.115",
@@ -258,16 +286,21 @@ def main():
     ap.add_argument("--tet-route", default="hexconform", choices=["hexconform", "gmsh"])
     ap.add_argument("--orders", default="1,2")
     ap.add_argument("--docs", default=None, help="also copy the PNGs and CSV here (e.g. docs)")
+    ap.add_argument("--plot-only", nargs="+", metavar="CSV",
+                    help="no runs: merge these CSVs (e.g. of separate route runs) into --out and plot them")
     a = ap.parse_args()
+    if a.plot_only:
+        return plot_only(a)
     sizes = [float(s) for s in a.sizes.split(",")]
     routes = a.routes.split(",")
     orders = [int(o) for o in a.orders.split(",")]
     os.makedirs(a.out, exist_ok=True)
-    helptext = subprocess.run([a.exe, "--help"], capture_output=True, text=True).stdout
+    mesh_exe = a.mesh_exe or a.exe
+    helptext = subprocess.run([mesh_exe, "--help"], capture_output=True, text=True).stdout
     if "\n  mesh " not in helptext:
         need = [r for r in routes if r == "hexdom" or (r == "tet" and a.tet_route == "hexconform")]
         if need:
-            print(f"{a.exe} has no `mesh` subcommand (the mesher is not built in): routes {need} cannot run;"
+            print(f"{mesh_exe} has no `mesh` subcommand (the mesher is not built in): routes {need} cannot run;"
                   " use --routes tet --tet-route gmsh for the tet meshes alone", file=sys.stderr)
             routes = [r for r in routes if r not in need]
             if not routes:
@@ -285,11 +318,11 @@ def main():
             log = os.path.join(a.out, tag + "_mesh.log")
             try:
                 if route == "hexdom":
-                    mw = mesh_hexconform(a.exe, a.stl, size, mesh, None, log)
+                    mw = mesh_hexconform(mesh_exe, a.stl, size, mesh, None, log)
                 elif a.tet_route == "gmsh":
                     mw = mesh_gmsh(a.stl, size, mesh, log)
                 else:
-                    mw = mesh_hexconform(a.exe, a.stl, size, mesh, "tets", log)
+                    mw = mesh_hexconform(mesh_exe, a.stl, size, mesh, "tets", log)
             except RuntimeError as e:
                 print(f"{tag}: meshing failed: {e}", file=sys.stderr)
                 continue
