@@ -2,6 +2,7 @@
 // orientation after each writer, the STL reader on the samples and on broken inputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -166,6 +167,83 @@ TEST(MeshIo, AbaqusReaderTakesForeignDecks) {
   EXPECT_EQ(m.blocks[0].conn, (std::vector<std::int32_t>{1, 4, 2, 3, 0, 1, 2, 3}));
 }
 
+TEST(MeshIo, AbaqusRegionSetsOnElementLines) {
+  const auto p = tmp("elset_on_element.inp");
+  write_text(p,
+             "*NODE\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 0, 0, 1\n5, 1, 1, 1\n"
+             "*ELEMENT, TYPE=C3D4, ELSET=REGION_7\n1, 1, 2, 3, 4\n*element, type=c3d4\n2, 2, 5, 3, 4\n"
+             "*ELSET, ELSET=REGION_2, GENERATE\n2, 2, 1\n");
+  const Mesh m = read_mesh(p);
+  ASSERT_EQ(m.num_elements(), 2u);
+  EXPECT_EQ(m.blocks[0].region, (std::vector<std::int32_t>{7, 2}));
+}
+
+namespace {
+std::string base64(const std::string& b) {
+  static const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string o;
+  for (std::size_t i = 0; i < b.size(); i += 3) {
+    unsigned v = static_cast<unsigned char>(b[i]) << 16;
+    if (i + 1 < b.size()) v |= static_cast<unsigned char>(b[i + 1]) << 8;
+    if (i + 2 < b.size()) v |= static_cast<unsigned char>(b[i + 2]);
+    o += a[(v >> 18) & 63];
+    o += a[(v >> 12) & 63];
+    o += i + 1 < b.size() ? a[(v >> 6) & 63] : '=';
+    o += i + 2 < b.size() ? a[v & 63] : '=';
+  }
+  return o;
+}
+template <class T>
+std::string bytes_of(const std::vector<T>& v) {
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+// One tet and one pyramid as a binary .vtu: base64 inline (size and data as separate chunks, as
+// VTK writes) or raw appended (as ParaView writes).
+std::string binary_vtu(bool appended) {
+  const std::vector<double> pts = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 0, 0.5, 0.5, -1};
+  const std::vector<std::int64_t> conn = {0, 1, 2, 3, 0, 2, 4, 1, 5};  // pyramid base wound for apex below
+  const std::vector<std::int64_t> off = {4, 9};
+  const std::vector<std::uint8_t> types = {10, 14};
+  const std::vector<std::int32_t> region = {3, 8};
+  const std::vector<std::string> arrays = {bytes_of(pts), bytes_of(conn), bytes_of(off), bytes_of(types), bytes_of(region)};
+  std::string appended_data;
+  std::vector<std::string> body;
+  for (const auto& a : arrays) {
+    const std::uint32_t n = static_cast<std::uint32_t>(a.size());
+    const std::string head(reinterpret_cast<const char*>(&n), 4);
+    if (appended) {
+      body.push_back(fmt::format("format=\"appended\" offset=\"{}\"/>", appended_data.size()));
+      appended_data += head + a;
+    } else {
+      body.push_back("format=\"binary\">\n" + base64(head) + base64(a) + "\n</DataArray>");
+    }
+  }
+  std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+                  "<UnstructuredGrid>\n<Piece NumberOfPoints=\"6\" NumberOfCells=\"2\">\n<Points>\n"
+                  "<DataArray type=\"Float64\" NumberOfComponents=\"3\" " + body[0] + "\n</Points>\n<Cells>\n"
+                  "<DataArray type=\"Int64\" Name=\"connectivity\" " + body[1] + "\n"
+                  "<DataArray type=\"Int64\" Name=\"offsets\" " + body[2] + "\n"
+                  "<DataArray type=\"UInt8\" Name=\"types\" " + body[3] + "\n</Cells>\n<CellData>\n"
+                  "<DataArray type=\"Int32\" Name=\"region\" " + body[4] + "\n</CellData>\n</Piece>\n</UnstructuredGrid>\n";
+  if (appended) s += "<AppendedData encoding=\"raw\">\n_" + appended_data + "\n</AppendedData>\n";
+  return s + "</VTKFile>\n";
+}
+}  // namespace
+
+TEST(MeshIo, BinaryAndAppendedVtuAreRead) {
+  for (bool appended : {false, true}) {
+    const Mesh m = read_mesh_from_memory(binary_vtu(appended), MeshFormat::Vtu, "binary.vtu");
+    ASSERT_EQ(m.nodes.size(), 6u);
+    ASSERT_EQ(m.blocks.size(), 2u);
+    EXPECT_EQ(m.blocks[0].type, ElemType::Tet4);
+    EXPECT_EQ(m.blocks[1].type, ElemType::Pyramid5);
+    EXPECT_EQ(m.blocks[1].conn, (std::vector<std::int32_t>{0, 2, 4, 1, 5}));
+    EXPECT_EQ(m.blocks[1].region, (std::vector<std::int32_t>{8}));
+    EXPECT_DOUBLE_EQ(m.nodes[5].z, -1);
+    expect_well_formed(m, appended ? "appended vtu" : "binary vtu");
+  }
+}
+
 TEST(MeshIo, Msh22IsRead) {
   const auto p = tmp("old.msh");
   write_text(p,
@@ -267,6 +345,13 @@ Surface unit_cube_surface() {
     s.triangles.push_back({f[0], f[1], f[2]});
     s.triangles.push_back({f[0], f[2], f[3]});
   }
+  return s;
+}
+// The cube with its faces split into two named solids (interleaved).
+Surface unit_cube_surface_for_solids() {
+  Surface s = unit_cube_surface();
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) s.solid.push_back((t / 2) % 2 == 0 ? 0 : 1);
+  s.solid_names = {"even faces", "odd faces"};
   return s;
 }
 }  // namespace
@@ -399,7 +484,6 @@ TEST(OutsideReaders, WriteFiles) {
   const fs::path dir = tmp("outside");
   fs::create_directories(dir);
   for (const auto& fc : kFormats) {
-    if (fc.f == MeshFormat::Medit) continue;
     const Mesh m = iotest::every_type_mesh(types_for(fc.f));
     write_mesh(dir / (std::string("every_type") + fc.ext), m);
   }
@@ -458,6 +542,16 @@ TEST(MeshIo, DamagedFilesOnlyThrowBadInput) {
       attempt(d, read);
     }
   }
+  for (bool appended : {false, true}) {
+    const std::string good = binary_vtu(appended);
+    const auto read = [&](const std::string& d) { read_mesh_from_memory(d, MeshFormat::Vtu, "damaged"); };
+    for (std::size_t cut = 0; cut < good.size(); cut += 1 + good.size() / 300) attempt(good.substr(0, cut), read);
+    for (int k = 0; k < 600; ++k) {
+      std::string d = good;
+      for (int j = 0, n = 1 + static_cast<int>(rnd() % 4); j < n; ++j) d[rnd() % d.size()] = noise[rnd() % (sizeof noise - 1)];
+      attempt(d, read);
+    }
+  }
   // STL, binary and ASCII.
   for (bool ascii : {false, true}) {
     Surface s;
@@ -476,4 +570,16 @@ TEST(MeshIo, DamagedFilesOnlyThrowBadInput) {
   }
   EXPECT_GT(refused, 1000u);
   EXPECT_GT(accepted, 10u);  // flipped digits often leave a valid file
+}
+
+TEST(StlIo, MultiSolidAsciiRoundTrip) {
+  Surface s = unit_cube_surface_for_solids();
+  const auto p = tmp("solids_rt.stl");
+  write_stl(p, s, true);
+  const Surface back = read_stl(p);
+  EXPECT_EQ(back.solid_names, s.solid_names);
+  ASSERT_EQ(back.solid.size(), s.triangles.size());
+  // Triangles come back grouped by solid, each solid's triangles in order.
+  EXPECT_EQ(std::count(back.solid.begin(), back.solid.end(), 1), 6);
+  EXPECT_TRUE(std::is_sorted(back.solid.begin(), back.solid.end()));
 }
