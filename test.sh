@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs every test through CTest.
-#   ./test.sh             the suite (under 30 minutes on 2 cores)
+#   ./test.sh             the suite (under 30 minutes on 2 cores), then 10 s of each reader's fuzzer
 #   ./test.sh --full      also the long sweeps (label "full")
 #   ./test.sh --sanitize  the suite built with AddressSanitizer + UBSan, in build-sanitize/
 set -euo pipefail
@@ -23,4 +23,10 @@ scripts/setup.sh build
 if [ "$mode" = full ]; then
   exec ctest --test-dir build --output-on-failure -j "$(nproc)"
 fi
-exec ctest --test-dir build --output-on-failure -j "$(nproc)" -LE full
+ctest --test-dir build --output-on-failure -j "$(nproc)" -LE full
+# Fuzz smoke: each reader's libFuzzer target for 10 s (longer runs: bench/fuzz.sh SECONDS).
+if command -v clang++ >/dev/null; then
+  bench/fuzz.sh "${HC_FUZZ_SECONDS:-10}"
+else
+  echo "test.sh: clang++ missing, fuzz smoke skipped (scripts/setup.sh installs it)"
+fi
