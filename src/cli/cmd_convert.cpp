@@ -21,7 +21,17 @@ struct ConvertArgs {
   std::string in, out, report;
   bool no_smooth = false, no_caps = false, no_centre = false, no_legalise = false, quiet = false;
   int threads = 0;
+  std::size_t max_elements = 0;
 };
+
+// Every template makes at least 8 elements of a cell (tets 8 or 16, prisms 8 or more, hexes 8 in
+// H0 and more in H1..H9); a pyramid is first split into 2 tets. So this is a lower bound of the
+// output: a refusal is never wrong, and it costs only the read.
+std::size_t min_converted_elements(const hc::Mesh& m) {
+  std::size_t n = 0;
+  for (const auto& b : m.blocks) n += b.size() * (hc::linear_type(b.type) == hc::ElemType::Pyramid5 ? 16 : 8);
+  return n;
+}
 
 hc::cli::Command register_convert(CLI::App& app) {
   auto args = std::make_shared<ConvertArgs>();
@@ -36,9 +46,16 @@ hc::cli::Command register_convert(CLI::App& app) {
   sub->add_flag("--no-legalise", args->no_legalise,
                 "refuse section-4 violations instead of splitting the offending elements into tets");
   sub->add_option("--threads", args->threads, "worker threads, 0 = all cores")->check(CLI::NonNegativeNumber);
+  sub->add_option("--max-elements", args->max_elements,
+                  "refuse, before converting, an input whose output would have more elements (8 per input element at least)");
   sub->add_flag("-q,--quiet", args->quiet, "no progress or statistics on stdout");
   return {sub, [args]() {
             const hc::Mesh in = hc::read_mesh(args->in);
+            if (args->max_elements > 0 && min_converted_elements(in) > args->max_elements)
+              throw hc::Error(hc::ErrorKind::BadInput,
+                              fmt::format("the conversion of {} elements makes at least {}, more than --max-elements {}",
+                                          in.num_elements(), min_converted_elements(in), args->max_elements),
+                              hc::Location{args->in}, "coarsen the input or raise --max-elements");
             hc::ConvertOptions opt;
             opt.smooth = !args->no_smooth;
             opt.suppress_caps = !args->no_caps;

@@ -5,10 +5,35 @@
 #include <string>
 #include <vector>
 
+#include <cmath>
+
+#include <fmt/format.h>
+
 #include "cli/command.h"
+#include "io/mesh_io.h"
 #include "mesher/mesh_pipeline.h"
+#include "mesher/mesh_size.h"
+#include "util/error.h"
 
 namespace {
+
+// The conformal mesh has about kElementsPerCubicSize elements per H^3 of volume (mesh_size.h);
+// checked on the input surface before any stage runs, so a refusal costs only the read.
+void refuse_if_too_large(const std::string& input, double size, std::size_t max_elements) {
+  const hc::Surface s = hc::read_stl(input);
+  const double vol = std::abs(hc::enclosed_volume(s));
+  const double H = size > 0 ? size : hc::default_mesh_size(s);
+  const double predicted = hc::kElementsPerCubicSize * vol / (H * H * H);
+  if (predicted > static_cast<double>(max_elements))
+    throw hc::Error(hc::ErrorKind::BadInput,
+                    fmt::format("about {:.0f} elements predicted at size {:.4g} (volume {:.4g}), more than "
+                                "--max-elements {}",
+                                predicted, H, vol, max_elements),
+                    hc::Location{input},
+                    fmt::format("give --size {:.3g} or larger for at most {} elements, or raise --max-elements",
+                                std::cbrt(hc::kElementsPerCubicSize * vol / static_cast<double>(max_elements)),
+                                max_elements));
+}
 
 hc::cli::Command register_mesh(CLI::App& app) {
   auto* sub = app.add_subcommand("mesh", "Mesh a closed STL surface: conformal hex-dominant mesh (hexes, prisms, tets)");
@@ -18,6 +43,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
     double size = 0, feature_angle = 60, hex_min_sj = 0.3;
     bool quiet = false, repair = false;
     int threads = 0;
+    std::size_t max_elements = 0;
   };
   auto a = std::make_shared<Args>();
   sub->add_option("input", a->input, "closed, manifold, outward-oriented STL (ASCII or binary)")->required();
@@ -44,7 +70,11 @@ hc::cli::Command register_mesh(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--threads", a->threads, "threads for the conversion (0 = all cores)")->check(CLI::NonNegativeNumber);
 
+  sub->add_option("--max-elements", a->max_elements,
+                  "refuse, before meshing, a run predicted (from the volume and --size) to give more elements");
+
   return {sub, [a]() {
+            if (a->max_elements > 0) refuse_if_too_large(a->input, a->size, a->max_elements);
             hc::PipelineOptions o;
             o.size = a->size;
             o.stop_after = hc::parse_stop_after(a->stop_after);

@@ -356,6 +356,8 @@ std::string binary_bytes(const XmlScanner& x, const DataArray& a, const Encoding
   std::size_t cpos = 0;
   for (std::size_t i = 0; i < nb; ++i) {
     const std::uint64_t want = (i + 1 == nb && last) ? last : bs;
+    // Deflate inflates at most about 1032:1: a larger claim is a lie, not worth the memory.
+    if (want > 1100 * csize[i] + 1024) bad(fmt::format("a zlib block of {} bytes claims {} bytes", csize[i], want));
     const std::size_t at = out.size();
     out.resize(at + static_cast<std::size_t>(want));
     uLongf got = static_cast<uLongf>(want);

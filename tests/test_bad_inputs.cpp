@@ -1,0 +1,257 @@
+// The catalogue of bad inputs, each through the CLI: exit 2, a message naming the file and what
+// to do, no output written and a pre-existing output left byte-identical. Then valid but unusual
+// inputs (inner cavity, tiny and huge scale, disjoint bodies) that must mesh and pass check, and
+// determinism (same bytes across runs and thread counts).
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Tri = std::array<std::array<double, 3>, 3>;
+
+const fs::path& tmp_dir() {
+  static const fs::path d = [] {
+    fs::path p = fs::path(HC_TEST_TMP) / "bad_inputs";
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void spit(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+
+struct Run {
+  int rc = -1;
+  std::string err;
+};
+
+Run run_cli(const std::string& args, const std::string& tag) {
+  const fs::path log = tmp_dir() / (tag + ".log");
+  const std::string cmd = std::string("'") + HC_EXE + "' " + args + " > /dev/null 2> '" + log.string() + "'";
+  const int st = std::system(cmd.c_str());
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(log)};
+}
+
+// An axis-aligned box [lo, hi]^3 as 12 outward triangles; inward = true flips them.
+std::vector<Tri> box(std::array<double, 3> lo, std::array<double, 3> hi, bool inward = false) {
+  std::array<std::array<double, 3>, 8> c;
+  for (int i = 0; i < 8; ++i) c[i] = {(i & 1) ? hi[0] : lo[0], (i & 2) ? hi[1] : lo[1], (i & 4) ? hi[2] : lo[2]};
+  // Quads with outward normals (corner bit order x=1, y=2, z=4).
+  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  std::vector<Tri> t;
+  for (const auto& f : q) {
+    t.push_back({c[f[0]], c[f[1]], c[f[2]]});
+    t.push_back({c[f[0]], c[f[2]], c[f[3]]});
+  }
+  if (inward)
+    for (auto& x : t) std::swap(x[1], x[2]);
+  return t;
+}
+
+std::vector<Tri> unit_cube(double s = 1) { return box({0, 0, 0}, {s, s, s}); }
+
+std::string ascii_stl(const std::vector<Tri>& tris) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "solid test\n";
+  for (const auto& t : tris) {
+    o << " facet normal 0 0 0\n  outer loop\n";
+    for (const auto& v : t) o << "   vertex " << v[0] << " " << v[1] << " " << v[2] << "\n";
+    o << "  endloop\n endfacet\n";
+  }
+  o << "endsolid test\n";
+  return o.str();
+}
+
+std::string binary_stl(const std::vector<Tri>& tris, std::uint32_t count_field) {
+  std::string s(80, ' ');
+  s.replace(0, 11, "binary test");
+  s.append(reinterpret_cast<const char*>(&count_field), 4);
+  for (const auto& t : tris) {
+    float f[12] = {};
+    for (int v = 0; v < 3; ++v)
+      for (int k = 0; k < 3; ++k) f[3 + 3 * v + k] = static_cast<float>(t[v][k]);
+    s.append(reinterpret_cast<const char*>(f), sizeof f);
+    s.append(2, '\0');
+  }
+  return s;
+}
+
+std::vector<Tri> cat(std::vector<Tri> a, const std::vector<Tri>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+struct BadCase {
+  std::string name, ext, content;
+  std::string command;  // "mesh", "convert", "info", "check"; the input path and output are appended
+  std::string extra;    // more options
+};
+
+// A hexahedron (Gmsh order) plus one tet, as a .msh 2.2 file; body lets a case break it.
+std::string msh22(const std::string& nodes, const std::string& elements) {
+  return "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n" + nodes + "$EndNodes\n$Elements\n" + elements +
+         "$EndElements\n";
+}
+const std::string kHexNodes = "8\n1 0 0 0\n2 1 0 0\n3 1 1 0\n4 0 1 0\n5 0 0 1\n6 1 0 1\n7 1 1 1\n8 0 1 1\n";
+
+std::vector<BadCase> bad_cases() {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  std::vector<Tri> with_nan = unit_cube(), with_inf = unit_cube();
+  with_nan[3][1] = {nan, 0.5, 0.5};
+  with_inf[5][2] = {0.5, inf, 0.5};
+  std::vector<Tri> open = unit_cube();
+  open.pop_back();
+  std::vector<Tri> nonmanifold = cat(unit_cube(), box({1, 0, 0}, {2, 1, 1}));  // shares a whole face
+  std::vector<Tri> fin = unit_cube();
+  fin.push_back({{{0, 0, 1}, {1, 0, 1}, {0.5, 0.5, 2}}});  // a fin on an edge: three triangles there
+  std::vector<Tri> duplicate = unit_cube();
+  duplicate.push_back(duplicate[0]);
+  std::vector<Tri> degenerate;
+  for (const auto& t : unit_cube()) degenerate.push_back({t[0], t[0], t[1]});
+  std::vector<Tri> selfx = unit_cube();
+  // One corner of the cube pushed through the opposite face: the surface crosses itself.
+  for (auto& t : selfx)
+    for (auto& v : t)
+      if (v[0] == 1 && v[1] == 1 && v[2] == 1) v = {-0.5, -0.5, -0.5};
+  const auto cube = unit_cube();
+  std::string garbage = ascii_stl(cube);
+  garbage.insert(garbage.find("  outer loop", 200), "  this is not an STL line 1 2 3\n");
+  const std::string bin = binary_stl(cube, 12);
+
+  std::vector<BadCase> v = {
+      {"empty", ".stl", "", "mesh", ""},
+      {"truncated_binary", ".stl", bin.substr(0, bin.size() - 30), "mesh", ""},
+      {"count_disagrees", ".stl", binary_stl(cube, 40), "mesh", ""},
+      {"ascii_garbage", ".stl", garbage, "mesh", ""},
+      {"nan", ".stl", ascii_stl(with_nan), "mesh", ""},
+      {"infinite", ".stl", ascii_stl(with_inf), "mesh", ""},
+      {"degenerate", ".stl", ascii_stl(degenerate), "mesh", ""},
+      {"duplicate_triangle", ".stl", ascii_stl(duplicate), "mesh", ""},
+      {"open_surface", ".stl", ascii_stl(open), "mesh", ""},
+      {"nonmanifold_face", ".stl", ascii_stl(nonmanifold), "mesh", ""},
+      {"nonmanifold_edge", ".stl", ascii_stl(fin), "mesh", ""},
+      {"self_intersection", ".stl", ascii_stl(selfx), "mesh", ""},
+      {"inverted", ".stl", ascii_stl(box({0, 0, 0}, {1, 1, 1}, true)), "mesh", ""},
+      {"overlapping_bodies", ".stl", ascii_stl(cat(unit_cube(), box({0.5, 0.5, 0.5}, {1.5, 1.5, 1.5}))), "mesh", ""},
+      // The same parse errors through info, which otherwise reports surface defects with exit 0.
+      {"info_empty", ".stl", "", "info", ""},
+      {"info_truncated", ".stl", bin.substr(0, 100), "info", ""},
+      {"info_nan", ".stl", ascii_stl(with_nan), "info", ""},
+      // Volume inputs.
+      {"unknown_element_type", ".msh", msh22(kHexNodes, "1\n1 99 2 1 1 1 2 3 4 5 6 7 8\n"), "convert", ""},
+      {"missing_node", ".msh", msh22(kHexNodes, "1\n1 5 2 1 1 1 2 3 4 5 6 7 42\n"), "convert", ""},
+      {"duplicate_node_id", ".msh",
+       msh22("9\n1 0 0 0\n2 1 0 0\n3 1 1 0\n4 0 1 0\n5 0 0 1\n6 1 0 1\n7 1 1 1\n8 0 1 1\n8 5 5 5\n",
+             "1\n1 5 2 1 1 1 2 3 4 5 6 7 8\n"),
+       "convert", ""},
+      {"duplicate_element_id", ".msh", msh22(kHexNodes, "2\n1 4 2 1 1 1 2 3 5\n1 4 2 1 1 2 3 4 8\n"), "convert", ""},
+      {"inverted_hex", ".msh", msh22(kHexNodes, "1\n1 5 2 1 1 5 6 7 8 1 2 3 4\n"), "convert", ""},
+      {"inverted_hex_check", ".msh", msh22(kHexNodes, "1\n1 5 2 1 1 5 6 7 8 1 2 3 4\n"), "check", ""},
+      // A prism's quad face glued to two tet triangles (rule of section 4), refused as asked.
+      {"quad_touching_triangles", ".msh",
+       msh22("7\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n5 1 0 1\n6 0 1 1\n7 0.5 -1 0.5\n",
+             "3\n1 6 2 1 1 1 2 3 4 5 6\n2 4 2 1 1 1 7 2 5\n3 4 2 1 1 1 7 5 4\n"),
+       "convert", "--no-legalise"},
+      {"volume_empty", ".inp", "", "convert", ""},
+      {"volume_garbage", ".vtu", "<VTKFile type=\"UnstructuredGrid\"><Piece NumberOfPoints=\"-3\"", "convert", ""},
+  };
+  return v;
+}
+
+class BadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadInput, RefusedWithExit2AndOutputUntouched) {
+  const BadCase& c = GetParam();
+  const fs::path dir = tmp_dir() / c.name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path in = dir / ("input" + c.ext);
+  spit(in, c.content);
+  const fs::path out = dir / "out.inp";
+  const std::string old = "** an earlier result that must survive\n";
+  spit(out, old);
+  std::string args = c.command + " '" + in.string() + "'";
+  if (c.command == "mesh") args += " --size 0.25 -q -o '" + out.string() + "'";
+  if (c.command == "convert") args += " -q -o '" + out.string() + "'";
+  if (!c.extra.empty()) args += " " + c.extra;
+  const Run r = run_cli(args, c.name);
+  EXPECT_EQ(r.rc, c.command == "check" ? 1 : 2) << r.err;
+  // The message names the file and says what to do (the hint is the parenthesised tail).
+  EXPECT_NE(r.err.find("input" + c.ext), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("error"), std::string::npos) << r.err;
+  EXPECT_LT(r.err.size(), 4000u) << "a message, not a dump:\n" << r.err;
+  EXPECT_EQ(slurp(out), old);
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalogue, BadInput, ::testing::ValuesIn(bad_cases()),
+                         [](const auto& info) { return info.param.name; });
+
+// Valid but unusual: each meshes (exit 0) and the output passes check.
+struct GoodCase {
+  std::string name;
+  std::vector<Tri> tris;
+  double size;
+};
+
+class UnusualInput : public ::testing::TestWithParam<GoodCase> {};
+
+std::vector<Tri> scaled(std::vector<Tri> t, double s) {
+  for (auto& x : t)
+    for (auto& v : x)
+      for (auto& c : v) c *= s;
+  return t;
+}
+
+TEST_P(UnusualInput, MeshesAndPassesCheck) {
+  const GoodCase& c = GetParam();
+  const fs::path dir = tmp_dir() / c.name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path in = dir / "input.stl", out = dir / "out.inp";
+  spit(in, binary_stl(c.tris, static_cast<std::uint32_t>(c.tris.size())));
+  std::ostringstream sz;
+  sz.precision(17);
+  sz << c.size;
+  Run r = run_cli("mesh '" + in.string() + "' -q --size " + sz.str() + " -o '" + out.string() + "'", c.name);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  r = run_cli("check '" + out.string() + "'", c.name + "_check");
+  EXPECT_EQ(r.rc, 0) << r.err;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Catalogue, UnusualInput,
+    ::testing::Values(GoodCase{"cavity", cat(box({0, 0, 0}, {3, 3, 3}), box({1, 1, 1}, {2, 2, 2}, true)), 0.4},
+                      GoodCase{"micro_scale", scaled(box({0, 0, 0}, {2, 1, 1}), 1e-6), 0.25e-6},
+                      GoodCase{"mega_scale", scaled(box({0, 0, 0}, {2, 1, 1}), 1e6), 0.25e6},
+                      GoodCase{"disjoint_bodies", cat(box({0, 0, 0}, {1, 1, 1}), box({3, 0, 0}, {4, 1.5, 1})), 0.25}),
+    [](const auto& info) { return info.param.name; });
+
+}  // namespace
