@@ -255,3 +255,48 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& info) { return info.param.name; });
 
 }  // namespace
+
+namespace {
+
+// A unit box with every face cut into an n x n grid of quads, 2 triangles each (12 n^2 triangles).
+std::vector<Tri> fine_box(int n) {
+  std::vector<Tri> t;
+  t.reserve(12u * n * n);
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side)
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          auto p = [&](int a, int b) {
+            std::array<double, 3> v{};
+            v[axis] = side;
+            v[(axis + 1) % 3] = double(a) / n;
+            v[(axis + 2) % 3] = double(b) / n;
+            return v;
+          };
+          // (axis+1, axis+2) is right-handed with axis: counter-clockwise seen from +axis.
+          Tri a{p(i, j), p(i + 1, j), p(i + 1, j + 1)}, b{p(i, j), p(i + 1, j + 1), p(i, j + 1)};
+          if (side == 0) {
+            std::swap(a[1], a[2]);
+            std::swap(b[1], b[2]);
+          }
+          t.push_back(a);
+          t.push_back(b);
+        }
+  return t;
+}
+
+// 2 million input triangles, coarse volume mesh: run by tests/scripts/robust.cmake (label full).
+TEST(BigInput, DISABLED_TwoMillionTriangles) {
+  const fs::path dir = tmp_dir() / "two_million";
+  fs::create_directories(dir);
+  const fs::path in = dir / "input.stl", out = dir / "out.inp";
+  const auto tris = fine_box(409);
+  ASSERT_GE(tris.size(), 2000000u);
+  spit(in, binary_stl(tris, static_cast<std::uint32_t>(tris.size())));
+  Run r = run_cli("mesh '" + in.string() + "' -q --size 0.1 -o '" + out.string() + "'", "two_million");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  r = run_cli("check '" + out.string() + "'", "two_million_check");
+  EXPECT_EQ(r.rc, 0) << r.err;
+}
+
+}  // namespace
