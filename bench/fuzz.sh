@@ -24,6 +24,15 @@ if [ ! -d $seeds ]; then
   # Real surfaces, cut to a few KB so the fuzzer stays fast (a truncated binary STL is a case too).
   for f in samples/*.stl; do head -c 4096 "$f" > "$seeds/stl/$(basename "$f")"; done
 fi
+# Binary and zlib-compressed .vtu (our writer writes ASCII only): meshio, when installed.
+if [ ! -f $seeds/vtu/zlib.vtu ] && python3 -c "import meshio" 2>/dev/null; then
+  python3 - "$seeds/vtu" <<'PY' || true
+import sys, meshio
+m = meshio.read(sys.argv[1] + "/plain.vtu")
+meshio.write(sys.argv[1] + "/zlib.vtu", m, binary=True, compression="zlib")
+meshio.write(sys.argv[1] + "/base64.vtu", m, binary=True, compression=None)
+PY
+fi
 mkdir -p $B/findings
 status=0
 for r in "${readers[@]}"; do

@@ -394,6 +394,12 @@ PipelineResult run_reported(const std::optional<std::filesystem::path>& input_pa
   } catch (const Error& e) {
     finish(e.kind() == ErrorKind::Validation ? "invalid" : (e.kind() == ErrorKind::BadInput ? "bad input" : "internal error"),
            e.what());
+    // The surface checks know triangles, not the file: name it, so the user knows which input is meant.
+    if (input_path && e.kind() == ErrorKind::BadInput && e.where().file.empty()) {
+      Location w = e.where();
+      w.file = input_path->string();
+      throw Error(e.kind(), e.problem(), w, e.hint());
+    }
     throw;
   } catch (const std::exception& e) {
     finish("internal error", e.what());

@@ -68,7 +68,16 @@ hc::cli::Command register_convert(CLI::App& app) {
                 std::cerr << fmt::format("convert: {:<13} {:3.0f}%\n", stage, 100 * f);
               };
             hc::ConvertReport rep;
-            const hc::Mesh out = hc::convert_mesh(in, opt, &rep);
+            hc::Mesh out;
+            try {
+              out = hc::convert_mesh(in, opt, &rep);
+            } catch (const hc::Error& e) {
+              // The input rules name elements, not the file: name it too.
+              if (e.kind() != hc::ErrorKind::BadInput || !e.where().file.empty()) throw;
+              hc::Location w = e.where();
+              w.file = args->in;
+              throw hc::Error(e.kind(), e.problem(), w, e.hint());
+            }
             nlohmann::json j = rep.to_json();
             j["input_file"] = args->in;
             j["output_file"] = args->out;
