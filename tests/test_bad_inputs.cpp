@@ -52,7 +52,7 @@ struct Run {
 
 Run run_cli(const std::string& args, const std::string& tag) {
   const fs::path log = tmp_dir() / (tag + ".log");
-  const std::string cmd = std::string("'") + HC_EXE + "' " + args + " > /dev/null 2> '" + log.string() + "'";
+  const std::string cmd = std::string("'") + HC_EXE + "' " + args + " > '" + log.string() + "' 2>&1";
   const int st = std::system(cmd.c_str());
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(log)};
 }
