@@ -45,12 +45,12 @@ std::string slurp(const fs::path& p) {
 
 void spit(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 
-struct Run {
+struct CliRun {
   int rc = -1;
   std::string err;
 };
 
-Run run_cli(const std::string& args, const std::string& tag) {
+CliRun run_cli(const std::string& args, const std::string& tag) {
   const fs::path log = tmp_dir() / (tag + ".log");
   const std::string cmd = std::string("'") + HC_EXE + "' " + args + " > '" + log.string() + "' 2>&1";
   const int st = std::system(cmd.c_str());
@@ -200,7 +200,7 @@ TEST_P(BadInput, RefusedWithExit2AndOutputUntouched) {
   if (c.command == "mesh") args += " --size 0.25 -q -o '" + out.string() + "'";
   if (c.command == "convert") args += " -q -o '" + out.string() + "'";
   if (!c.extra.empty()) args += " " + c.extra;
-  const Run r = run_cli(args, c.name);
+  const CliRun r = run_cli(args, c.name);
   EXPECT_EQ(r.rc, c.command == "check" ? 1 : 2) << r.err;
   // The message names the file and says what to do (the hint is the parenthesised tail).
   EXPECT_NE(r.err.find("input" + c.ext), std::string::npos) << r.err;
@@ -240,7 +240,7 @@ TEST_P(UnusualInput, MeshesAndPassesCheck) {
   std::ostringstream sz;
   sz.precision(17);
   sz << c.size;
-  Run r = run_cli("mesh '" + in.string() + "' -q --size " + sz.str() + " -o '" + out.string() + "'", c.name);
+  CliRun r = run_cli("mesh '" + in.string() + "' -q --size " + sz.str() + " -o '" + out.string() + "'", c.name);
   ASSERT_EQ(r.rc, 0) << r.err;
   r = run_cli("check '" + out.string() + "'", c.name + "_check");
   EXPECT_EQ(r.rc, 0) << r.err;
@@ -293,7 +293,7 @@ TEST(BigInput, DISABLED_TwoMillionTriangles) {
   const auto tris = fine_box(409);
   ASSERT_GE(tris.size(), 2000000u);
   spit(in, binary_stl(tris, static_cast<std::uint32_t>(tris.size())));
-  Run r = run_cli("mesh '" + in.string() + "' -q --size 0.1 -o '" + out.string() + "'", "two_million");
+  CliRun r = run_cli("mesh '" + in.string() + "' -q --size 0.1 -o '" + out.string() + "'", "two_million");
   ASSERT_EQ(r.rc, 0) << r.err;
   r = run_cli("check '" + out.string() + "'", "two_million_check");
   EXPECT_EQ(r.rc, 0) << r.err;

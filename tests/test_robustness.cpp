@@ -35,13 +35,13 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-struct Run {
+struct CliRun {
   int rc = -1;
   std::string err;
   double seconds = 0;
 };
 
-Run run_cli(const std::string& args, const std::string& tag) {
+CliRun run_cli(const std::string& args, const std::string& tag) {
   const fs::path log = tmp_dir() / (tag + ".log");
   const std::string cmd = std::string("'") + HC_EXE + "' " + args + " > /dev/null 2> '" + log.string() + "'";
   const auto t0 = std::chrono::steady_clock::now();
@@ -60,7 +60,7 @@ TEST(Determinism, MeshSameBytesAcrossRunsAndThreadCounts) {
   int k = 0;
   for (int threads : {1, 2, 1}) {
     const fs::path out = d / ("run" + std::to_string(k) + ".inp");
-    const Run r = run_cli("mesh " + kSample + " " + kCoarse + " -q --threads " + std::to_string(threads) + " -o '" +
+    const CliRun r = run_cli("mesh " + kSample + " " + kCoarse + " -q --threads " + std::to_string(threads) + " -o '" +
                               out.string() + "' -o '" + (d / ("run" + std::to_string(k) + ".msh")).string() + "'",
                           "det_mesh" + std::to_string(k));
     ASSERT_EQ(r.rc, 0) << r.err;
@@ -78,7 +78,7 @@ TEST(Determinism, ConvertSameBytesAcrossThreadCounts) {
   const fs::path d = tmp_dir() / "det_convert";
   fs::create_directories(d);
   const fs::path hexdom = d / "hexdom.msh";
-  Run r = run_cli("mesh " + kSample + " " + kCoarse + " -q --stop-after hexdom -o '" + hexdom.string() + "'",
+  CliRun r = run_cli("mesh " + kSample + " " + kCoarse + " -q --stop-after hexdom -o '" + hexdom.string() + "'",
                   "det_hexdom");
   ASSERT_EQ(r.rc, 0) << r.err;
   std::string first;
@@ -100,7 +100,7 @@ TEST(Limits, MeshMaxElementsRefusesBeforeMeshing) {
   const fs::path out = d / "out.inp";
   std::ofstream(out) << "old\n";
   // Size 0.01 on coupling: about 2.3 million elements predicted.
-  const Run r = run_cli("mesh " + kSample + " --size 0.01 --max-elements 50000 -o '" + out.string() + "'", "max_mesh");
+  const CliRun r = run_cli("mesh " + kSample + " --size 0.01 --max-elements 50000 -o '" + out.string() + "'", "max_mesh");
   EXPECT_EQ(r.rc, 2) << r.err;
   EXPECT_NE(r.err.find("--max-elements 50000"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("coupling.stl"), std::string::npos) << r.err;
@@ -108,7 +108,7 @@ TEST(Limits, MeshMaxElementsRefusesBeforeMeshing) {
   EXPECT_LT(r.seconds, 5.0) << "refused only after " << r.seconds << " s";
   EXPECT_EQ(slurp(out), "old\n");
   // Within the limit it runs.
-  const Run ok = run_cli("mesh " + kSample + " " + kCoarse + " -q --max-elements 50000 -o '" + out.string() + "'",
+  const CliRun ok = run_cli("mesh " + kSample + " " + kCoarse + " -q --max-elements 50000 -o '" + out.string() + "'",
                          "max_mesh_ok");
   EXPECT_EQ(ok.rc, 0) << ok.err;
 }
@@ -122,7 +122,7 @@ TEST(Limits, ConvertMaxElementsRefuses) {
                        "9 2 0 0\n10 2 1 0\n11 2 0 1\n12 2 1 1\n$EndNodes\n$Elements\n2\n"
                        "1 5 2 1 1 1 2 3 4 5 6 7 8\n2 5 2 1 1 2 9 10 3 6 11 12 7\n$EndElements\n";
   std::ofstream(out) << "old\n";
-  Run r = run_cli("convert '" + in.string() + "' -q --max-elements 15 -o '" + out.string() + "'", "max_convert");
+  CliRun r = run_cli("convert '" + in.string() + "' -q --max-elements 15 -o '" + out.string() + "'", "max_convert");
   EXPECT_EQ(r.rc, 2) << r.err;
   EXPECT_NE(r.err.find("--max-elements 15"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(out), "old\n");
