@@ -1,18 +1,46 @@
 // hexconform mesh IN.stl -o OUT.inp: the whole pipeline, STL to a checked conformal
 // hex-dominant mesh (or an intermediate stage with --stop-after).
 #include <filesystem>
+#include <memory>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include <cmath>
+
+#include <fmt/format.h>
+
 #include "cli/command.h"
+#include "io/mesh_io.h"
 #include "mesher/mesh_pipeline.h"
+#include "cli/deck_options.h"
+#include "io/abaqus_deck.h"
+#include "io/mesh_io.h"
+#include "mesher/mesh_size.h"
 #include "util/error.h"
 #ifdef HEXCONFORM_HAVE_VIEWER
 #include "viewer/view_mesh.h"
 #endif
 
 namespace {
+
+// The conformal mesh has about kElementsPerCubicSize elements per H^3 of volume (mesh_size.h);
+// checked on the input surface before any stage runs, so a refusal costs only the read.
+void refuse_if_too_large(const std::string& input, double size, std::size_t max_elements) {
+  const hc::Surface s = hc::read_stl(input);
+  const double vol = std::abs(hc::enclosed_volume(s));
+  const double H = size > 0 ? size : hc::default_mesh_size(s);
+  const double predicted = hc::kElementsPerCubicSize * vol / (H * H * H);
+  if (predicted > static_cast<double>(max_elements))
+    throw hc::Error(hc::ErrorKind::BadInput,
+                    fmt::format("about {:.0f} elements predicted at size {:.4g} (volume {:.4g}), more than "
+                                "--max-elements {}",
+                                predicted, H, vol, max_elements),
+                    hc::Location{input},
+                    fmt::format("give --size {:.3g} or larger for at most {} elements, or raise --max-elements",
+                                std::cbrt(hc::kElementsPerCubicSize * vol / static_cast<double>(max_elements)),
+                                max_elements));
+}
 
 hc::cli::Command register_mesh(CLI::App& app) {
   auto* sub = app.add_subcommand("mesh", "Mesh a closed STL surface: conformal hex-dominant mesh (hexes, prisms, tets)");
@@ -22,6 +50,8 @@ hc::cli::Command register_mesh(CLI::App& app) {
     double size = 0, feature_angle = 60, hex_min_sj = 0.3;
     bool quiet = false, repair = false, view = false;
     int threads = 0;
+    std::size_t max_elements = 0;
+    hc::cli::DeckCliOptions deck;
   };
   auto a = std::make_shared<Args>();
   sub->add_option("input", a->input, "closed, manifold, outward-oriented STL (ASCII or binary)")->required();
@@ -47,7 +77,11 @@ hc::cli::Command register_mesh(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   sub->add_option("--threads", a->threads, "threads for the conversion (0 = all cores)")->check(CLI::NonNegativeNumber);
+  a->deck.add_to(*sub, "--patch-angle");  // --feature-angle is the surface preparation's
   sub->add_flag("--view", a->view, "open the result in the viewer when meshing ends");
+
+  sub->add_option("--max-elements", a->max_elements,
+                  "refuse, before meshing, a run predicted (from the volume and --size) to give more elements");
 
   return {sub, [a]() {
 #ifdef HEXCONFORM_HAVE_VIEWER
@@ -57,6 +91,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
               throw hc::Error(hc::ErrorKind::BadInput, "this build has no viewer", {},
                               "install libglfw3-dev and rebuild, or drop --view");
 #endif
+            if (a->max_elements > 0) refuse_if_too_large(a->input, a->size, a->max_elements);
             hc::PipelineOptions o;
             o.size = a->size;
             o.stop_after = hc::parse_stop_after(a->stop_after);
@@ -69,6 +104,21 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.hex_min_scaled_jacobian = a->hex_min_sj;
             const std::vector<std::filesystem::path> outputs(a->outputs.begin(), a->outputs.end());
             const hc::PipelineResult r = hc::mesh_stl(a->input, outputs, o);
+            // .inp outputs of the final mesh become full decks: sets, surfaces, order, analysis.
+            if (o.stop_after == hc::StopAfter::Conformal) {
+              hc::FeDeckOptions d;
+              std::unique_ptr<hc::FeAnalysis> analysis;
+              a->deck.apply(d, analysis);
+              const hc::Surface stl = hc::read_stl(a->input);
+              d.surface = &stl;
+              d.heading = "hexconform 0.1.0 mesh: " + std::filesystem::path(a->input).filename().string() +
+                          ", size " + std::to_string(r.size) + ", " + a->deck.describe();
+              for (const auto& out : outputs)
+                if (hc::format_from_path(out) == hc::MeshFormat::Abaqus) {
+                  const hc::FeDeckReport rep = hc::write_fe_deck(out, r.mesh, d);
+                  if (!a->quiet) hc::print_deck_report(std::cerr, rep);
+                }
+            }
             if (!a->quiet) {
               std::cerr << "wrote";
               for (const auto& out : a->outputs) std::cerr << " " << out;
