@@ -171,7 +171,8 @@ std::vector<BadCase> bad_cases() {
              "1\n1 5 2 1 1 1 2 3 4 5 6 7 8\n"),
        "convert", ""},
       {"duplicate_element_id", ".msh", msh22(kHexNodes, "2\n1 4 2 1 1 1 2 3 5\n1 4 2 1 1 2 3 4 8\n"), "convert", ""},
-      {"inverted_hex", ".msh", msh22(kHexNodes, "1\n1 5 2 1 1 5 6 7 8 1 2 3 4\n"), "convert", ""},
+      // An inside-out element is legalised (re-oriented) by default; refused when legalisation is off.
+      {"inverted_hex", ".msh", msh22(kHexNodes, "1\n1 5 2 1 1 5 6 7 8 1 2 3 4\n"), "convert", "--no-legalise"},
       {"inverted_hex_check", ".msh", msh22(kHexNodes, "1\n1 5 2 1 1 5 6 7 8 1 2 3 4\n"), "check", ""},
       // A prism's quad face glued to two tet triangles (rule of section 4), refused as asked.
       {"quad_touching_triangles", ".msh",
@@ -204,7 +205,8 @@ TEST_P(BadInput, RefusedWithExit2AndOutputUntouched) {
   EXPECT_EQ(r.rc, c.command == "check" ? 1 : 2) << r.err;
   // The message names the file and says what to do (the hint is the parenthesised tail).
   EXPECT_NE(r.err.find("input" + c.ext), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("error"), std::string::npos) << r.err;
+  // check reports a failing mesh (exit 1) as a verdict, the others as an error message.
+  EXPECT_NE(r.err.find(c.command == "check" ? "FAILED" : "error"), std::string::npos) << r.err;
   EXPECT_LT(r.err.size(), 4000u) << "a message, not a dump:\n" << r.err;
   EXPECT_EQ(slurp(out), old);
   for (const auto& e : fs::directory_iterator(dir))

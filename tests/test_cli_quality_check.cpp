@@ -24,8 +24,10 @@ struct CliRun {
   std::string err;  // stderr
 };
 
+// One folder per test: CTest runs the tests of this file in parallel.
 fs::path tmp_dir() {
-  const fs::path d = fs::path(HC_TEST_TMP) / "cli_quality_check";
+  const fs::path d = fs::path(HC_TEST_TMP) / "cli_quality_check" /
+                     ::testing::UnitTest::GetInstance()->current_test_info()->name();
   fs::create_directories(d);
   return d;
 }
