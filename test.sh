@@ -23,10 +23,11 @@ scripts/setup.sh build
 if [ "$mode" = full ]; then
   exec ctest --test-dir build --output-on-failure -j "$(nproc)"
 fi
-ctest --test-dir build --output-on-failure -j "$(nproc)" -LE full
-# Fuzz smoke: each reader's libFuzzer target for 10 s (longer runs: bench/fuzz.sh SECONDS).
+# Fuzz smoke first: each reader's libFuzzer target for 10 s (longer runs: bench/fuzz.sh SECONDS),
+# so that CTest's summary is the last thing printed.
 if command -v clang++ >/dev/null; then
   bench/fuzz.sh "${HC_FUZZ_SECONDS:-10}"
 else
   echo "test.sh: clang++ missing, fuzz smoke skipped (scripts/setup.sh installs it)"
 fi
+exec ctest --test-dir build --output-on-failure -j "$(nproc)" -LE full
