@@ -23,25 +23,18 @@
 
 namespace fs = std::filesystem;
 
+#include "cli_test_util.h"
+
 namespace {
 
 using Tri = std::array<std::array<double, 3>, 3>;
 
 const fs::path& tmp_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::path(HC_TEST_TMP) / "bad_inputs";
-    fs::create_directories(p);
-    return p;
-  }();
+  static const fs::path d = hc::test::scratch_dir("bad_inputs");
   return d;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using hc::test::slurp;
 
 void spit(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 

@@ -17,23 +17,16 @@
 
 namespace fs = std::filesystem;
 
+#include "cli_test_util.h"
+
 namespace {
 
 const fs::path& tmp_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::path(HC_TEST_TMP) / "robustness";
-    fs::create_directories(p);
-    return p;
-  }();
+  static const fs::path d = hc::test::scratch_dir("robustness");
   return d;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using hc::test::slurp;
 
 struct CliRun {
   int rc = -1;
