@@ -56,9 +56,10 @@ void BM_Convert(benchmark::State& st) {
   opt.verify = verify;
   std::size_t out = 0;
   double secs = 0;
+  hc::ConvertReport rep;
   for (auto _ : st) {
     const std::clock_t t0 = std::clock();  // process CPU time: the ratio stays fair on a busy machine
-    const hc::Mesh r = hc::convert_mesh(m, opt);
+    const hc::Mesh r = hc::convert_mesh(m, opt, &rep);
     secs = static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC;
     out = r.num_elements();
     benchmark::DoNotOptimize(r.nodes.data());
@@ -71,6 +72,10 @@ void BM_Convert(benchmark::State& st) {
   st.counters["out_elements"] = static_cast<double>(out);
   st.counters["out_elements_per_s"] = benchmark::Counter(static_cast<double>(out), benchmark::Counter::kIsIterationInvariantRate);
   st.counters["threads"] = threads;
+  for (const auto& [name, s] : rep.seconds) st.counters["s_" + name] = s;
+  st.counters["min_sj_tet"] = rep.output.min_sj[0];
+  st.counters["min_sj_prism"] = rep.output.min_sj[2];
+  st.counters["min_sj_hex"] = rep.output.min_sj[3];
   st.SetLabel(std::string(which == 0 ? "hex block" : "hex-dominant block") + (smooth ? ", smoothing" : ", no smoothing") +
               (verify ? ", check_mesh" : ", no check"));
 }

@@ -8,6 +8,7 @@ add_library(hexconform_convert STATIC
   optimise_nodes.cpp
   template_quality.cpp
   work_mesh.cpp
+  element_measures.cpp
   split_pyramids.cpp
   assign_face_patterns.cpp
   check_input_requirements.cpp

@@ -1,5 +1,6 @@
 #include "convert/apply_templates.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -42,16 +43,28 @@ bool apply_template(const HexTemplate& t, const Cell& hex, const FaceAnalysis& f
   }
   for (std::size_t k = kTemplateInterior; k < nref; ++k)
     g[k] = first_new + static_cast<std::int32_t>(k - kTemplateInterior);
-  if (nref > kTemplateInterior) {
-    // The midpoint split (H0) of a sound hex needs no node optimisation; try without first.
+  bool placed = false;
+  if (t.class_id == 0) {
+    // The midpoint split: the centre is the mean of the corners, and the eight hexes need only
+    // positive corner Jacobians (on the shared nodes as they are), no optimisation.
+    Vec3 p[27];
+    for (int k = 0; k < kTemplateInterior; ++k) p[k] = xyz[static_cast<std::size_t>(g[k])];
+    p[kTemplateInterior] = ((corners[0] + corners[1]) + (corners[2] + corners[3]) + (corners[4] + corners[5]) +
+                            (corners[6] + corners[7])) * 0.125;
+    placed = std::all_of(t.corners.begin(), t.corners.end(), [&](const auto& k) {
+      return triple(p[k[1]] - p[k[0]], p[k[2]] - p[k[0]], p[k[3]] - p[k[0]]) > 0;
+    });
+    if (placed) new_xyz[0] = p[kTemplateInterior];
+    else if (!optimise) return false;
+  }
+  if (!placed && nref > kTemplateInterior) {
     PlaceOptions po;
-    po.optimise = optimise && t.class_id != 0;
+    po.optimise = optimise;
+    // Optimise only hexes whose mapped template falls well below the reference quality: the
+    // others are near parallelepipeds and gain little, and the sweeps cost 10-100x the mapping.
+    po.skip_fraction = 0.6;
     PlaceReport pr;
-    auto pos = place_template(t, std::span<const Vec3, 8>(corners), centre, po, &pr);
-    if (!pr.valid && optimise && !po.optimise) {
-      po.optimise = true;
-      pos = place_template(t, std::span<const Vec3, 8>(corners), centre, po, &pr);
-    }
+    const auto pos = place_template(t, std::span<const Vec3, 8>(corners), centre, po, &pr);
     if (!pr.valid) return false;
     for (std::size_t k = kTemplateInterior; k < nref; ++k) new_xyz[k - kTemplateInterior] = pos[k];
   }

@@ -7,7 +7,7 @@
 #include <fmt/ostream.h>
 #include <tbb/parallel_for.h>
 
-#include "mesh/geometry.h"
+#include "convert/element_measures.h"
 
 namespace hc {
 
@@ -26,21 +26,28 @@ MeshStats mesh_stats(const Mesh& m) {
   for (const auto& b : m.blocks) {
     const int k = kind_index(b.type);
     const ElemType lt = linear_type(b.type);
-    const auto nc = static_cast<std::size_t>(corners_per_element(b.type));
+    const auto npe = static_cast<std::size_t>(nodes_per_element(b.type));
     if (is_quadratic(b.type)) s.quadratic_elements += b.size();
     s.elements[k] += b.size();
-    // Per element in parallel, summed in element order: the same figures for any thread count.
-    std::vector<double> vol(b.size()), sj(b.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, b.size(), 4096), [&](const auto& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        const auto e = b.element(i).first(nc);
-        vol[i] = std::abs(element_volume(lt, e, m.nodes));  // inside-out input elements count too
-        sj[i] = min_scaled_jacobian(lt, e, m.nodes);
+    // Fixed chunks summed in chunk order: the same figures for any thread count.
+    constexpr std::size_t kChunk = 8192;
+    const std::size_t nch = (b.size() + kChunk - 1) / kChunk;
+    std::vector<double> vol(nch, 0.0), sj(nch, 1.0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nch, 1), [&](const auto& r) {
+      for (std::size_t ch = r.begin(); ch != r.end(); ++ch) {
+        double v = 0, q = 1;
+        for (std::size_t i = ch * kChunk, e = std::min(b.size(), i + kChunk); i < e; ++i) {
+          const std::int32_t* n = b.conn.data() + i * npe;
+          v += std::abs(conv::fast_volume(lt, n, m.nodes.data()));  // inside-out input elements count too
+          q = std::min(q, conv::fast_min_sj(lt, n, m.nodes.data()));
+        }
+        vol[ch] = v;
+        sj[ch] = q;
       }
     });
-    for (std::size_t i = 0; i < b.size(); ++i) {
-      s.volume[k] += vol[i];
-      s.min_sj[k] = std::min(s.min_sj[k], sj[i]);
+    for (std::size_t ch = 0; ch < nch; ++ch) {
+      s.volume[k] += vol[ch];
+      s.min_sj[k] = std::min(s.min_sj[k], sj[ch]);
     }
   }
   return s;

@@ -83,12 +83,15 @@ template <class Value, class Grad>
 double local_sweeps(std::vector<Vec3>& x, NodeCornersView nt, std::size_t num_terms, std::span<const char> is_free,
                     double target, double focus, int max_sweeps, const Value& value, const Grad& grad_of) {
   constexpr double kSoft = 40;  // soft-min sharpness, in quality units
+  // Every term's value, kept current: a move changes only the terms of the moved node.
+  std::vector<double> cur(num_terms);
+  for (std::size_t j = 0; j < num_terms; ++j) cur[j] = value(static_cast<std::int32_t>(j), x);
   auto global_min = [&] {
     double m = std::numeric_limits<double>::infinity();
-    for (std::size_t j = 0; j < num_terms; ++j) m = std::min(m, value(static_cast<std::int32_t>(j), x));
+    for (double v : cur) m = std::min(m, v);
     return m;
   };
-  std::vector<double> step(x.size(), 0.0), val;
+  std::vector<double> step(x.size(), 0.0), trial;
   double gmin = global_min();
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     const double bar = std::min(target, gmin + focus);
@@ -97,14 +100,13 @@ double local_sweeps(std::vector<Vec3>& x, NodeCornersView nt, std::size_t num_te
       if (!is_free[i]) continue;
       const auto b = static_cast<std::size_t>(nt.begin[i]), e = static_cast<std::size_t>(nt.begin[i + 1]);
       if (b == e) continue;
-      val.resize(e - b);
       double m = std::numeric_limits<double>::infinity();
-      for (std::size_t j = b; j < e; ++j) m = std::min(m, val[j - b] = value(nt.items[j], x));
+      for (std::size_t j = b; j < e; ++j) m = std::min(m, cur[static_cast<std::size_t>(nt.items[j])]);
       if (m >= bar) continue;
       Vec3 grad{};
       double wsum = 0;
       for (std::size_t j = b; j < e; ++j) {
-        const double w = std::exp(-kSoft * (val[j - b] - m));
+        const double w = std::exp(-kSoft * (cur[static_cast<std::size_t>(nt.items[j])] - m));
         if (w > 1e-4) grad += grad_of(nt.items[j], x, static_cast<std::int32_t>(i)) * w;
         wsum += w;
       }
@@ -114,16 +116,18 @@ double local_sweeps(std::vector<Vec3>& x, NodeCornersView nt, std::size_t num_te
       if (step[i] == 0) step[i] = 0.05 / gn;  // a first move worth about 0.05 in quality
       const Vec3 dir = grad / gn, old = x[i];
       bool ok = false;
+      trial.resize(e - b);
       for (int t = 0; t < 6 && !ok; ++t) {
         x[i] = old + dir * step[i];
         double nm = std::numeric_limits<double>::infinity();
-        for (std::size_t j = b; j < e && nm > m; ++j) nm = std::min(nm, value(nt.items[j], x));
-        if (nm > m + 1e-12) ok = true;
+        for (std::size_t j = b; j < e && nm > m; ++j) nm = std::min(nm, trial[j - b] = value(nt.items[j], x));
+        if (nm > m + 1e-12) ok = true;  // then every trial value was computed
         else step[i] *= 0.5;
       }
       if (ok) {
         moved = true;
         step[i] *= 1.5;
+        for (std::size_t j = b; j < e; ++j) cur[static_cast<std::size_t>(nt.items[j])] = trial[j - b];
       } else {
         x[i] = old;
       }

@@ -23,28 +23,29 @@ TriKey tri_key(std::int32_t a, std::int32_t b, std::int32_t c);
 
 class SharedNodes {
  public:
-  // Keys may repeat. Ids: edges first (from `base`), then quads, then triangles.
+  // Keys may repeat; every id is below `base` (the corner nodes). Ids: edges first (from `base`),
+  // then quads, then triangles, each in sorted key order.
   void build(std::vector<std::uint64_t> edges, std::vector<QuadKey> quads, std::vector<TriKey> tris,
              std::int32_t base);
   std::int32_t edge(std::int32_t a, std::int32_t b) const;
   std::int32_t quad(std::int32_t a, std::int32_t b, std::int32_t c, std::int32_t d) const;
   std::int32_t tri(std::int32_t a, std::int32_t b, std::int32_t c) const;
-  std::size_t size() const { return edges_.size() + quads_.size() + tris_.size(); }
+  std::size_t size() const { return edges_b_.keys.size() + quads_b_.keys.size() + tris_b_.keys.size(); }
   // Appends the position of every shared node (midpoint / mean of its corners) to xyz, whose first
   // `base` entries are the corner nodes.
   void append_positions(std::vector<Vec3>& xyz) const;
 
  private:
-  // Open-addressing tables over the sorted keys (slot = key index + 1, 0 = empty): a lookup is a
-  // hash and a probe or two instead of a binary search.
-  struct Table {
-    std::vector<std::uint32_t> slots;
-    std::uint64_t mask = 0;
+  // Keys bucketed by their smallest corner id (a counting sort, then a tiny sort per bucket):
+  // the keys of corner a are [first[a], first[a+1]), and a lookup scans that short run.
+  template <class K>
+  struct Buckets {
+    std::vector<K> keys;
+    std::vector<std::uint32_t> first;
   };
-  std::vector<std::uint64_t> edges_;
-  std::vector<QuadKey> quads_;
-  std::vector<TriKey> tris_;
-  Table edge_table_, quad_table_, tri_table_;
+  Buckets<std::uint64_t> edges_b_;
+  Buckets<QuadKey> quads_b_;
+  Buckets<TriKey> tris_b_;
   std::int32_t base_ = 0;
 };
 
