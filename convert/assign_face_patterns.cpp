@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <limits>
 
-#include <tbb/parallel_sort.h>
-
 #include "mesh/element_tables.h"
 
 namespace hc::conv {
@@ -86,27 +84,46 @@ FaceAnalysis assign_face_patterns(const WorkMesh& w, int /*threads*/) {
   fa.diag.assign(nf, kNoEdge);
   fa.contact.assign(nf, -1);
 
-  std::vector<FullEntry> full;
-  full.reserve(nf);
+  // Faces grouped by node set: a counting sort of the face ids on their smallest node, then each
+  // short bucket sorted by the whole key (the order of a full sort, without materialising it).
+  auto entry = [&](std::uint32_t face) {
+    std::array<std::int32_t, 4> ids;
+    const int s = cell_face(w.cells[face / 6], static_cast<int>(face % 6), ids);
+    FullEntry e;
+    if (s == 4) {
+      e.key = sorted_ids<4>(ids.data());
+    } else {
+      const auto k = sorted_ids<3>(ids.data());
+      // Padded with INT_MAX so that a triangle key never equals a quad key.
+      e.key = {k[0], k[1], k[2], std::numeric_limits<std::int32_t>::max()};
+    }
+    e.face = face;
+    return e;
+  };
+  auto smallest = [&](std::uint32_t face) {
+    const Cell& cell = w.cells[face / 6];
+    const LocalFace& lf = element_table(cell.type).faces[face % 6];
+    std::int32_t m = cell.n[lf.v[0]];
+    for (int i = 1; i < lf.size; ++i) m = std::min(m, cell.n[lf.v[i]]);
+    return static_cast<std::size_t>(m);
+  };
+  std::vector<std::uint32_t> first(w.nodes.size() + 1, 0), by_node;
   for (std::size_t c = 0; c < w.cells.size(); ++c) {
-    const Cell& cell = w.cells[c];
-    const auto& faces = element_table(cell.type).faces;
-    for (std::size_t f = 0; f < faces.size(); ++f) {
-      std::array<std::int32_t, 4> ids;
-      const int s = cell_face(cell, static_cast<int>(f), ids);
-      FullEntry e;
-      if (s == 4) {
-        e.key = sorted_ids<4>(ids.data());
-      } else {
-        const auto k = sorted_ids<3>(ids.data());
-        // Padded with INT_MAX so that a triangle key never equals a quad key.
-        e.key = {k[0], k[1], k[2], std::numeric_limits<std::int32_t>::max()};
+    const auto n = element_table(w.cells[c].type).faces.size();
+    for (std::size_t f = 0; f < n; ++f) ++first[smallest(static_cast<std::uint32_t>(c * 6 + f)) + 1];
+  }
+  for (std::size_t i = 0; i + 1 < first.size(); ++i) first[i + 1] += first[i];
+  by_node.resize(first.back());
+  {
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t c = 0; c < w.cells.size(); ++c) {
+      const auto n = element_table(w.cells[c].type).faces.size();
+      for (std::size_t f = 0; f < n; ++f) {
+        const auto face = static_cast<std::uint32_t>(c * 6 + f);
+        by_node[fill[smallest(face)]++] = face;
       }
-      e.face = static_cast<std::uint32_t>(c * 6 + f);
-      full.push_back(e);
     }
   }
-  tbb::parallel_sort(full.begin(), full.end());
 
   std::vector<std::uint32_t> unmatched;
   auto violation = [&](Rule r, std::vector<std::int32_t> cells) {
@@ -114,20 +131,26 @@ FaceAnalysis assign_face_patterns(const WorkMesh& w, int /*threads*/) {
     cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
     fa.violations.push_back({r, std::move(cells)});
   };
-  for (std::size_t i = 0; i < full.size();) {
-    std::size_t j = i + 1;
-    while (j < full.size() && full[j].key == full[i].key) ++j;
-    if (j - i == 1) {
-      unmatched.push_back(full[i].face);
-    } else if (j - i == 2) {
-      fa.across[full[i].face] = static_cast<std::int32_t>(full[i + 1].face / 6);
-      fa.across[full[i + 1].face] = static_cast<std::int32_t>(full[i].face / 6);
-    } else {
-      std::vector<std::int32_t> cells;
-      for (std::size_t k = i; k < j; ++k) cells.push_back(static_cast<std::int32_t>(full[k].face / 6));
-      violation(Rule::NonManifold, cells);
+  std::vector<FullEntry> full;
+  for (std::size_t a = 0; a + 1 < first.size(); ++a) {
+    full.clear();
+    for (std::uint32_t k = first[a]; k < first[a + 1]; ++k) full.push_back(entry(by_node[k]));
+    std::sort(full.begin(), full.end());
+    for (std::size_t i = 0; i < full.size();) {
+      std::size_t j = i + 1;
+      while (j < full.size() && full[j].key == full[i].key) ++j;
+      if (j - i == 1) {
+        unmatched.push_back(full[i].face);
+      } else if (j - i == 2) {
+        fa.across[full[i].face] = static_cast<std::int32_t>(full[i + 1].face / 6);
+        fa.across[full[i + 1].face] = static_cast<std::int32_t>(full[i].face / 6);
+      } else {
+        std::vector<std::int32_t> cells;
+        for (std::size_t k = i; k < j; ++k) cells.push_back(static_cast<std::int32_t>(full[k].face / 6));
+        violation(Rule::NonManifold, cells);
+      }
+      i = j;
     }
-    i = j;
   }
 
   // Three-node contacts among the faces without a full match.

@@ -1,5 +1,6 @@
 #include "convert/convert_mesh.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include <fmt/format.h>
@@ -22,8 +23,16 @@ namespace hc {
 
 namespace {
 
-// Drops nodes no element uses, keeping the order of the others.
-void compact_nodes(Mesh& m) {
+// Drops nodes no element uses, keeping the order of the others. Without cap suppression every
+// node the subdivision made is used, so only the working mesh's nodes (the first `base`) can be
+// unused: when all of those are, nothing needs to move.
+void compact_nodes(Mesh& m, const conv::WorkMesh& w, bool caps_removed) {
+  if (!caps_removed) {
+    std::vector<char> used(w.nodes.size(), 0);
+    for (const auto& c : w.cells)
+      for (auto v : c.nodes()) used[static_cast<std::size_t>(v)] = 1;
+    if (std::all_of(used.begin(), used.end(), [](char u) { return u != 0; })) return;
+  }
   std::vector<std::int32_t> map(m.nodes.size(), -1);
   for (const auto& b : m.blocks)
     for (auto v : b.conn) map[static_cast<std::size_t>(v)] = 0;
@@ -123,7 +132,7 @@ Mesh convert_mesh(const Mesh& input, const ConvertOptions& opt, ConvertReport* r
     rep.min_sj_before_smoothing = st.min_sj_before;
     stage("smooth", 0.9);
   }
-  compact_nodes(out);
+  compact_nodes(out, w, rep.caps_suppressed > 0);
   out.remove_empty_blocks();
   if (opt.verify) {
     verify_output(out);

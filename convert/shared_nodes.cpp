@@ -31,29 +31,21 @@ std::uint32_t lead(std::uint64_t k) { return static_cast<std::uint32_t>(k >> 32)
 template <std::size_t N>
 std::uint32_t lead(const std::array<std::int32_t, N>& k) { return static_cast<std::uint32_t>(k[0]); }
 
-// Sorted unique keys grouped by their leading id: the same order a full sort gives, in linear time
-// plus a sort of each (short) bucket.
+// Each bucket sorted and made unique, then the buckets closed up: the keys end in the order a
+// full sort gives.
 template <class K>
-void bucket_unique(std::vector<K>& keys, std::size_t num_ids, std::vector<K>& out, std::vector<std::uint32_t>& first) {
-  first.assign(num_ids + 1, 0);
-  for (const auto& k : keys) ++first[lead(k) + 1];
-  for (std::size_t i = 0; i < num_ids; ++i) first[i + 1] += first[i];
-  out.resize(keys.size());
-  {
-    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-    for (const auto& k : keys) out[fill[lead(k)]++] = k;
-  }
-  keys = {};
+void sort_buckets(std::vector<K>& keys, std::vector<std::uint32_t>& first) {
+  const std::size_t n = first.size() - 1;
   std::size_t w = 0;
-  for (std::size_t a = 0; a < num_ids; ++a) {
+  for (std::size_t a = 0; a < n; ++a) {
     const std::size_t b = first[a], e = first[a + 1];
     first[a] = static_cast<std::uint32_t>(w);
-    std::sort(out.begin() + static_cast<std::ptrdiff_t>(b), out.begin() + static_cast<std::ptrdiff_t>(e));
+    std::sort(keys.begin() + static_cast<std::ptrdiff_t>(b), keys.begin() + static_cast<std::ptrdiff_t>(e));
     for (std::size_t i = b; i < e; ++i)
-      if (i == b || !(out[i] == out[i - 1])) out[w++] = out[i];
+      if (i == b || !(keys[i] == keys[i - 1])) keys[w++] = keys[i];
   }
-  first[num_ids] = static_cast<std::uint32_t>(w);
-  out.resize(w);
+  first[n] = static_cast<std::uint32_t>(w);
+  keys.resize(w);
 }
 
 template <class K>
@@ -65,15 +57,37 @@ std::int32_t find(const std::vector<K>& keys, const std::vector<std::uint32_t>& 
   throw Error(ErrorKind::Internal, std::string("shared node missing: ") + what);
 }
 
+template <class S, class B>
+void prefix(S& side, B& b) {
+  for (std::size_t i = 0; i + 1 < b.first.size(); ++i) b.first[i + 1] += b.first[i];
+  b.keys.resize(b.first.back());
+  side.fill.assign(b.first.begin(), b.first.end() - 1);
+}
+
 }  // namespace
 
-void SharedNodes::build(std::vector<std::uint64_t> edges, std::vector<QuadKey> quads, std::vector<TriKey> tris,
-                        std::int32_t base) {
-  const auto n = static_cast<std::size_t>(base);
-  bucket_unique(edges, n, edges_b_.keys, edges_b_.first);
-  bucket_unique(quads, n, quads_b_.keys, quads_b_.first);
-  bucket_unique(tris, n, tris_b_.keys, tris_b_.first);
+void SharedNodes::start(std::int32_t base, Sink& s) {
   base_ = base;
+  const auto n = static_cast<std::size_t>(base) + 1;
+  edges_b_.first.assign(n, 0);
+  quads_b_.first.assign(n, 0);
+  tris_b_.first.assign(n, 0);
+  s.edges_ = {&edges_b_.first, {}, &edges_b_.keys};
+  s.quads_ = {&quads_b_.first, {}, &quads_b_.keys};
+  s.tris_ = {&tris_b_.first, {}, &tris_b_.keys};
+}
+
+void SharedNodes::fill(Sink& s) {
+  prefix(s.edges_, edges_b_);
+  prefix(s.quads_, quads_b_);
+  prefix(s.tris_, tris_b_);
+  s.counting_ = false;
+}
+
+void SharedNodes::finish() {
+  sort_buckets(edges_b_.keys, edges_b_.first);
+  sort_buckets(quads_b_.keys, quads_b_.first);
+  sort_buckets(tris_b_.keys, tris_b_.first);
 }
 
 std::int32_t SharedNodes::edge(std::int32_t a, std::int32_t b) const {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -23,10 +24,48 @@ TriKey tri_key(std::int32_t a, std::int32_t b, std::int32_t c);
 
 class SharedNodes {
  public:
-  // Keys may repeat; every id is below `base` (the corner nodes). Ids: edges first (from `base`),
-  // then quads, then triangles, each in sorted key order.
-  void build(std::vector<std::uint64_t> edges, std::vector<QuadKey> quads, std::vector<TriKey> tris,
-             std::int32_t base);
+  // Receives the keys, possibly repeated, whose ids are all below `base` (the corner nodes).
+  class Sink {
+   public:
+    void edge(std::int32_t a, std::int32_t b) { put(edges_, edge_key(a, b), static_cast<std::uint32_t>(std::min(a, b))); }
+    void quad(std::int32_t a, std::int32_t b, std::int32_t c, std::int32_t d) {
+      const QuadKey k = quad_key(a, b, c, d);
+      put(quads_, k, static_cast<std::uint32_t>(k[0]));
+    }
+    void tri(std::int32_t a, std::int32_t b, std::int32_t c) {
+      const TriKey k = tri_key(a, b, c);
+      put(tris_, k, static_cast<std::uint32_t>(k[0]));
+    }
+
+   private:
+    friend class SharedNodes;
+    template <class K>
+    struct Side {
+      std::vector<std::uint32_t>* first;
+      std::vector<std::uint32_t> fill;
+      std::vector<K>* keys;
+    };
+    template <class K>
+    void put(Side<K>& s, const K& k, std::uint32_t lead) {
+      if (counting_) ++(*s.first)[lead + 1];
+      else (*s.keys)[s.fill[lead]++] = k;
+    }
+    bool counting_ = true;
+    Side<std::uint64_t> edges_;
+    Side<QuadKey> quads_;
+    Side<TriKey> tris_;
+  };
+  // Calls gen(sink) twice (a counting pass, then a filling pass); the keys must be the same both
+  // times. Ids: edges first (from `base`), then quads, then triangles, each in sorted key order.
+  template <class Gen>
+  void build(std::int32_t base, Gen&& gen) {
+    Sink s;
+    start(base, s);
+    gen(s);
+    fill(s);
+    gen(s);
+    finish();
+  }
   std::int32_t edge(std::int32_t a, std::int32_t b) const;
   std::int32_t quad(std::int32_t a, std::int32_t b, std::int32_t c, std::int32_t d) const;
   std::int32_t tri(std::int32_t a, std::int32_t b, std::int32_t c) const;
@@ -36,6 +75,9 @@ class SharedNodes {
   void append_positions(std::vector<Vec3>& xyz) const;
 
  private:
+  void start(std::int32_t base, Sink& s);
+  void fill(Sink& s);
+  void finish();
   // Keys bucketed by their smallest corner id (a counting sort, then a tiny sort per bucket):
   // the keys of corner a are [first[a], first[a+1]), and a lookup scans that short run.
   template <class K>

@@ -145,36 +145,29 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
     }
   });
 
-  // Shared-node keys.
-  std::vector<std::uint64_t> edges;
-  std::vector<QuadKey> quads;
-  std::vector<TriKey> tris;
-  edges.reserve(nc * 12);
-  quads.reserve(nc * 6);
-  for (std::size_t c = 0; c < nc; ++c) {
-    const Cell& cell = w.cells[c];
-    for (const auto& e : element_table(cell.type).edges) edges.push_back(edge_key(cell.n[e[0]], cell.n[e[1]]));
-    const auto nf = static_cast<int>(element_table(cell.type).faces.size());
-    for (int f = 0; f < nf; ++f) {
-      std::array<std::int32_t, 4> q;
-      const int s = cell_face(cell, f, q);
-      const Edge d = fa.diag[FaceAnalysis::at(c, f)];
-      if (s == 4) {
-        if (cell.type == ElemType::Hex8 && d != kNoEdge) edges.push_back(edge_key(d[0], d[1]));
-        else quads.push_back(quad_key(q[0], q[1], q[2], q[3]));
-      } else if (cell.type == ElemType::Prism6 && plan[c].pattern == PrismPattern::Hex6) {
-        tris.push_back(tri_key(q[0], q[1], q[2]));
-      }
-    }
-  }
+  // Shared-node keys: every cell edge, the face point of every R quad (a T quad's is the midpoint
+  // of its diagonal), the centroid of a Hex6 prism's triangles.
   SharedNodes shared;
   const auto base = static_cast<std::int32_t>(w.nodes.size());
-  shared.build(std::move(edges), std::move(quads), std::move(tris), base);
-
-  Subdivision out;
-  Mesh& m = out.mesh;
-  m.nodes = w.nodes;
-  shared.append_positions(m.nodes);
+  shared.build(base, [&](SharedNodes::Sink& sink) {
+    for (std::size_t c = 0; c < nc; ++c) {
+      const Cell& cell = w.cells[c];
+      const ElementTable& tab = element_table(cell.type);
+      for (const auto& e : tab.edges) sink.edge(cell.n[e[0]], cell.n[e[1]]);
+      const auto nf = static_cast<int>(tab.faces.size());
+      for (int f = 0; f < nf; ++f) {
+        std::array<std::int32_t, 4> q;
+        const int s = cell_face(cell, f, q);
+        const Edge d = fa.diag[FaceAnalysis::at(c, f)];
+        if (s == 4) {
+          if (cell.type == ElemType::Hex8 && d != kNoEdge) sink.edge(d[0], d[1]);
+          else sink.quad(q[0], q[1], q[2], q[3]);
+        } else if (cell.type == ElemType::Prism6 && plan[c].pattern == PrismPattern::Hex6) {
+          sink.tri(q[0], q[1], q[2]);
+        }
+      }
+    }
+  });
 
   // Offsets (cell order), then one pass per cell writing straight into the output arrays.
   std::vector<Counts> first(nc + 1);
@@ -185,6 +178,12 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
     first[c + 1].nodes = first[c].nodes + counts[c].nodes;
   }
   const Counts total = first[nc];
+
+  Subdivision out;
+  Mesh& m = out.mesh;
+  m.nodes.reserve(w.nodes.size() + shared.size() + static_cast<std::size_t>(total.nodes));
+  m.nodes.assign(w.nodes.begin(), w.nodes.end());
+  shared.append_positions(m.nodes);
   const auto inner0 = static_cast<std::int32_t>(m.nodes.size());
   m.nodes.resize(m.nodes.size() + static_cast<std::size_t>(total.nodes));
   m.blocks.push_back({ElemType::Hex8, std::vector<std::int32_t>(static_cast<std::size_t>(total.hex) * 8), {}});

@@ -44,6 +44,15 @@ constexpr int kAdjacentFaces[6][4] = {{2, 3, 4, 5}, {2, 3, 4, 5}, {0, 1, 3, 5}, 
 
 std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const WorkMesh& w, const FaceAnalysis& fa) {
   const std::size_t nc = w.cells.size();
+  // Only templates with a core have caps; a mesh without any (all H0, H3, H9) has nothing to do.
+  std::vector<const HexTemplate*> tmpl(nc, nullptr);
+  bool any_core = false;
+  for (std::size_t c = 0; c < nc; ++c)
+    if (w.cells[c].type == ElemType::Hex8) {
+      tmpl[c] = &hex_template(hex_face_patterns(fa, c));
+      any_core = any_core || tmpl[c]->core_axis >= 0;
+    }
+  if (!any_core) return 0;
   std::array<std::size_t, 3> bsize{};
   for (int b = 0; b < 3; ++b) bsize[static_cast<std::size_t>(b)] = m.blocks[static_cast<std::size_t>(b)].size();
   const std::size_t H = bsize[0], P = bsize[1], ne = parent.size();
@@ -113,9 +122,6 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
 
   // Pairs, found before any change so that every side reads the untouched connectivity.
   std::vector<std::pair<Side, Side>> pairs;
-  std::vector<const HexTemplate*> tmpl(nc, nullptr);
-  for (std::size_t c = 0; c < nc; ++c)
-    if (w.cells[c].type == ElemType::Hex8) tmpl[c] = &hex_template(hex_face_patterns(fa, c));
   for (std::size_t c = 0; c < nc; ++c) {
     if (!tmpl[c] || tmpl[c]->core_axis < 0) continue;
     for (int f = 0; f < 6; ++f) {
