@@ -41,7 +41,7 @@ const hc::Mesh& model(int which) {
   return which == 0 ? hexes : mixed;
 }
 
-double g_convert_seconds[2] = {0, 0};
+double g_convert_seconds[2][2] = {{0, 0}, {0, 0}};  // [model][with check_mesh]
 std::size_t g_output_elements[2] = {0, 0};
 
 void BM_Convert(benchmark::State& st) {
@@ -64,13 +64,17 @@ void BM_Convert(benchmark::State& st) {
     out = r.num_elements();
     benchmark::DoNotOptimize(r.nodes.data());
   }
-  if (threads == 1 && !smooth && verify) {
-    g_convert_seconds[which] = secs;
+  if (threads == 1 && !smooth) {
+    g_convert_seconds[which][verify ? 1 : 0] = secs;
     g_output_elements[which] = out;
   }
   st.counters["in_elements"] = static_cast<double>(m.num_elements());
   st.counters["out_elements"] = static_cast<double>(out);
   st.counters["out_elements_per_s"] = benchmark::Counter(static_cast<double>(out), benchmark::Counter::kIsIterationInvariantRate);
+  // The same per CPU second (process time over all threads): on a loaded machine the one-core
+  // figure to read, since waiting for a core does not count.
+  st.counters["out_elements_per_cpu_s"] = secs > 0 ? static_cast<double>(out) / secs : 0.0;
+  st.counters["cpu_s"] = secs;
   st.counters["threads"] = threads;
   for (const auto& [name, s] : rep.seconds) st.counters["s_" + name] = s;
   st.counters["min_sj_tet"] = rep.output.min_sj[0];
@@ -142,8 +146,10 @@ void BM_TetGen(benchmark::State& st) {
   }
   st.counters["tets"] = static_cast<double>(tets);
   st.counters["tets_per_s"] = benchmark::Counter(static_cast<double>(tets), benchmark::Counter::kIsIterationInvariantRate);
-  // CPU seconds of the one-core conversion (with check_mesh) over TetGen's CPU seconds.
-  if (g_convert_seconds[which] > 0) st.counters["convert_over_tetgen_cpu"] = g_convert_seconds[which] / secs;
+  // CPU seconds of the one-core conversion (with and without the final check_mesh) over TetGen's.
+  if (g_convert_seconds[which][1] > 0) st.counters["convert_over_tetgen_cpu"] = g_convert_seconds[which][1] / secs;
+  if (g_convert_seconds[which][0] > 0) st.counters["convert_nocheck_over_tetgen_cpu"] = g_convert_seconds[which][0] / secs;
+  st.counters["tetgen_cpu_s"] = secs;
   st.SetLabel(which == 0 ? "hex block surface" : "hex-dominant block surface");
 }
 

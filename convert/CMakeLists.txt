@@ -9,6 +9,7 @@ add_library(hexconform_convert STATIC
   template_quality.cpp
   work_mesh.cpp
   element_measures.cpp
+  split_tet.cpp
   split_pyramids.cpp
   assign_face_patterns.cpp
   check_input_requirements.cpp

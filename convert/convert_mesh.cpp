@@ -116,6 +116,7 @@ Mesh convert_mesh(const Mesh& input, const ConvertOptions& opt, ConvertReport* r
   rep.tets_16 = ss.tets_16;
   rep.tets_8 = ss.tets_8;
   rep.centre_nodes_removed = ss.tets_8;
+  rep.centre_nodes_removed_constrained = ss.tets_8_constrained;
   rep.non_planar_volume_change = ss.non_planar_volume_change + w.volume_change;
   stage("subdivide", 0.7);
 

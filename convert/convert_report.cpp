@@ -92,7 +92,8 @@ nlohmann::json ConvertReport::to_json() const {
                        {"prisms_to_8_prisms_4split", prisms_split4},
                        {"prisms_to_8_prisms_fan", prisms_fan}};
   if (conflicts_resolved) j["prism_chains"]["worst_conflict_piece_sj"] = worst_conflict_sj;
-  j["tets"] = {{"to_16_with_centre", tets_16}, {"to_8_without_centre", tets_8}, {"centre_nodes_removed", centre_nodes_removed}};
+  j["tets"] = {{"to_16_with_centre", tets_16}, {"to_8_without_centre", tets_8}, {"centre_nodes_removed", centre_nodes_removed},
+               {"centre_nodes_removed_with_fanned_faces", centre_nodes_removed_constrained}};
   j["caps_suppressed"] = caps_suppressed;
   j["smoothing"] = {{"enabled", smoothed}, {"candidate_nodes", smooth_candidates}, {"moves", smooth_moves},
                     {"min_scaled_jacobian_before", min_sj_before_smoothing}};
@@ -122,7 +123,8 @@ void ConvertReport::print(std::ostream& os) const {
              chains, chain_cycles, chains_exposed, chains_tet, chains_nonconf_one, chains_nonconf_both, conflicts_resolved);
   fmt::print(os, "prisms: {} to 6 hexes, {} to 8 prisms (4-split), {} to 8 prisms (fan)\n", prisms_hex6, prisms_split4,
              prisms_fan);
-  fmt::print(os, "tets: {} to 16 (centre node), {} to 8 (centre node removed)\n", tets_16, tets_8);
+  fmt::print(os, "tets: {} to 16 (centre node), {} to 8 (centre node removed; {} of them with fanned faces)\n", tets_16,
+             tets_8, centre_nodes_removed_constrained);
   fmt::print(os, "pyramids split: {}; caps suppressed: {}; legalised: {}\n", pyramids_split, caps_suppressed, legalised.size());
   for (const auto& l : legalised) {
     std::string ids;

@@ -49,6 +49,7 @@ struct ConvertReport {
   std::size_t prisms_hex6 = 0, prisms_split4 = 0, prisms_fan = 0;
   // Tets.
   std::size_t tets_16 = 0, tets_8 = 0, centre_nodes_removed = 0;
+  std::size_t centre_nodes_removed_constrained = 0;  // of those: tets with a fanned face (2-2 flips)
   std::size_t caps_suppressed = 0;
   // Smoothing.
   bool smoothed = false;

@@ -7,6 +7,7 @@
 
 #include "convert/apply_templates.h"
 #include "convert/shared_nodes.h"
+#include "convert/split_tet.h"
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "util/error.h"
@@ -74,10 +75,46 @@ void split_triangle(const std::array<std::int32_t, 3>& v, const TriPattern& p, c
   }
 }
 
-bool tet_unconstrained(const WorkMesh& w, const FaceAnalysis& fa, const std::vector<PrismPlan>& plan, std::size_t c) {
-  for (int f = 0; f < 4; ++f)
-    if (triangle_pattern(w, fa, plan, c, f).kind != TriKind::Split4) return false;
-  return true;
+// Per face of tet c: -1 for Split4, else the local corner opposite the fan edge (split_tet.h).
+std::array<int, 4> tet_fans(const WorkMesh& w, const FaceAnalysis& fa, const std::vector<PrismPlan>& plan, std::size_t c) {
+  std::array<int, 4> fan{-1, -1, -1, -1};
+  const Cell& cell = w.cells[c];
+  for (int f = 0; f < 4; ++f) {
+    const TriPattern p = triangle_pattern(w, fa, plan, c, f);
+    if (p.kind != TriKind::Fan) continue;
+    for (int i = 0; i < 3; ++i) {
+      const int v = tables::kTetFaces[static_cast<std::size_t>(f)].v[i];
+      if (cell.n[v] != p.fan[0] && cell.n[v] != p.fan[1]) fan[static_cast<std::size_t>(f)] = v;
+    }
+  }
+  return fan;
+}
+
+// The 11 local nodes of split_tet.h, placed as the shared nodes will be (midpoints of sorted ids).
+std::array<Vec3, 11> tet_points(const WorkMesh& w, const Cell& cell) {
+  std::array<Vec3, 11> x;
+  for (int i = 0; i < 4; ++i) x[static_cast<std::size_t>(i)] = w.nodes[static_cast<std::size_t>(cell.n[i])];
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b) {
+      const auto ia = static_cast<std::size_t>(std::min(cell.n[a], cell.n[b]));
+      const auto ib = static_cast<std::size_t>(std::max(cell.n[a], cell.n[b]));
+      x[static_cast<std::size_t>(kTetMid[a][b])] = (w.nodes[ia] + w.nodes[ib]) * 0.5;
+    }
+  x[kTetCentroid] = (x[0] + x[1] + x[2] + x[3]) * 0.25;
+  return x;
+}
+
+// A centre-free split at least this good (or as good as the one with the centre) replaces it.
+constexpr double kCentreFreeFloor = 0.2;
+
+TetSplit plan_tet(const WorkMesh& w, const FaceAnalysis& fa, const std::vector<PrismPlan>& plan, std::size_t c,
+                  bool remove_centre) {
+  const auto fan = tet_fans(w, fa, plan, c);
+  const auto x = tet_points(w, w.cells[c]);
+  const TetSplit with = split_with_centre(fan, x);
+  if (!remove_centre) return with;
+  const TetSplit without = split_without_centre(fan, x, kCentreFreeFloor, with.min_sj);
+  return without.count ? without : with;
 }
 
 // Flux of x over the bilinear patch q0..q3 (outward winding): 3 x the volume it bounds with the origin.
@@ -112,7 +149,7 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
       Counts& k = counts[c];
       switch (cell.type) {
         case ElemType::Tet4:
-          if (opt.remove_centre_nodes && tet_unconstrained(w, fa, plan, c)) {
+          if (plan_tet(w, fa, plan, c, opt.remove_centre_nodes).count == 8) {
             tet8[c] = 1;
             k.tet = 8;
           } else {
@@ -202,53 +239,16 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
       Vec3* nxyz = m.nodes.data() + nn;
       const auto& n = cell.n;
       if (cell.type == ElemType::Tet4) {
-        const std::int32_t e01 = shared.edge(n[0], n[1]), e02 = shared.edge(n[0], n[2]), e03 = shared.edge(n[0], n[3]),
-                           e12 = shared.edge(n[1], n[2]), e13 = shared.edge(n[1], n[3]), e23 = shared.edge(n[2], n[3]);
-        auto put = [&](std::int32_t a, std::int32_t b, std::int32_t c2, std::int32_t d) {
-          tt[0] = a, tt[1] = b, tt[2] = c2, tt[3] = d;
-          tt += 4;
-        };
-        if (tet8[c]) {
-          put(n[0], e01, e02, e03);
-          put(e01, n[1], e12, e13);
-          put(e02, e12, n[2], e23);
-          put(e03, e13, e23, n[3]);
-          // The inner octahedron around its best diagonal: (axis pair, ring in cyclic order).
-          const std::array<std::array<std::int32_t, 6>, 3> opts{{{e01, e23, e02, e03, e13, e12},
-                                                                 {e02, e13, e01, e03, e23, e12},
-                                                                 {e03, e12, e01, e02, e23, e13}}};
-          double best_q = -2;
-          std::array<std::array<std::int32_t, 4>, 4> best_t{};
-          for (int o = 0; o < 3; ++o) {
-            const auto& a = opts[o];
-            std::array<std::array<std::int32_t, 4>, 4> ts;
-            double q = 2;
-            for (int k = 0; k < 4; ++k) {
-              ts[k] = {a[0], a[1], a[2 + k], a[2 + (k + 1) % 4]};
-              const auto& P = m.nodes;
-              if (tet_volume(P[ts[k][0]], P[ts[k][1]], P[ts[k][2]], P[ts[k][3]]) < 0) std::swap(ts[k][2], ts[k][3]);
-              q = std::min(q, min_scaled_jacobian(ElemType::Tet4, ts[k], P));
-            }
-            if (q > best_q + 1e-12) {
-              best_q = q;
-              best_t = ts;
-            }
-          }
-          for (const auto& t : best_t) put(t[0], t[1], t[2], t[3]);
-        } else {
-          const std::int32_t centre = nn;
-          nxyz[0] = (m.nodes[n[0]] + m.nodes[n[1]] + m.nodes[n[2]] + m.nodes[n[3]]) * 0.25;
-          for (int f = 0; f < 4; ++f) {
-            std::array<std::int32_t, 4> q;
-            cell_face(cell, f, q);
-            const std::array<std::int32_t, 3> v{q[0], q[1], q[2]};
-            const std::array<std::int32_t, 3> mid{shared.edge(v[0], v[1]), shared.edge(v[1], v[2]), shared.edge(v[2], v[0])};
-            split_triangle(
-                v, triangle_pattern(w, fa, plan, c, f), mid, -1,
-                [&](std::int32_t a, std::int32_t b, std::int32_t c2) { put(a, c2, b, centre); },
-                [](std::int32_t, std::int32_t, std::int32_t, std::int32_t) {});
-          }
+        const TetSplit split = plan_tet(w, fa, plan, c, opt.remove_centre_nodes);
+        std::array<std::int32_t, 11> g;
+        for (int a = 0; a < 4; ++a) {
+          g[static_cast<std::size_t>(a)] = n[a];
+          for (int b = a + 1; b < 4; ++b) g[static_cast<std::size_t>(kTetMid[a][b])] = shared.edge(n[a], n[b]);
         }
+        g[kTetCentroid] = nn;
+        if (split.count == 16) nxyz[0] = (m.nodes[n[0]] + m.nodes[n[1]] + m.nodes[n[2]] + m.nodes[n[3]]) * 0.25;
+        for (int k = 0; k < split.count; ++k)
+          for (int j = 0; j < 4; ++j) *tt++ = g[split.tets[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)]];
       } else if (cell.type == ElemType::Prism6) {
         // Three levels of the bottom triangle's pattern: bottom, mid-height, top.
         const TriPattern pat = triangle_pattern(w, fa, plan, c, 0);
@@ -330,7 +330,13 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
   // Statistics (sequential: deterministic sums).
   for (std::size_t c = 0; c < nc; ++c) {
     const Cell& cell = w.cells[c];
-    if (cell.type == ElemType::Tet4) (tet8[c] ? stats.tets_8 : stats.tets_16)++;
+    if (cell.type == ElemType::Tet4) {
+      (tet8[c] ? stats.tets_8 : stats.tets_16)++;
+      if (tet8[c]) {
+        const auto fan = tet_fans(w, fa, plan, c);
+        if (std::any_of(fan.begin(), fan.end(), [](int y) { return y >= 0; })) ++stats.tets_8_constrained;
+      }
+    }
     else if (cell.type == ElemType::Prism6) {
       const auto p = plan[c].pattern;
       (p == PrismPattern::Hex6 ? stats.prisms_hex6 : p == PrismPattern::Split4 ? stats.prisms_split4 : stats.prisms_fan)++;

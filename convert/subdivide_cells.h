@@ -1,6 +1,7 @@
 // The conversion proper: every cell of the admissible working mesh is subdivided so that all
-// faces conform: tets into 16 (centre node, each face 4-split or fanned) or 8 (no centre node,
-// when no face is constrained and centre removal is on), prisms by their chain plan, hexes by the
+// faces conform: tets into 16 (centre node, each face 4-split or fanned) or, with centre removal
+// on, into 8 without the centre node where split_tet.h finds a valid split of good quality
+// (always possible in shape when the fan centres lie on one octahedron diagonal), prisms by their chain plan, hexes by the
 // H0..H9 templates (apply_templates.h). Shared nodes come from SharedNodes; each cell's own
 // interior nodes are numbered in cell order, so the output does not depend on the thread count.
 #pragma once
@@ -32,6 +33,7 @@ struct SubdivideOptions {
 struct SubdivideStats {
   std::array<std::size_t, 10> hex_classes{};  // H0..H9
   std::size_t tets_16 = 0, tets_8 = 0;        // tets split with / without a centre node
+  std::size_t tets_8_constrained = 0;         // of tets_8: with a Fan face (matched by 2-2 flips)
   std::size_t prisms_hex6 = 0, prisms_split4 = 0, prisms_fan = 0;
   std::size_t t_faces = 0;                    // hex faces given the T pattern
   double non_planar_volume_change = 0;            // volume change from non-planar T faces (signed)

@@ -11,6 +11,7 @@
 #include "check/check_mesh.h"
 #include "convert/convert_mesh.h"
 #include "convert/convert_report.h"
+#include "convert/split_tet.h"
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
@@ -258,8 +259,108 @@ TEST(Convert, PyramidOnHexBecomesTwoFannedTets) {
   const auto c = convert_ok(m, exact());
   EXPECT_EQ(c.report.pyramids_split, 1u);
   EXPECT_EQ(c.report.template_classes[1], 1u);
-  EXPECT_EQ(c.mesh.num_elements(ElemType::Tet4), 32u);  // two fanned tets keep their centre nodes
-  EXPECT_EQ(c.report.tets_16, 2u);
+  // Each tet has one fanned face (the hex's T face): its centre node goes by a 2-2 flip, 8 tets.
+  EXPECT_EQ(c.mesh.num_elements(ElemType::Tet4), 16u);
+  EXPECT_EQ(c.report.tets_8, 2u);
+  EXPECT_EQ(c.report.tets_16, 0u);
+  EXPECT_EQ(c.report.centre_nodes_removed, 2u);
+  EXPECT_EQ(c.report.centre_nodes_removed_constrained, 2u);
+  ConvertOptions keep = exact();
+  keep.remove_centre_nodes = false;
+  const auto k = convert_ok(m, keep);
+  EXPECT_EQ(k.mesh.num_elements(ElemType::Tet4), 32u);
+  EXPECT_EQ(k.report.tets_16, 2u);
+  EXPECT_EQ(k.report.centre_nodes_removed, 0u);
+  EXPECT_EQ(k.mesh.nodes.size(), c.mesh.nodes.size() + 2u);
+  EXPECT_NEAR(volume(k.mesh), volume(c.mesh), 1e-12);
+  EXPECT_EQ(c.mesh.num_elements(ElemType::Hex8), k.mesh.num_elements(ElemType::Hex8));
+}
+
+// Every combination of face patterns of one tet (each face Split4 or fanned from any of its three
+// edges: 4^4 = 256): the split with the centre is always valid; the one without exists whenever
+// all fan edges lie on one pair of opposite edges (one octahedron diagonal: 3 x 2^4 - 2 = 46
+// combinations) and, through chained flips, for 158 in all. Every split fills the tet (volume),
+// passes check and shows exactly the requested face patterns.
+TEST(Convert, TetCentreRemovalByFlips) {
+  using namespace hc::conv;
+  for (const bool regular : {true, false}) {
+    std::array<Vec3, 11> x;
+    x[0] = {0, 0, 0};
+    x[1] = {1, 0, 0};
+    x[2] = regular ? Vec3{0.5, std::sqrt(3.0) / 2, 0} : Vec3{0.3, 0.9, 0.1};
+    x[3] = regular ? Vec3{0.5, std::sqrt(3.0) / 6, std::sqrt(2.0 / 3.0)} : Vec3{0.6, 0.2, 0.8};
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) x[static_cast<std::size_t>(kTetMid[a][b])] = (x[a] + x[b]) * 0.5;
+    x[kTetCentroid] = (x[0] + x[1] + x[2] + x[3]) * 0.25;
+    const double vol = tet_volume(x[0], x[1], x[2], x[3]);
+    int feasible = 0, on_diagonal = 0;
+    for (int code = 0; code < 256; ++code) {
+      std::array<int, 4> fan;
+      std::set<std::array<int, 3>> want;
+      auto tri = [&](int a, int b, int c) {
+        std::array<int, 3> t{a, b, c};
+        std::sort(t.begin(), t.end());
+        want.insert(t);
+      };
+      std::set<std::pair<int, int>> fan_edges;
+      for (int f = 0; f < 4; ++f) {
+        const int pick = (code >> (2 * f)) & 3;
+        const auto& v = tables::kTetFaces[static_cast<std::size_t>(f)].v;
+        fan[static_cast<std::size_t>(f)] = pick == 3 ? -1 : v[pick];
+        if (pick == 3) {
+          tri(v[0], kTetMid[v[0]][v[1]], kTetMid[v[0]][v[2]]);
+          tri(v[1], kTetMid[v[1]][v[0]], kTetMid[v[1]][v[2]]);
+          tri(v[2], kTetMid[v[2]][v[0]], kTetMid[v[2]][v[1]]);
+          tri(kTetMid[v[0]][v[1]], kTetMid[v[1]][v[2]], kTetMid[v[2]][v[0]]);
+        } else {
+          const int y = v[pick], z = v[(pick + 1) % 3], xx = v[(pick + 2) % 3], M = kTetMid[z][xx];
+          tri(M, xx, kTetMid[xx][y]);
+          tri(M, kTetMid[xx][y], y);
+          tri(M, y, kTetMid[y][z]);
+          tri(M, kTetMid[y][z], z);
+          fan_edges.insert({std::min(z, xx), std::max(z, xx)});
+        }
+      }
+      // On one diagonal: the fan edges are a subset of one opposite pair.
+      bool one_diagonal = false;
+      for (const auto& pair : {std::set<std::pair<int, int>>{{0, 1}, {2, 3}}, std::set<std::pair<int, int>>{{0, 2}, {1, 3}},
+                               std::set<std::pair<int, int>>{{0, 3}, {1, 2}}})
+        one_diagonal = one_diagonal || std::includes(pair.begin(), pair.end(), fan_edges.begin(), fan_edges.end());
+      auto verify = [&](const TetSplit& sp, const char* what) {
+        Mesh m;
+        m.nodes.assign(x.begin(), x.end());
+        for (int k = 0; k < sp.count; ++k) {
+          const auto& t = sp.tets[static_cast<std::size_t>(k)];
+          m.block(ElemType::Tet4).add({t[0], t[1], t[2], t[3]});
+        }
+        const CheckReport chk = check_mesh(m);
+        EXPECT_TRUE(chk.passed()) << what << " code " << code << ": " << format_check_report(chk);
+        EXPECT_NEAR(volume(m), vol, 1e-12) << what << " code " << code;
+        std::set<std::array<int, 3>> got;
+        for (const auto& f : boundary_faces(m)) {
+          std::array<int, 3> t{f.nodes[0], f.nodes[1], f.nodes[2]};
+          std::sort(t.begin(), t.end());
+          got.insert(t);
+        }
+        EXPECT_EQ(got, want) << what << " code " << code;
+      };
+      const TetSplit with = split_with_centre(fan, x);
+      ASSERT_EQ(with.count, 16);
+      EXPECT_GT(with.min_sj, 0.0);
+      verify(with, "with centre");
+      const TetSplit without = split_without_centre(fan, x, 0.2, with.min_sj);
+      if (one_diagonal) EXPECT_EQ(without.count, 8) << "code " << code;
+      if (one_diagonal) ++on_diagonal;
+      if (without.count == 8) {
+        ++feasible;
+        EXPECT_GE(without.min_sj, std::min(0.2, with.min_sj));
+        verify(without, "without centre");
+      }
+    }
+    EXPECT_EQ(on_diagonal, 46);
+    std::printf("  %s tet: centre-free split for %d of 256 face-pattern combinations\n", regular ? "regular" : "irregular", feasible);
+    EXPECT_EQ(feasible, 158) << (regular ? "regular" : "irregular") << " tet";
+  }
 }
 
 namespace {
@@ -291,10 +392,13 @@ TEST(Convert, ConflictingChainIsResolvedInOnePrism) {
     o.chain_edge = e;
     const auto c = convert_ok(gen::random_hexdom(o), exact());
     EXPECT_EQ(c.report.conflicts_resolved, 1u);
-    // The split prism: 2 tets (16 each) + 3 prisms (8 each, 4-split); the other two keep fans.
+    // The split prism: 2 tets + 3 prisms (8 each, 4-split); the other two keep fans. Each tet
+    // caps the chain with one fanned face, so it loses its centre node (8 tets, not 16).
     EXPECT_EQ(c.report.prisms_fan, 2u);
     EXPECT_EQ(c.report.prisms_split4, 3u);
-    EXPECT_EQ(c.report.tets_16, 2u);
+    EXPECT_EQ(c.report.tets_8, 2u);
+    EXPECT_EQ(c.report.tets_16, 0u);
+    EXPECT_EQ(c.report.centre_nodes_removed_constrained, 2u);
     EXPECT_GT(c.report.output.min_sj[0], 0.0);
   }
 }
