@@ -37,11 +37,10 @@ NodeCorners node_corners(std::span<const CornerIds> corners, std::size_t num_nod
 }
 
 namespace {
-
 const Vec3& at(std::span<const Vec3> x, std::int32_t i) { return x[static_cast<std::size_t>(i)]; }
+}  // namespace
 
-// Scaled Jacobian of a corner and its gradient with respect to the four nodes.
-double sj_and_grad(const CornerIds& c, std::span<const Vec3> x, Vec3 g[4]) {
+double corner_sj_and_grad(const CornerIds& c, std::span<const Vec3> x, Vec3 g[4]) {
   const Vec3 o = at(x, c[0]);
   const Vec3 e1 = at(x, c[1]) - o, e2 = at(x, c[2]) - o, e3 = at(x, c[3]) - o;
   const double l1 = norm(e1), l2 = norm(e2), l3 = norm(e3);
@@ -57,8 +56,6 @@ double sj_and_grad(const CornerIds& c, std::span<const Vec3> x, Vec3 g[4]) {
   g[0] = -(g[1] + g[2] + g[3]);
   return s;
 }
-
-}  // namespace
 
 double corner_sj(const CornerIds& c, std::span<const Vec3> x) {
   const Vec3 o = at(x, c[0]);
@@ -146,7 +143,7 @@ double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corn
   auto grad = [&](std::int32_t j, std::span<const Vec3> p, std::int32_t node) {
     const CornerIds& c = corners[static_cast<std::size_t>(j)];
     Vec3 g[4], r{};
-    sj_and_grad(c, p, g);
+    corner_sj_and_grad(c, p, g);
     for (int k = 0; k < 4; ++k)
       if (c[static_cast<std::size_t>(k)] == node) r += g[k];
     return r;
@@ -197,7 +194,7 @@ struct Terms {
     Vec3 r{};
     if (t.kind == TermKind::CornerSJ) {
       Vec3 g[4];
-      sj_and_grad(t.n, x, g);
+      corner_sj_and_grad(t.n, x, g);
       for (int k = 0; k < 4; ++k)
         if (t.n[static_cast<std::size_t>(k)] == node) r += g[k];
       return r;

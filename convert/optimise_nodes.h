@@ -29,6 +29,8 @@ struct NodeCornersView {
 NodeCorners node_corners(std::span<const CornerIds> corners, std::size_t num_nodes);
 
 double corner_sj(const CornerIds& c, std::span<const Vec3> x);
+// The same and its gradient with respect to each of the four nodes (g[k] for node c[k]).
+double corner_sj_and_grad(const CornerIds& c, std::span<const Vec3> x, Vec3 g[4]);
 double min_corner_sj(std::span<const CornerIds> corners, std::span<const Vec3> x);
 
 // Local sweeps: each free node whose corners fall below min(target, current global minimum +

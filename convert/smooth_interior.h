@@ -1,7 +1,13 @@
-// Guarded smoothing of the converted mesh: only nodes off the boundary move, each move is kept only
-// if it raises the minimum scaled Jacobian of the elements around the node, so no element inverts
-// and the mesh minimum never drops. Nodes whose elements are already good are left alone. The
-// sweep is sequential in node order, so the result does not depend on the thread count.
+// Guarded smoothing of the converted mesh: only interior nodes move (a node is interior when every
+// face around it is shared by two of its elements), and each move is kept only if it raises the
+// minimum scaled Jacobian of the elements around the node, so no element inverts and the mesh
+// minimum never drops. Only nodes with an incident element below `target` are touched. Each try
+// is first the mean of the incident elements' centroids (Laplacian-like), then, if that does not
+// help, a step up the gradient of the node's worst corners' scaled Jacobians.
+//
+// The candidates are coloured greedily (no two of one colour share an element), and the nodes of
+// one colour move in parallel: their moves are independent, so the result is the same for any
+// thread count.
 #pragma once
 
 #include <cstddef>
@@ -11,8 +17,12 @@
 namespace hc::conv {
 
 struct SmoothOptions {
-  int sweeps = 4;
-  double target = 0.5;  // nodes with an incident element below this scaled Jacobian are smoothed
+  int sweeps = 6;
+  // Nodes with an incident element below min(cap, max(target, mesh minimum + focus)) scaled
+  // Jacobian are smoothed: the mesh minimum is what matters. On the samples a target of 0.25
+  // reaches the same minimum as 0.5 in a third of the time; focus keeps a mesh whose minimum is
+  // already above the target improving.
+  double target = 0.25, focus = 0.2, cap = 0.5;
 };
 
 struct SmoothStats {

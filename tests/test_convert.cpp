@@ -8,9 +8,12 @@
 #include <map>
 #include <set>
 
+#include <tbb/global_control.h>
+
 #include "check/check_mesh.h"
 #include "convert/convert_mesh.h"
 #include "convert/convert_report.h"
+#include "convert/smooth_interior.h"
 #include "convert/split_tet.h"
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
@@ -503,6 +506,73 @@ TEST(Convert, SmoothingNeverLowersTheMinimumAndKeepsVolume) {
     if (r0.output.elements[k]) EXPECT_GE(r1.output.min_sj[k] + 1e-12, std::min({r0.output.min_sj[0], r0.output.min_sj[2], r0.output.min_sj[3]}));
   EXPECT_NEAR(volume(b), volume(a), 1e-9 * volume(a));
   EXPECT_GT(r1.smooth_moves, 0u);
+}
+
+// smooth_interior() itself: a 3x3x3 hex block whose 8 interior nodes are pushed towards one
+// corner (still valid) and whose boundary has a poor element too. Only the interior nodes move,
+// the minimum scaled Jacobian rises, nothing inverts, the boundary is bit-identical, and the
+// result is the same on one thread and on several.
+TEST(Convert, SmoothingMovesOnlyInteriorNodesAndRaisesTheMinimum) {
+  auto block = [] {
+    Mesh m;
+    auto id = [](int i, int j, int k) { return (k * 4 + j) * 4 + i; };
+    for (int k = 0; k <= 3; ++k)
+      for (int j = 0; j <= 3; ++j)
+        for (int i = 0; i <= 3; ++i) {
+          Vec3 p{double(i), double(j), double(k)};
+          const bool interior = i > 0 && i < 3 && j > 0 && j < 3 && k > 0 && k < 3;
+          if (interior) p = p + Vec3{-0.3, -0.25, -0.35} + Vec3{0.05 * i, 0.02 * j, -0.04 * k} * (i + j + k - 3);
+          if (i == 1 && j == 0 && k == 0) p.x = 0.35;  // a boundary node making a poor boundary hex
+          m.nodes.push_back(p);
+        }
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i)
+          m.block(ElemType::Hex8).add({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
+                                       id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
+    return m;
+  };
+  const Mesh before = block();
+  Mesh a = block(), b = block();
+  conv::SmoothStats sa, sb;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    sa = conv::smooth_interior(a);
+  }
+  {
+    tbb::global_control two(tbb::global_control::max_allowed_parallelism, 2);
+    sb = conv::smooth_interior(b);
+  }
+  EXPECT_TRUE(a.nodes == b.nodes);
+  EXPECT_EQ(sa.moves, sb.moves);
+  EXPECT_GT(sa.moves, 0u);
+  // Candidates: the interior nodes with an element below the bar (min SJ + 0.2 here); never a boundary node.
+  std::set<std::int32_t> boundary;
+  for (const auto& f : boundary_faces(before))
+    for (int k = 0; k < f.size; ++k) boundary.insert(f.nodes[k]);
+  const conv::SmoothOptions so;
+  const double bar = std::min(so.cap, std::max(so.target, sa.min_sj_before + so.focus));
+  std::set<std::int32_t> expected;
+  for (std::size_t e = 0; e < before.blocks[0].size(); ++e) {
+    const auto el = before.blocks[0].element(e);
+    if (min_scaled_jacobian(ElemType::Hex8, el, before.nodes) >= bar) continue;
+    for (auto v : el)
+      if (!boundary.count(v)) expected.insert(v);
+  }
+  EXPECT_EQ(sa.candidates, expected.size());
+  EXPECT_GE(expected.size(), 1u);
+  EXPECT_GT(sa.min_sj_after, sa.min_sj_before + 0.05);
+  EXPECT_NEAR(sa.min_sj_before, mesh_stats(before).min_sj[3], 1e-12);
+  EXPECT_NEAR(sa.min_sj_after, mesh_stats(a).min_sj[3], 1e-12);
+  std::size_t moved_interior = 0;
+  for (std::size_t v = 0; v < before.nodes.size(); ++v) {
+    if (boundary.count(static_cast<std::int32_t>(v))) EXPECT_TRUE(a.nodes[v] == before.nodes[v]) << "boundary node " << v;
+    else moved_interior += a.nodes[v] == before.nodes[v] ? 0 : 1;
+  }
+  EXPECT_GT(moved_interior, 0u);
+  EXPECT_TRUE(check_mesh(a).passed());
+  EXPECT_NEAR(volume(a), volume(before), 1e-12);
+  std::printf("  min SJ %.3f -> %.3f, %zu moves\n", sa.min_sj_before, sa.min_sj_after, sa.moves);
 }
 
 // 200 seeded cases by default; HC_RANDOM_CASES=1000 (the `full` label) runs more.
