@@ -13,6 +13,7 @@
 #include "check/check_mesh.h"
 #include "convert/convert_mesh.h"
 #include "convert/convert_report.h"
+#include "convert/hex_template.h"
 #include "convert/smooth_interior.h"
 #include "convert/split_tet.h"
 #include "mesh/element_tables.h"
@@ -412,6 +413,36 @@ TEST(Convert, ThreeSharedNodesWithTheDiagonalArePermitted) {
   const auto c = convert_ok(gen::random_hexdom(o), exact());
   EXPECT_TRUE(c.report.legalised.empty());
   EXPECT_EQ(c.report.t_faces, 2u);  // the cell's top and the upper hex's bottom
+}
+
+// A T cap can face another T cap only across a three-node contact (a fully shared quad is
+// always R on both sides): here the lower hex's T top and the upper hex's T bottom share the
+// triangle a-b-c, and the other halves meet a tet. The caps are not mirror images across one
+// face, so they must stay: suppression finds no pair and changes nothing.
+TEST(Convert, TCapsFacingAcrossAThreeNodeContactAreKept) {
+  auto o = bare(1, 1, 1);
+  o.three_share = true;
+  const Mesh m = gen::random_hexdom(o);
+  const auto on = convert_ok(m, exact());
+  ConvertOptions no_caps = exact();
+  no_caps.suppress_caps = false;
+  const auto off = convert_ok(m, no_caps);
+  EXPECT_EQ(on.report.template_classes[1], 2u);  // both hexes H1, each with its T cap on the contact
+  FacePatterns top{}, bottom{};
+  top[1] = FacePattern::Tri;
+  bottom[0] = FacePattern::Tri;
+  for (const auto& [p, f] : {std::pair{top, 1}, std::pair{bottom, 0}}) {
+    const HexTemplate& t = hex_template(p);
+    std::size_t prisms = 0, hexes = 0;
+    for (const ElemRef& r : t.cap_elements[static_cast<std::size_t>(f)])
+      (t.blocks[r.block].type == ElemType::Prism6 ? prisms : hexes)++;
+    EXPECT_EQ(prisms, 16u);  // a T cap: 16 prisms + 2 hexes
+    EXPECT_EQ(hexes, 2u);
+  }
+  EXPECT_EQ(on.report.caps_suppressed, 0u);
+  EXPECT_TRUE(on.mesh.nodes == off.mesh.nodes);
+  ASSERT_EQ(on.mesh.blocks.size(), off.mesh.blocks.size());
+  for (std::size_t b = 0; b < on.mesh.blocks.size(); ++b) EXPECT_EQ(on.mesh.blocks[b].conn, off.mesh.blocks[b].conn);
 }
 
 TEST(Convert, Fig18IsLegalisedOrRefused) {
