@@ -77,6 +77,10 @@ void BM_Convert(benchmark::State& st) {
   st.counters["cpu_s"] = secs;
   st.counters["threads"] = threads;
   for (const auto& [name, s] : rep.seconds) st.counters["s_" + name] = s;
+  if (smooth) {
+    st.counters["smooth_candidates"] = static_cast<double>(rep.smooth_candidates);
+    st.counters["smooth_moves"] = static_cast<double>(rep.smooth_moves);
+  }
   st.counters["min_sj_tet"] = rep.output.min_sj[0];
   st.counters["min_sj_prism"] = rep.output.min_sj[2];
   st.counters["min_sj_hex"] = rep.output.min_sj[3];

@@ -141,16 +141,6 @@ SmoothStats smooth_interior(Mesh& m, const SmoothOptions& opt) {
       for (std::size_t k = 0; k < inc.size(); ++k) q[inc[k]] = trial[k];
       return true;
     };
-    Vec3 target{};
-    for (auto i : inc) {
-      Vec3 cen{};
-      const int nc = corners_per_element(els[i].type);
-      for (int k = 0; k < nc; ++k) cen += m.nodes[static_cast<std::size_t>(els[i].n[k])];
-      target += cen / nc;
-    }
-    target /= static_cast<double>(inc.size());
-    for (double t : {1.0, 0.5})
-      if (accept_at(old + (target - old) * t)) return true;
     // Up the gradient of a soft minimum of the corners at v or around it that are near the
     // worst (weight exp(-40 (sj - min)); beyond 0.1 above it the weights are negligible).
     constexpr double kBand = 0.1;
@@ -180,7 +170,8 @@ SmoothStats smooth_interior(Mesh& m, const SmoothOptions& opt) {
       return false;
     }
     const Vec3 dir = grad / gn;
-    for (double h = 0.1 * len; h > 0.01 * len; h *= 0.5)
+    double h = 0.1 * len;  // then 0.05, 0.025, 0.0125 of it
+    for (int k = 0; k < 4; ++k, h *= 0.5)
       if (accept_at(old + dir * h)) return true;
     m.nodes[v] = old;
     return false;

@@ -1,9 +1,10 @@
 // Guarded smoothing of the converted mesh: only interior nodes move (a node is interior when every
 // face around it is shared by two of its elements), and each move is kept only if it raises the
 // minimum scaled Jacobian of the elements around the node, so no element inverts and the mesh
-// minimum never drops. Only nodes with an incident element below `target` are touched. Each try
-// is first the mean of the incident elements' centroids (Laplacian-like), then, if that does not
-// help, a step up the gradient of the node's worst corners' scaled Jacobians.
+// minimum never drops. Only nodes with a poor incident element are touched (see SmoothOptions).
+// Each try is a step up the gradient of a soft minimum of the node's worst corners' scaled
+// Jacobians, halved until the minimum rises (a Laplacian move, tried too at first, raised the
+// mesh minimum less on the samples for the same time).
 //
 // The candidates are coloured greedily (no two of one colour share an element), and the nodes of
 // one colour move in parallel: their moves are independent, so the result is the same for any
