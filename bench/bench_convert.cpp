@@ -3,7 +3,11 @@
 // and the ratio of conversion time to TetGen's time to tetrahedralise the same model (its boundary
 // surface, with a volume bound giving about as many tets as the conversion gives elements).
 //   build/bench_convert [--benchmark_filter=...]
-// On a shared machine read the CPU column for the one-core runs (real time includes waiting).
+// Counters: out_elements_per_s (wall clock), out_elements_per_cpu_s (process CPU time: on a
+// shared machine the one-core figure to read, since waiting for a core does not count), s_<stage>
+// (wall seconds per stage; `verify` is the final check_mesh), min_sj_<type> of the output; the
+// TetGen rows give convert_over_tetgen_cpu (one-core conversion with check_mesh over TetGen's CPU
+// time) and convert_nocheck_over_tetgen_cpu (without the final check).
 #include <benchmark/benchmark.h>
 
 #include <ctime>

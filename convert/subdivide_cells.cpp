@@ -226,7 +226,10 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
   m.blocks.push_back({ElemType::Hex8, std::vector<std::int32_t>(static_cast<std::size_t>(total.hex) * 8), {}});
   m.blocks.push_back({ElemType::Prism6, std::vector<std::int32_t>(static_cast<std::size_t>(total.prism) * 6), {}});
   m.blocks.push_back({ElemType::Tet4, std::vector<std::int32_t>(static_cast<std::size_t>(total.tet) * 4), {}});
-  out.parent.resize(static_cast<std::size_t>(total.hex + total.prism + total.tet));
+  // Cap suppression and regions need each element's cell; a mesh without either skips the array.
+  const bool need_parent =
+      w.has_regions || std::any_of(tmpl.begin(), tmpl.end(), [](const HexTemplate* t) { return t && t->core_axis >= 0; });
+  if (need_parent) out.parent.resize(static_cast<std::size_t>(total.hex + total.prism + total.tet));
 
   std::vector<char> failed(nc, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 256), [&](const auto& r) {
@@ -298,6 +301,7 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
         if (!apply_template(*tmpl[c], cell, fa, c, shared, m.nodes, nn, opt.optimise_templates, tt, tp, th, nxyz))
           failed[c] = 1;
       }
+      if (!need_parent) continue;
       const std::size_t H = static_cast<std::size_t>(total.hex), P = static_cast<std::size_t>(total.prism);
       for (std::int32_t k = 0; k < counts[c].hex; ++k) out.parent[static_cast<std::size_t>(first[c].hex + k)] = static_cast<std::uint32_t>(c);
       for (std::int32_t k = 0; k < counts[c].prism; ++k) out.parent[H + static_cast<std::size_t>(first[c].prism + k)] = static_cast<std::uint32_t>(c);

@@ -41,7 +41,9 @@ struct SubdivideStats {
 
 struct Subdivision {
   Mesh mesh;
-  std::vector<std::uint32_t> parent;  // per output element (global id): the working-mesh cell
+  // Per output element (global id): the working-mesh cell; empty when no hex has a template with
+  // caps and the input has no regions (nothing needs it then).
+  std::vector<std::uint32_t> parent;
 };
 
 Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std::vector<PrismPlan>& plan,

@@ -651,6 +651,8 @@ TEST(ConvertRandom, AdmissibleConvertInadmissibleRefused) {
       if (rep.chains_nonconf_one) ++count["  with a chain on one non-conformal face"];
       if (rep.pyramids_split) ++count["  with pyramids split"];
       if (rep.caps_suppressed) ++count["  with caps suppressed"];
+      if (rep.centre_nodes_removed_constrained) ++count["  with tet centre nodes removed at fanned faces"];
+      if (rep.tets_16) ++count["  with tet centre nodes kept"];
       std::size_t nontrivial = 0;
       for (int k = 1; k < 9; ++k) nontrivial += rep.template_classes[k];
       if (nontrivial) ++count["  with non-trivial templates"];
