@@ -164,8 +164,9 @@ void BM_TetGen(benchmark::State& st) {
 }  // namespace
 
 // Args: model (0 hex block, 1 hex-dominant), threads (1 one core, 0 all), smoothing, check_mesh.
-BENCHMARK(BM_Convert)->Args({0, 1, 0, 1})->Args({0, 1, 0, 0})->Args({0, 0, 0, 1})->Args({1, 1, 0, 1})
-    ->Args({1, 1, 0, 0})->Args({1, 0, 0, 1})->Args({1, 1, 1, 1})
+BENCHMARK(BM_Convert)->Args({0, 1, 0, 1})->Args({0, 1, 0, 0})->Args({0, 0, 0, 1})->Args({0, 0, 0, 0})
+    ->Args({1, 1, 0, 1})->Args({1, 1, 0, 0})->Args({1, 0, 0, 1})->Args({1, 0, 0, 0})->Args({1, 1, 1, 1})
+    ->Args({1, 0, 1, 1})
     ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_TetGen)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK_MAIN();

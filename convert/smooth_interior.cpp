@@ -120,6 +120,20 @@ SmoothStats smooth_interior(Mesh& m, const SmoothOptions& opt) {
     ++st.candidates;
   }
 
+  // Step scale per node: half the largest distance to the nodes of its elements (about the longest
+  // edge at the node), taken once: the moves are small against it.
+  std::vector<double> reach(cand.size(), 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cand.size(), 256), [&](const auto& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      const Vec3& p = m.nodes[static_cast<std::size_t>(cand[c])];
+      double d = 0;
+      for (auto i : incident(c))
+        for (int k = 0, nc = corners_per_element(els[i].type); k < nc; ++k)
+          d = std::max(d, norm(m.nodes[static_cast<std::size_t>(els[i].n[k])] - p));
+      reach[c] = 0.5 * d;
+    }
+  });
+
   // One node's move; touches only the node and its elements' q.
   auto try_move = [&](std::size_t c, std::vector<double>& trial) {
     const auto inc = incident(c);
@@ -145,11 +159,9 @@ SmoothStats smooth_interior(Mesh& m, const SmoothOptions& opt) {
     // worst (weight exp(-40 (sj - min)); beyond 0.1 above it the weights are negligible).
     constexpr double kBand = 0.1;
     Vec3 grad{};
-    double wsum = 0, len = 0;
+    double wsum = 0;
     for (auto i : inc) {
       const El& e = els[i];
-      for (int k = 0, nc = corners_per_element(e.type); k < nc; ++k)
-        if (e.n[k] != static_cast<std::int32_t>(v)) len = std::max(len, norm(m.nodes[static_cast<std::size_t>(e.n[k])] - old));
       if (q[i] > q0 + kBand) continue;
       for (const auto& ct : element_table(e.type).corner_triples) {
         const CornerIds ids{e.n[ct.corner], e.n[ct.nbr[0]], e.n[ct.nbr[1]], e.n[ct.nbr[2]]};
@@ -163,14 +175,13 @@ SmoothStats smooth_interior(Mesh& m, const SmoothOptions& opt) {
         wsum += w;
       }
     }
-    len *= 0.5;  // the longest edge at v is shorter than the longest distance to its elements' nodes
     const double gn = norm(grad);
     if (!(gn > 0) || !(wsum > 0)) {
       m.nodes[v] = old;
       return false;
     }
     const Vec3 dir = grad / gn;
-    double h = 0.1 * len;  // then 0.05, 0.025, 0.0125 of it
+    double h = 0.1 * reach[c];  // then 0.05, 0.025, 0.0125 of it
     for (int k = 0; k < 4; ++k, h *= 0.5)
       if (accept_at(old + dir * h)) return true;
     m.nodes[v] = old;
