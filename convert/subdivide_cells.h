@@ -1,8 +1,7 @@
 // The conversion proper: every cell of the admissible working mesh is subdivided so that all
 // faces conform: tets into 16 (centre node, each face 4-split or fanned) or, with centre removal
-// on, into 8 without the centre node where split_tet.h finds a valid split of good quality
-// (always possible in shape when the fan centres lie on one octahedron diagonal), prisms by their chain plan, hexes by the
-// H0..H9 templates (apply_templates.h). Shared nodes come from SharedNodes; each cell's own
+// on, into 8 without the centre node where split_tet.h finds a valid split of good quality,
+// prisms by their chain plan, hexes by the H0..H9 templates (apply_templates.h). Shared nodes come from SharedNodes; each cell's own
 // interior nodes are numbered in cell order, so the output does not depend on the thread count.
 #pragma once
 
