@@ -11,6 +11,7 @@
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
 #include "mesh/validate_references.h"
+#include "util/error.h"
 #include "util/parallel_chunks.h"
 
 namespace hc {
@@ -362,108 +363,165 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
     }
   }
 
-  // Faces by node set: boundary counts, non-manifold faces, orientation of interior faces.
-  const FaceGroups g = group_faces(m);
-  const std::size_t ng = g.num_groups();
-  auto group_size = [&](std::size_t i) { return g.group_begin[i + 1] - g.group_begin[i]; };
-  auto first_face = [&](std::size_t i) -> const ElementFace& { return g.faces[g.group_begin[i]]; };
-  std::vector<UFace> uf;
-  for (std::size_t i = 0; i < ng; ++i) {
-    const std::size_t n = group_size(i);
-    const ElementFace& a = first_face(i);
-    if (n == 1) {
-      (a.size == 4 ? rep.boundary_quads : rep.boundary_triangles)++;
-      if (opt.geometric) uf.push_back(make_uface(a, static_cast<std::uint32_t>(i), gid_of(a.elem), m, opt.relative_tolerance));
-    } else if (n == 2) {
-      ++rep.interior_faces;
-      const ElementFace& b = g.faces[g.group_begin[i] + 1];
-      const int s = a.size;
-      int k = 0;
-      while (k < s && b.nodes[k] != a.nodes[0]) ++k;
-      bool opposite = k < s && b.size == a.size;
-      for (int j = 1; j < s && opposite; ++j) opposite = b.nodes[(k - j + s) % s] == a.nodes[j];
-      if (!opposite) {
-        Raw r{std::min(gid_of(a.elem), gid_of(b.elem)), std::max(gid_of(a.elem), gid_of(b.elem))};
-        r.face = static_cast<std::uint32_t>(i);
-        R[rule(CheckRule::Orientation)].push_back(r);
+  // Faces by node set, in one sweep over the nodes in ascending order. Each face is filed under
+  // its smallest node as (its other three nodes sorted, element id * 8 + local face): a sorted
+  // bucket lists the groups of equal node sets in key order, and only 16 bytes per face move.
+  if (rep.elements >= (std::size_t{1} << 29))
+    throw Error(ErrorKind::BadInput, fmt::format("check: {} elements, more than the checker handles (2^29)", rep.elements));
+  struct FaceEntry {
+    std::int32_t k1, k2, k3;  // k3 = -1 for a triangle
+    std::uint32_t src;        // global element id << 3 | local face
+  };
+  auto entry_less = [](const FaceEntry& x, const FaceEntry& y) {
+    if (x.k1 != y.k1) return x.k1 < y.k1;
+    if (x.k2 != y.k2) return x.k2 < y.k2;
+    if (x.k3 != y.k3) return x.k3 < y.k3;
+    return x.src < y.src;
+  };
+  // Visits every local face as (key sorted ascending, source).
+  auto for_each_face = [&](auto&& f) {
+    std::uint32_t gid = 0;
+    for (const auto& blk : m.blocks) {
+      const auto& faces = element_table(blk.type).faces;
+      for (std::size_t i = 0, n = blk.size(); i < n; ++i, ++gid) {
+        const auto nodes = blk.element(i);
+        for (std::size_t lf = 0; lf < faces.size(); ++lf) {
+          ElementFace ef;
+          ef.size = faces[lf].size;
+          ef.nodes = {-1, -1, -1, -1};
+          for (int k = 0; k < ef.size; ++k) ef.nodes[k] = nodes[faces[lf].v[k]];
+          f(face_key(ef), gid << 3 | static_cast<std::uint32_t>(lf));
+        }
       }
-    } else {
-      std::vector<std::int64_t> ids;
-      for (std::size_t j = g.group_begin[i]; j < g.group_begin[i + 1]; ++j) ids.push_back(gid_of(g.faces[j].elem));
-      std::sort(ids.begin(), ids.end());
-      Raw r{ids[0], ids[1]};
-      r.face = static_cast<std::uint32_t>(i);
-      r.value = static_cast<double>(n);
-      R[rule(CheckRule::NonmanifoldFace)].push_back(r);
     }
-  }
-
-  // Three-node keys: a triangle face equal to three corners of a quad face, or two quads with
-  // three corners in common.
-  std::vector<std::uint32_t> touch_tri(ng, kNone);  // per quad group: a triangle group touching it
-  std::vector<std::uint8_t> touch_kind(ng, 0);      // 0 shares three nodes, 1 coplanar overlap
+  };
+  const std::size_t nn = m.nodes.size();
+  // Bucket starts: faces by smallest node, and quads' upper triples (the three largest nodes) by
+  // their smallest, the second node of the quad.
+  std::vector<std::uint32_t> fstart(nn + 1, 0), ustart(nn + 1, 0);
+  for_each_face([&](const FaceKey& k, std::uint32_t) {
+    ++fstart[static_cast<std::size_t>(k[0]) + 1];
+    if (k[3] >= 0) ++ustart[static_cast<std::size_t>(k[1]) + 1];
+  });
+  for (std::size_t i = 1; i <= nn; ++i) fstart[i] += fstart[i - 1], ustart[i] += ustart[i - 1];
+  std::vector<FaceEntry> fe(fstart[nn]);
   {
-    // Entries bucketed by the triple's smallest node (counting sort), then sorted in each
-    // bucket by (other two nodes, triangle before quad, group).
-    struct Entry {
-      std::uint64_t rest;  // second << 32 | third node
-      std::uint32_t tag;   // quad << 31 | group
-    };
-    auto tag_group = [](std::uint32_t tag) { return tag & 0x7FFFFFFFu; };
-    std::vector<std::uint32_t> start(m.nodes.size() + 1, 0);
-    std::vector<Entry> e;
-    for (int pass = 0; pass < 2; ++pass) {
-      std::vector<std::uint32_t> fill;
-      if (pass == 1) {
-        for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
-        e.resize(start.back());
-        fill.assign(start.begin(), start.end() - 1);
-      }
-      auto emit = [&](std::int32_t a, std::int32_t b, std::int32_t c, std::uint32_t tag) {
-        if (pass == 0) {
-          ++start[static_cast<std::size_t>(a) + 1];
-        } else {
-          e[fill[static_cast<std::size_t>(a)]++] = {std::uint64_t(std::uint32_t(b)) << 32 | std::uint32_t(c), tag};
-        }
-      };
-      for (std::size_t i = 0; i < ng; ++i) {
-        const FaceKey k = face_key(first_face(i));
-        const auto gi = static_cast<std::uint32_t>(i);
-        if (first_face(i).size == 3) {
-          emit(k[0], k[1], k[2], gi);
-        } else {
-          const std::uint32_t q = gi | 0x80000000u;
-          emit(k[1], k[2], k[3], q);
-          emit(k[0], k[2], k[3], q);
-          emit(k[0], k[1], k[3], q);
-          emit(k[0], k[1], k[2], q);
-        }
-      }
+    std::vector<std::uint32_t> fill(fstart.begin(), fstart.end() - 1);
+    for_each_face([&](const FaceKey& k, std::uint32_t src) {
+      fe[fill[static_cast<std::size_t>(k[0])]++] = {k[1], k[2], k[3], src};
+    });
+  }
+  auto face_of = [&](std::uint32_t src) {
+    ElementFace f;
+    f.elem = m.ref(src >> 3);
+    f.local = static_cast<std::uint8_t>(src & 7);
+    const LocalFace& lf = element_table(m.type(f.elem)).faces[f.local];
+    const auto nodes = m.element(f.elem);
+    f.size = lf.size;
+    f.nodes = {-1, -1, -1, -1};
+    for (int k = 0; k < f.size; ++k) f.nodes[k] = nodes[lf.v[k]];
+    return f;
+  };
+  auto elem_of = [](std::uint32_t src) { return static_cast<std::int64_t>(src >> 3); };
+
+  // Node triples: a triangle face equal to three corners of a quad face, or two quads with three
+  // corners in common. A triple is filed under its smallest node with (other two nodes, triangle
+  // before quad, group); a quad gives three triples under its own smallest node and its upper
+  // triple under its second node, whose bucket the sweep reaches later.
+  struct Triple {
+    std::uint64_t rest;  // second << 32 | third node
+    std::uint32_t tag;   // quad << 31 | group
+  };
+  auto tag_group = [](std::uint32_t tag) { return tag & 0x7FFFFFFFu; };
+  std::vector<Triple> upper(ustart[nn]);
+  std::vector<std::uint32_t> ufill(ustart.begin(), ustart.end() - 1);
+  auto rest = [](std::int32_t b, std::int32_t c) { return std::uint64_t(std::uint32_t(b)) << 32 | std::uint32_t(c); };
+
+  std::vector<std::uint32_t> first_src;  // per group: its first element face
+  first_src.reserve(fe.size() / 2 + 16);
+  std::vector<UFace> uf;
+  std::vector<Triple> tri;
+  std::vector<std::int64_t> ids;
+  std::vector<std::uint32_t> touch_tri;  // per quad group: a triangle group touching it
+  touch_tri.reserve(fe.size() / 2 + 16);
+  for (std::size_t s = 0; s < nn; ++s) {
+    const auto lo = fe.begin() + fstart[s], hi = fe.begin() + fstart[s + 1];
+    if (hi - lo < 24) {  // insertion sort: buckets hold a dozen faces or so
+      for (auto i = lo + 1; i < hi; ++i)
+        for (auto j = i; j > lo && entry_less(*j, *(j - 1)); --j) std::swap(*j, *(j - 1));
+    } else {
+      std::sort(lo, hi, entry_less);
     }
-    for (std::size_t b = 0; b + 1 < start.size(); ++b) {
-      const auto lo = e.begin() + start[b], hi = e.begin() + start[b + 1];
-      if (hi - lo < 2) continue;
-      std::sort(lo, hi, [](const Entry& x, const Entry& y) { return x.rest != y.rest ? x.rest < y.rest : x.tag < y.tag; });
-      for (auto s = lo; s != hi;) {
-        auto t = s;
-        while (t != hi && t->rest == s->rest) ++t;
-        const bool has_tri = (s->tag >> 31) == 0;
-        for (auto i = has_tri ? s + 1 : s; i < t; ++i) {
-          const std::uint32_t gi = tag_group(i->tag);
-          if (has_tri && touch_tri[gi] == kNone) touch_tri[gi] = tag_group(s->tag);
-          for (auto j = i + 1; j < t; ++j) {
-            const std::uint32_t gj = tag_group(j->tag);
-            const auto ea = gid_of(first_face(gi).elem), eb = gid_of(first_face(gj).elem);
-            Raw r{std::min(ea, eb), std::max(ea, eb)};
-            r.face = ea <= eb ? gi : gj;
-            r.face2 = ea <= eb ? gj : gi;
-            R[rule(CheckRule::QuadSharesThreeNodes)].push_back(r);
-          }
+    tri.clear();
+    tri.insert(tri.end(), upper.begin() + ustart[s], upper.begin() + ufill[s]);
+    for (auto a = lo; a != hi;) {
+      auto b = a + 1;
+      while (b != hi && b->k1 == a->k1 && b->k2 == a->k2 && b->k3 == a->k3) ++b;
+      const auto gi = static_cast<std::uint32_t>(first_src.size());
+      first_src.push_back(a->src);
+      touch_tri.push_back(kNone);
+      const std::size_t n = static_cast<std::size_t>(b - a);
+      const bool quad = a->k3 >= 0;
+      if (n == 1) {
+        (quad ? rep.boundary_quads : rep.boundary_triangles)++;
+        if (opt.geometric) uf.push_back(make_uface(face_of(a->src), gi, elem_of(a->src), m, opt.relative_tolerance));
+      } else if (n == 2) {
+        ++rep.interior_faces;
+        const ElementFace fa = face_of(a->src), fb = face_of((a + 1)->src);
+        const int sz = fa.size;
+        int k = 0;
+        while (k < sz && fb.nodes[k] != fa.nodes[0]) ++k;
+        bool opposite = k < sz && fb.size == fa.size;
+        for (int j = 1; j < sz && opposite; ++j) opposite = fb.nodes[(k - j + sz) % sz] == fa.nodes[j];
+        if (!opposite) {
+          Raw r{elem_of(a->src), elem_of((a + 1)->src)};  // sources ascending: element ids too
+          r.face = gi;
+          R[rule(CheckRule::Orientation)].push_back(r);
         }
-        s = t;
+      } else {
+        ids.clear();
+        for (auto j = a; j != b; ++j) ids.push_back(elem_of(j->src));
+        Raw r{ids[0], ids[1]};  // ascending already
+        r.face = gi;
+        r.value = static_cast<double>(n);
+        R[rule(CheckRule::NonmanifoldFace)].push_back(r);
       }
+      if (quad) {
+        const std::uint32_t q = gi | 0x80000000u;
+        upper[ufill[static_cast<std::size_t>(a->k1)]++] = {rest(a->k2, a->k3), q};
+        tri.push_back({rest(a->k2, a->k3), q});
+        tri.push_back({rest(a->k1, a->k3), q});
+        tri.push_back({rest(a->k1, a->k2), q});
+      } else {
+        tri.push_back({rest(a->k1, a->k2), gi});
+      }
+      a = b;
+    }
+    if (tri.size() < 2) continue;
+    std::sort(tri.begin(), tri.end(), [](const Triple& x, const Triple& y) { return x.rest != y.rest ? x.rest < y.rest : x.tag < y.tag; });
+    for (auto a = tri.begin(); a != tri.end();) {
+      auto t = a;
+      while (t != tri.end() && t->rest == a->rest) ++t;
+      const bool has_tri = (a->tag >> 31) == 0;
+      for (auto i = has_tri ? a + 1 : a; i < t; ++i) {
+        const std::uint32_t gi = tag_group(i->tag);
+        if (has_tri && touch_tri[gi] == kNone) touch_tri[gi] = tag_group(a->tag);
+        for (auto j = i + 1; j < t; ++j) {
+          const std::uint32_t gj = tag_group(j->tag);
+          const auto ea = elem_of(first_src[gi]), eb = elem_of(first_src[gj]);
+          Raw r{std::min(ea, eb), std::max(ea, eb)};
+          r.face = ea <= eb ? gi : gj;
+          r.face2 = ea <= eb ? gj : gi;
+          R[rule(CheckRule::QuadSharesThreeNodes)].push_back(r);
+        }
+      }
+      a = t;
     }
   }
+  const std::size_t ng = first_src.size();
+  std::vector<std::uint8_t> touch_kind(ng, 0);  // 0 shares three nodes, 1 coplanar overlap
+  fe = {};
+  upper = {};
 
   if (opt.geometric && !uf.empty()) {
     const FaceGrid grid(uf);
@@ -532,7 +590,7 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
 
   for (std::size_t i = 0; i < ng; ++i) {
     if (touch_tri[i] == kNone) continue;
-    Raw r{gid_of(first_face(i).elem), gid_of(first_face(touch_tri[i]).elem)};
+    Raw r{elem_of(first_src[i]), elem_of(first_src[touch_tri[i]])};
     r.face = static_cast<std::uint32_t>(i);
     r.face2 = touch_tri[i];
     r.kind = touch_kind[i];
@@ -584,7 +642,7 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
     return s + ")";
   };
   auto face_str = [&](std::uint32_t grp) {
-    const ElementFace& f = first_face(grp);
+    const ElementFace f = face_of(first_src[grp]);
     return fmt::format("{} face S{} {}", f.size == 4 ? "quad" : "triangle", f.local + 1, nodes_str(f));
   };
   for (int k = 0; k < kNumCheckRules; ++k) {
@@ -613,7 +671,7 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
                           ? fmt::format("{} of {} has three of its nodes in a triangle face of element {}",
                                         face_str(r.face), tname, r.other)
                           : fmt::format("{} of {} is overlapped by the coplanar triangle {} of element {}",
-                                        face_str(r.face), tname, nodes_str(first_face(r.face2)), r.other);
+                                        face_str(r.face), tname, nodes_str(face_of(first_src[r.face2])), r.other);
           break;
         case CheckRule::QuadSharesThreeNodes:
           is.detail = fmt::format("{} shares exactly three nodes with {} of element {}", face_str(r.face),
