@@ -488,7 +488,10 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
       }
       if (quad) {
         const std::uint32_t q = gi | 0x80000000u;
-        upper[ufill[static_cast<std::size_t>(a->k1)]++] = {rest(a->k2, a->k3), q};
+        if (static_cast<std::size_t>(a->k1) == s)  // a repeated node: the upper triple is filed here
+          tri.push_back({rest(a->k2, a->k3), q});
+        else
+          upper[ufill[static_cast<std::size_t>(a->k1)]++] = {rest(a->k2, a->k3), q};
         tri.push_back({rest(a->k2, a->k3), q});
         tri.push_back({rest(a->k1, a->k3), q});
         tri.push_back({rest(a->k1, a->k2), q});
