@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sys/mman.h>
+#include <cstdlib>
 
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
@@ -298,6 +300,50 @@ double coplanar_overlap(const UFace& tri, const UFace& quad, const Mesh& m) {
   return polygon_area(clip_convex(t, {a, b, c})) + polygon_area(clip_convex(t, {a, c, d}));
 }
 
+// How a face with distinct nodes winds relative to its sorted key k: for a triangle, whether it
+// reads (k0 k1 k2) or (k0 k2 k1); for a quad, which node lies opposite k0 (2 bits) and which way
+// round it goes (bit 0). Two faces on the same key are oppositely wound exactly when their codes
+// differ in bit 0 only. 7: repeated nodes, no code.
+std::uint32_t winding_code(const ElementFace& f, const FaceKey& k) {
+  for (int i = 1; i < f.size; ++i)
+    if (k[i] == k[i - 1]) return 7;
+  int p = 0;
+  while (f.nodes[p] != k[0]) ++p;
+  const int s = f.size;
+  const std::int32_t x = f.nodes[(p + 1) % s], y = f.nodes[(p + 2) % s], z = f.nodes[(p + s - 1) % s];
+  if (s == 3) return x < y ? 0u : 1u;
+  const std::uint32_t opp = y == k[1] ? 0u : y == k[2] ? 1u : 2u;
+  return opp << 1 | (x < z ? 0u : 1u);
+}
+
+// Allocator for the big scratch arrays: 2 MB aligned and marked for transparent huge pages, so
+// that first touching a few hundred MB costs a few hundred page faults instead of ~10^5.
+template <class T>
+struct HugeAlloc {
+  using value_type = T;
+  HugeAlloc() = default;
+  template <class U>
+  HugeAlloc(const HugeAlloc<U>&) {}
+  T* allocate(std::size_t n) {
+    constexpr std::size_t kHuge = std::size_t{2} << 20;
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < 4 * kHuge) return static_cast<T*>(::operator new(bytes));
+    void* p = std::aligned_alloc(kHuge, (bytes + kHuge - 1) / kHuge * kHuge);
+    if (!p) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    madvise(p, bytes, MADV_HUGEPAGE);
+#endif
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) {
+    if (n * sizeof(T) < 4 * (std::size_t{2} << 20)) ::operator delete(p);
+    else std::free(p);
+  }
+  friend bool operator==(const HugeAlloc&, const HugeAlloc&) { return true; }
+};
+template <class T>
+using BigVector = std::vector<T, HugeAlloc<T>>;
+
 struct Task {
   std::uint32_t block;
   std::size_t begin, end, global_offset;
@@ -370,8 +416,14 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
     throw Error(ErrorKind::BadInput, fmt::format("check: {} elements, more than the checker handles (2^29)", rep.elements));
   struct FaceEntry {
     std::int32_t k1, k2, k3;  // k3 = -1 for a triangle
-    std::uint32_t src;        // global element id << 3 | local face
+    std::uint32_t src;        // global element id, local face (3 bits), winding code (3 bits if room)
   };
+  // With fewer than 2^26 elements the source also carries the face's winding code, and most
+  // interior faces are seen to be oppositely wound without reading their elements again.
+  const int shift = rep.elements < (std::size_t{1} << 26) ? 6 : 3;
+  auto elem_of = [shift](std::uint32_t src) { return static_cast<std::int64_t>(src >> shift); };
+  auto local_of = [shift](std::uint32_t src) { return static_cast<std::uint8_t>((src >> (shift - 3)) & 7); };
+  auto code_of = [shift](std::uint32_t src) { return shift > 3 ? src & 7 : 7u; };
   auto entry_less = [](const FaceEntry& x, const FaceEntry& y) {
     if (x.k1 != y.k1) return x.k1 < y.k1;
     if (x.k2 != y.k2) return x.k2 < y.k2;
@@ -390,7 +442,8 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
           ef.size = faces[lf].size;
           ef.nodes = {-1, -1, -1, -1};
           for (int k = 0; k < ef.size; ++k) ef.nodes[k] = nodes[faces[lf].v[k]];
-          f(face_key(ef), gid << 3 | static_cast<std::uint32_t>(lf));
+          const FaceKey k = face_key(ef);
+          f(k, gid << shift | static_cast<std::uint32_t>(lf) << (shift - 3) | (shift > 3 ? winding_code(ef, k) : 7u));
         }
       }
     }
@@ -398,23 +451,23 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
   const std::size_t nn = m.nodes.size();
   // Bucket starts: faces by smallest node, and quads' upper triples (the three largest nodes) by
   // their smallest, the second node of the quad.
-  std::vector<std::uint32_t> fstart(nn + 1, 0), ustart(nn + 1, 0);
+  BigVector<std::uint32_t> fstart(nn + 1, 0), ustart(nn + 1, 0);
   for_each_face([&](const FaceKey& k, std::uint32_t) {
     ++fstart[static_cast<std::size_t>(k[0]) + 1];
     if (k[3] >= 0) ++ustart[static_cast<std::size_t>(k[1]) + 1];
   });
   for (std::size_t i = 1; i <= nn; ++i) fstart[i] += fstart[i - 1], ustart[i] += ustart[i - 1];
-  std::vector<FaceEntry> fe(fstart[nn]);
+  BigVector<FaceEntry> fe(fstart[nn]);
   {
-    std::vector<std::uint32_t> fill(fstart.begin(), fstart.end() - 1);
+    BigVector<std::uint32_t> fill(fstart.begin(), fstart.end() - 1);
     for_each_face([&](const FaceKey& k, std::uint32_t src) {
       fe[fill[static_cast<std::size_t>(k[0])]++] = {k[1], k[2], k[3], src};
     });
   }
   auto face_of = [&](std::uint32_t src) {
     ElementFace f;
-    f.elem = m.ref(src >> 3);
-    f.local = static_cast<std::uint8_t>(src & 7);
+    f.elem = m.ref(static_cast<std::size_t>(elem_of(src)));
+    f.local = local_of(src);
     const LocalFace& lf = element_table(m.type(f.elem)).faces[f.local];
     const auto nodes = m.element(f.elem);
     f.size = lf.size;
@@ -422,7 +475,6 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
     for (int k = 0; k < f.size; ++k) f.nodes[k] = nodes[lf.v[k]];
     return f;
   };
-  auto elem_of = [](std::uint32_t src) { return static_cast<std::int64_t>(src >> 3); };
 
   // Node triples: a triangle face equal to three corners of a quad face, or two quads with three
   // corners in common. A triple is filed under its smallest node with (other two nodes, triangle
@@ -433,16 +485,16 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
     std::uint32_t tag;   // quad << 31 | group
   };
   auto tag_group = [](std::uint32_t tag) { return tag & 0x7FFFFFFFu; };
-  std::vector<Triple> upper(ustart[nn]);
-  std::vector<std::uint32_t> ufill(ustart.begin(), ustart.end() - 1);
+  BigVector<Triple> upper(ustart[nn]);
+  BigVector<std::uint32_t> ufill(ustart.begin(), ustart.end() - 1);
   auto rest = [](std::int32_t b, std::int32_t c) { return std::uint64_t(std::uint32_t(b)) << 32 | std::uint32_t(c); };
 
-  std::vector<std::uint32_t> first_src;  // per group: its first element face
+  BigVector<std::uint32_t> first_src;  // per group: its first element face
   first_src.reserve(fe.size() / 2 + 16);
   std::vector<UFace> uf;
   std::vector<Triple> tri;
   std::vector<std::int64_t> ids;
-  std::vector<std::uint32_t> touch_tri;  // per quad group: a triangle group touching it
+  BigVector<std::uint32_t> touch_tri;  // per quad group: a triangle group touching it
   touch_tri.reserve(fe.size() / 2 + 16);
   for (std::size_t s = 0; s < nn; ++s) {
     const auto lo = fe.begin() + fstart[s], hi = fe.begin() + fstart[s + 1];
@@ -467,12 +519,16 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
         if (opt.geometric) uf.push_back(make_uface(face_of(a->src), gi, elem_of(a->src), m, opt.relative_tolerance));
       } else if (n == 2) {
         ++rep.interior_faces;
-        const ElementFace fa = face_of(a->src), fb = face_of((a + 1)->src);
-        const int sz = fa.size;
-        int k = 0;
-        while (k < sz && fb.nodes[k] != fa.nodes[0]) ++k;
-        bool opposite = k < sz && fb.size == fa.size;
-        for (int j = 1; j < sz && opposite; ++j) opposite = fb.nodes[(k - j + sz) % sz] == fa.nodes[j];
+        const std::uint32_t ca = code_of(a->src), cb = code_of((a + 1)->src);
+        bool opposite = ca != 7 && cb != 7 && (ca ^ cb) == 1;
+        if (!opposite) {  // the full test: b, read backwards from a's first node, is a
+          const ElementFace fa = face_of(a->src), fb = face_of((a + 1)->src);
+          const int sz = fa.size;
+          int k = 0;
+          while (k < sz && fb.nodes[k] != fa.nodes[0]) ++k;
+          opposite = k < sz && fb.size == fa.size;
+          for (int j = 1; j < sz && opposite; ++j) opposite = fb.nodes[(k - j + sz) % sz] == fa.nodes[j];
+        }
         if (!opposite) {
           Raw r{elem_of(a->src), elem_of((a + 1)->src)};  // sources ascending: element ids too
           r.face = gi;
