@@ -316,7 +316,7 @@ std::uint32_t winding_code(const ElementFace& f, const FaceKey& k) {
   return opp << 1 | (x < z ? 0u : 1u);
 }
 
-// Allocator for the big scratch arrays: 2 MB aligned and marked for transparent huge pages, so
+// Allocator for the big scratch arrays: 2 MB aligned, elements left uninitialised, and marked for transparent huge pages, so
 // that first touching a few hundred MB costs a few hundred page faults instead of ~10^5.
 template <class T>
 struct HugeAlloc {
@@ -338,6 +338,15 @@ struct HugeAlloc {
   void deallocate(T* p, std::size_t n) {
     if (n * sizeof(T) < 4 * (std::size_t{2} << 20)) ::operator delete(p);
     else std::free(p);
+  }
+  // Default-initialised elements: the arrays are filled right after, zeroing them first is waste.
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... A>
+  void construct(U* p, A&&... a) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
   }
   friend bool operator==(const HugeAlloc&, const HugeAlloc&) { return true; }
 };
