@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include "convert/apply_templates.h"
+#include "convert/huge_pages.h"
 #include "convert/shared_nodes.h"
 #include "convert/split_tet.h"
 #include "mesh/element_tables.h"
@@ -218,14 +219,18 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
 
   Subdivision out;
   Mesh& m = out.mesh;
-  m.nodes.reserve(w.nodes.size() + shared.size() + static_cast<std::size_t>(total.nodes));
+  reserve_huge(m.nodes, w.nodes.size() + shared.size() + static_cast<std::size_t>(total.nodes));
   m.nodes.assign(w.nodes.begin(), w.nodes.end());
   shared.append_positions(m.nodes);
   const auto inner0 = static_cast<std::int32_t>(m.nodes.size());
   m.nodes.resize(m.nodes.size() + static_cast<std::size_t>(total.nodes));
-  m.blocks.push_back({ElemType::Hex8, std::vector<std::int32_t>(static_cast<std::size_t>(total.hex) * 8), {}});
-  m.blocks.push_back({ElemType::Prism6, std::vector<std::int32_t>(static_cast<std::size_t>(total.prism) * 6), {}});
-  m.blocks.push_back({ElemType::Tet4, std::vector<std::int32_t>(static_cast<std::size_t>(total.tet) * 4), {}});
+  for (auto [type, size] : {std::pair{ElemType::Hex8, std::size_t(total.hex) * 8},
+                            {ElemType::Prism6, std::size_t(total.prism) * 6}, {ElemType::Tet4, std::size_t(total.tet) * 4}}) {
+    ElementBlock b{type, {}, {}};
+    reserve_huge(b.conn, size);
+    b.conn.resize(size);
+    m.blocks.push_back(std::move(b));
+  }
   // Cap suppression and regions need each element's cell; a mesh without either skips the array.
   const bool need_parent =
       w.has_regions || std::any_of(tmpl.begin(), tmpl.end(), [](const HexTemplate* t) { return t && t->core_axis >= 0; });
