@@ -490,21 +490,21 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
   // before quad, group); a quad gives three triples under its own smallest node and its upper
   // triple under its second node, whose bucket the sweep reaches later.
   struct Triple {
-    std::uint64_t rest;  // second << 32 | third node
-    std::uint32_t tag;   // quad << 31 | group
+    std::int32_t b, c;  // second and third node
+    std::uint32_t tag;  // quad << 31 | group
+    bool same(const Triple& o) const { return b == o.b && c == o.c; }
   };
   auto tag_group = [](std::uint32_t tag) { return tag & 0x7FFFFFFFu; };
   BigVector<Triple> upper(ustart[nn]);
   BigVector<std::uint32_t> ufill(ustart.begin(), ustart.end() - 1);
-  auto rest = [](std::int32_t b, std::int32_t c) { return std::uint64_t(std::uint32_t(b)) << 32 | std::uint32_t(c); };
 
   BigVector<std::uint32_t> first_src;  // per group: its first element face
-  first_src.reserve(fe.size() / 2 + 16);
+  first_src.reserve(fe.size());  // groups <= faces; untouched capacity costs nothing
   std::vector<UFace> uf;
   std::vector<Triple> tri;
   std::vector<std::int64_t> ids;
   BigVector<std::uint32_t> touch_tri;  // per quad group: a triangle group touching it
-  touch_tri.reserve(fe.size() / 2 + 16);
+  touch_tri.reserve(fe.size());
   for (std::size_t s = 0; s < nn; ++s) {
     const auto lo = fe.begin() + fstart[s], hi = fe.begin() + fstart[s + 1];
     if (hi - lo < 24) {  // insertion sort: buckets hold a dozen faces or so
@@ -554,22 +554,24 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
       if (quad) {
         const std::uint32_t q = gi | 0x80000000u;
         if (static_cast<std::size_t>(a->k1) == s)  // a repeated node: the upper triple is filed here
-          tri.push_back({rest(a->k2, a->k3), q});
+          tri.push_back({a->k2, a->k3, q});
         else
-          upper[ufill[static_cast<std::size_t>(a->k1)]++] = {rest(a->k2, a->k3), q};
-        tri.push_back({rest(a->k2, a->k3), q});
-        tri.push_back({rest(a->k1, a->k3), q});
-        tri.push_back({rest(a->k1, a->k2), q});
+          upper[ufill[static_cast<std::size_t>(a->k1)]++] = {a->k2, a->k3, q};
+        tri.push_back({a->k2, a->k3, q});
+        tri.push_back({a->k1, a->k3, q});
+        tri.push_back({a->k1, a->k2, q});
       } else {
-        tri.push_back({rest(a->k1, a->k2), gi});
+        tri.push_back({a->k1, a->k2, gi});
       }
       a = b;
     }
     if (tri.size() < 2) continue;
-    std::sort(tri.begin(), tri.end(), [](const Triple& x, const Triple& y) { return x.rest != y.rest ? x.rest < y.rest : x.tag < y.tag; });
+    std::sort(tri.begin(), tri.end(), [](const Triple& x, const Triple& y) {
+      return x.b != y.b ? x.b < y.b : x.c != y.c ? x.c < y.c : x.tag < y.tag;
+    });
     for (auto a = tri.begin(); a != tri.end();) {
       auto t = a;
-      while (t != tri.end() && t->rest == a->rest) ++t;
+      while (t != tri.end() && t->same(*a)) ++t;
       const bool has_tri = (a->tag >> 31) == 0;
       for (auto i = has_tri ? a + 1 : a; i < t; ++i) {
         const std::uint32_t gi = tag_group(i->tag);
