@@ -8,6 +8,7 @@ add_library(hexconform_mesher STATIC
   surface_distance.cpp
   mesh_size.cpp
   place_points.cpp
+  lattice_frame.cpp
   tetrahedralize.cpp
   stage_progress.cpp
   fit_boundary.cpp

@@ -35,6 +35,8 @@ struct QuadRec {
   std::int32_t partner = -1;
   Edge diag{-1, -1};
   bool diag_conflict = false;
+  Edge any_diag{-1, -1};  // implied by any triangle on its triples, facing it or not
+  bool any_conflict = false;
 };
 struct TriRec {
   std::size_t elem;
@@ -200,6 +202,19 @@ std::vector<RequirementViolation> find_requirement_violations(const Mesh& m) {
               fmt::format("element {} has a triangle inside the quad shared by {} and {}", t.elem, q.elem,
                           quads[static_cast<std::size_t>(q.partner)].elem));
           continue;
+        }
+        // The conversion reads contacts from node sets alone: a triangle on a triple of a hex quad
+        // implies that diagonal even when it faces away (the far side of a flat tet left on the
+        // quad), so the triangles there must imply one diagonal.
+        if (!q.prism) {
+          const Edge d = implied(q, k);
+          if (q.any_diag[0] < 0) {
+            q.any_diag = d;
+          } else if (q.any_diag != d && !q.any_conflict) {
+            q.any_conflict = true;
+            add(RequirementRule::QuadDiagonalMismatch, {q.elem, t.elem}, {q.n.begin(), q.n.end()},
+                fmt::format("hex {} quad {} has triangles on both diagonals (a flat tet on it)", q.elem, fmt::join(q.n, ",")));
+          }
         }
         // Only a triangle not shared with another face can touch the quad: one shared with a face
         // of the same winding as the quad (e.g. the far side of a flat tet on it) is beyond that.

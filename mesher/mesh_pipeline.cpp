@@ -116,7 +116,8 @@ nlohmann::json recombine_json(const RecombineReport& r) {
           {"rejected_for_requirements", r.rejected_for_requirements},
           {"hex_candidates", r.hex_candidates},
           {"prism_candidates", r.prism_candidates},
-          {"prisms_broken", r.prisms_broken}};
+          {"prisms_broken", r.prisms_broken},
+          {"flat_tets_taken_in", r.flat_tets_taken_in}};
 }
 
 class Runner {

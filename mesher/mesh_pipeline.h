@@ -35,7 +35,7 @@ struct PipelineOptions {
   bool repair = false;
   double feature_angle_deg = 60;
   int threads = 0;  // 0 = all cores
-  int boundary_layers = 2;
+  int boundary_layers = 0;  // offset layers under the surface (place_points.h: none by default)
   // Hexes and prisms worse than this are left as tets by the recombination.
   double hex_min_scaled_jacobian = 0.3;
   TetgenOptions tetgen;

@@ -13,6 +13,7 @@
 #include <unordered_map>
 
 #include "mesh/geometry.h"
+#include "mesher/lattice_frame.h"
 #include "util/error.h"
 
 namespace hc {
@@ -63,7 +64,10 @@ class PointHash {
 
 nlohmann::json PointReport::to_json() const {
   return {{"surface_points", surface_points}, {"layer_points", layer_points}, {"layer_rejected", layer_rejected},
-          {"grid_candidates", grid_candidates}, {"grid_points", grid_points}};
+          {"grid_candidates", grid_candidates}, {"grid_points", grid_points},
+          {"grid_axes", {{grid_axes[0].x, grid_axes[0].y, grid_axes[0].z}, {grid_axes[1].x, grid_axes[1].y, grid_axes[1].z},
+                         {grid_axes[2].x, grid_axes[2].y, grid_axes[2].z}}},
+          {"grid_offset", {grid_offset.x, grid_offset.y, grid_offset.z}}, {"grid_alignment", grid_alignment}};
 }
 
 std::vector<Vec3> place_points(const Surface& surface, const PointOptions& opt, PointReport* report) {
@@ -127,23 +131,47 @@ std::vector<Vec3> place_points(const Surface& surface, const PointOptions& opt, 
     if (opt.progress) opt.progress(0.3 * L / std::max(layers, 1));
   }
 
-  // The core grid, aligned with the bounding box and centred in it.
-  const BoundingBox bb = bounding_box(surface.vertices);
-  std::array<std::int64_t, 3> n{};
+  // The core grid: along the part's frame, offset against its planar faces; or along the
+  // coordinate axes, centred in the bounding box.
+  const Frame axes = opt.align_grid ? lattice_frame(surface) : Frame{Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}};
+  r.grid_axes = axes;
+  r.grid_alignment = frame_alignment(surface, axes);
+  std::array<std::int64_t, 3> lo{}, n{};
   Vec3 origin;
   for (int k = 0; k < 3; ++k) {
-    const double ext = bb.max[k] - bb.min[k];
-    n[static_cast<std::size_t>(k)] = static_cast<std::int64_t>(std::floor(ext / h)) + 1;
-    origin[k] = bb.min[k] + 0.5 * (ext - static_cast<double>(n[static_cast<std::size_t>(k)] - 1) * h);
+    const Vec3& e = axes[static_cast<std::size_t>(k)];
+    double cmin = dot(surface.vertices[0], e), cmax = cmin;
+    for (const auto& p : surface.vertices) {
+      cmin = std::min(cmin, dot(p, e));
+      cmax = std::max(cmax, dot(p, e));
+    }
+    const auto ks = static_cast<std::size_t>(k);
+    double phi;
+    if (opt.align_grid) {
+      phi = lattice_offset(surface, e, h, opt.surface_separation * h);
+    } else {
+      const double ext = cmax - cmin;
+      phi = cmin + 0.5 * (ext - std::floor(ext / h) * h);
+    }
+    lo[ks] = static_cast<std::int64_t>(std::floor((cmin - phi) / h));
+    n[ks] = static_cast<std::int64_t>(std::ceil((cmax - phi) / h)) - lo[ks] + 1;
+    origin[k] = phi + static_cast<double>(lo[ks]) * h;
+    r.grid_offset[k] = (phi - h * std::floor(phi / h)) / h;
   }
+  const Vec3 base = axes[0] * origin[0] + axes[1] * origin[1] + axes[2] * origin[2];
   const double clearance = (layers + opt.grid_clearance) * h;
+  const double surf_sep2 = opt.surface_separation * h * opt.surface_separation * h;
+  PointHash surface_hash(std::max(opt.surface_separation, 1e-3) * h);
+  for (const auto& p : surface.vertices) surface_hash.add(p);
   for (std::int64_t i = 0; i < n[0]; ++i) {
     for (std::int64_t j = 0; j < n[1]; ++j)
       for (std::int64_t k = 0; k < n[2]; ++k) {
-        const Vec3 p = origin + Vec3{static_cast<double>(i) * h, static_cast<double>(j) * h, static_cast<double>(k) * h};
+        const Vec3 p = base + axes[0] * (static_cast<double>(i) * h) + axes[1] * (static_cast<double>(j) * h) +
+                       axes[2] * (static_cast<double>(k) * h);
         if (depth(p) < clearance || !inside(p)) continue;
         ++r.grid_candidates;
-        if (hash.has_point_near(p)) continue;
+        if (surf_sep2 > 0 && surface_hash.has_point_near(p)) continue;
+        if (layers > 0 && hash.has_point_near(p)) continue;
         hash.add(p);
         out.push_back(p);
         ++r.grid_points;

@@ -1,9 +1,13 @@
-// Where the tetrahedralizer's interior vertices go, so that recombination finds hexes: layers
-// offset inward from the surface along its normals (the surface vertices are the outer layer)
-// and an axis-aligned cubic grid in the core, kept away from the layers (after Baudouin,
-// Remacle et al. 2014, "A frontal approach to hex-dominant mesh generation").
+// Where the tetrahedralizer's interior vertices go, so that recombination finds hexes: a cubic
+// grid turned to the part's axes and shifted against its planar faces (lattice_frame.h), kept a
+// fraction of a cell from the surface, and optionally layers offset inward from the surface
+// along its normals between the two (after Baudouin, Remacle et al. 2014, "A frontal approach
+// to hex-dominant mesh generation"). Measured on the samples, the offset layers lower the hex
+// ratio (their points break the grid's cells and rarely make prisms that pair into hexes), so
+// none are placed by default.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <vector>
@@ -16,13 +20,19 @@ namespace hc {
 
 struct PointOptions {
   double spacing = 0;          // edge length of the lattice (absolute, > 0)
-  int layers = 2;              // offset layers inside the surface
-  double min_separation = 0.7; // x spacing: no two points closer than this
+  int layers = 0;              // offset layers inside the surface
+  double min_separation = 0.7; // x spacing: no two inserted points closer than this
+  // x spacing: no grid point closer than this to a surface vertex (a smaller gap gives flatter
+  // tets between the surface and the grid, a larger one more of them).
+  double surface_separation = 0.5;
   // A layer point is kept only where it stays this fraction of its intended depth from the
   // surface (else it sits in a thin part or a concave corner).
   double min_depth_fraction = 0.75;
-  // Grid points keep at least (layers + grid_clearance) x spacing from the surface.
-  double grid_clearance = 0.75;
+  // Grid points keep at least (layers + grid_clearance) x spacing from the surface triangles.
+  double grid_clearance = 0.3;
+  // Grid along the part's axes and shifted against its planar faces (else the coordinate axes,
+  // centred in the bounding box).
+  bool align_grid = true;
   std::function<void(double)> progress;  // may be empty
 };
 
@@ -31,6 +41,9 @@ struct PointReport {
   std::vector<std::size_t> layer_points;  // kept per layer
   std::size_t layer_rejected = 0;
   std::size_t grid_candidates = 0, grid_points = 0;  // inside the core / kept
+  std::array<Vec3, 3> grid_axes{};
+  Vec3 grid_offset;          // the lattice offset along each axis, in units of the spacing
+  double grid_alignment = 0; // frame_alignment of the axes (1: every face normal on an axis)
   nlohmann::json to_json() const;
 };
 

@@ -46,6 +46,36 @@ Mesh assemble(const Mesh& in, const RecombineState& st, std::vector<std::int32_t
   return m;
 }
 
+// A hex with a flat tet left outside one of its quads (all four nodes on it) is refused by the
+// conversion, which reads that tet's far triangles as a second diagonal, unless the tet is
+// absorbed between two elements. Such hexes take the tet in when they still can; the checker
+// gives back the rest. Returns the number of tets taken in.
+std::size_t take_in_flat_tets(RecombineState& st, const ShapeLimits& lim) {
+  std::size_t taken = 0;
+  const auto n = static_cast<std::int32_t>(st.elems().size());
+  for (std::int32_t e = 0; e < n; ++e) {
+    if (!st.alive(e) || st.elems()[static_cast<std::size_t>(e)].type != ElemType::Hex8) continue;
+    Candidate c = st.elems()[static_cast<std::size_t>(e)];
+    bool grew = false;
+    for (int f = 0; f < 6; ++f) {
+      const auto fs = static_cast<std::size_t>(f);
+      const std::int32_t s = st.outside(c.halves[2 * fs]);
+      if (s < 0 || s != st.outside(c.halves[2 * fs + 1]) || st.owner(s) != -1 || c.ntets == c.tets.size()) continue;
+      c.tets[c.ntets++] = s;
+      grew = true;
+    }
+    if (!grew || !bind_candidate(c, st.adj(), lim)) continue;
+    st.kill(e);
+    if (st.tets_free(c) && st.compatible(c)) {
+      st.accept(c);
+      taken += c.ntets - st.elems()[static_cast<std::size_t>(e)].ntets;
+    } else {
+      st.revive(e);
+    }
+  }
+  return taken;
+}
+
 }  // namespace
 
 Mesh recombine(const Mesh& tets, const RecombineOptions& opt, RecombineReport* report) {
@@ -86,6 +116,7 @@ Mesh recombine(const Mesh& tets, const RecombineOptions& opt, RecombineReport* r
     for (std::size_t e = 0; e < st.elems().size(); ++e)
       if (st.alive(static_cast<std::int32_t>(e)) && st.elems()[e].type == ElemType::Prism6) st.kill(static_cast<std::int32_t>(e));
 
+  rep.flat_tets_taken_in = take_in_flat_tets(st, lim);
   progress("recombine: section-4 rules", 0.8);
   rep.prisms_broken = enforce_prism_requirements(st);
   // The mesh is checked by the same rules other code uses; whatever they still find (nothing,

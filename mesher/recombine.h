@@ -34,6 +34,7 @@ struct RecombineReport {
   std::size_t hexes_from_prism_pairs = 0, hexes_from_tet_groups = 0;
   std::size_t rejected_for_requirements = 0;  // candidates dropped to keep section 4 satisfied
   std::size_t hex_candidates = 0, prism_candidates = 0;
+  std::size_t flat_tets_taken_in = 0;  // flat tets on a hex quad moved into the hex (see recombine.cpp)
   std::size_t prisms_broken = 0;  // accepted prisms given back to tets (non-conformal quads, chain conflicts)
   double seconds = 0;
 };

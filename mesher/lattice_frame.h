@@ -1,0 +1,30 @@
+// The orientation and offset of the cubic lattice placed inside a solid. A lattice cell cut by
+// the surface ends as tets, so the lattice is turned to the part's own axes (for a machined
+// part, the normals of its planar faces) and shifted so that its planes lie just inside the
+// largest planar faces rather than a random fraction of a cell away.
+#pragma once
+
+#include <array>
+
+#include "mesh/mesh.h"
+
+namespace hc {
+
+// Orthonormal, right-handed axes.
+using Frame = std::array<Vec3, 3>;
+
+// How well the triangle normals follow the axes: sum of area x sum_k (n . e_k)^4 over the total
+// area, from 1/3 (normals along the cube diagonals) to 1 (every normal along an axis).
+double frame_alignment(const Surface& s, const Frame& f);
+
+// The frame of best alignment: the coordinate axes, the frames spanned by the dominant normal
+// directions, each refined by small rotations; the coordinate axes win ties.
+Frame lattice_frame(const Surface& s);
+
+// Offset in [0, spacing) of the lattice planes along axis e (planes at offset + m x spacing, in
+// coordinates p . e) that puts the planar faces facing +-e, weighted by area, as close as
+// possible to the first plane inside them but not nearer than `gap` (a plane nearer than that
+// loses its points to the separation from the surface).
+double lattice_offset(const Surface& s, const Vec3& e, double spacing, double gap);
+
+}  // namespace hc
