@@ -84,6 +84,9 @@ Frame refine(const Normals& nm, Frame f, double& score) {
 double frame_alignment(const Surface& s, const Frame& f) { return alignment(triangle_normals(s), f); }
 
 Frame lattice_frame(const Surface& s) {
+  // Alignment gain (of 1) below which the simpler frame is kept: measured on the samples, smaller
+  // gains change the hex ratio by less than the lattice's phase does.
+  constexpr double kClearlyBetter = 0.02;
   const Normals nm = triangle_normals(s);
   const Frame identity{Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}};
   // Dominant normal directions (up to sign): area per cell of a coarse direction grid.
@@ -103,13 +106,12 @@ Frame lattice_frame(const Surface& s) {
   std::sort(dirs.begin(), dirs.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   if (dirs.size() > 6) dirs.resize(6);
 
-  double best_score = 0;
-  Frame best = refine(nm, identity, best_score);
-  const double identity_score = alignment(nm, identity);
-  if (identity_score >= best_score - 1e-9) {  // already aligned: keep the user's axes exactly
-    best = identity;
-    best_score = identity_score;
-  }
+  // The exact frames (the coordinate axes, those spanned by two dominant directions) keep planar
+  // faces on lattice planes; a refined frame is taken only when it is clearly better, since a
+  // fraction of a degree off a planar face costs more cells than curved faces gain.
+  Frame best = identity;
+  double best_score = alignment(nm, identity);
+  std::vector<Frame> exact;
   for (std::size_t i = 0; i < dirs.size(); ++i)
     for (std::size_t j = 0; j < dirs.size(); ++j) {
       if (i == j) continue;
@@ -117,13 +119,25 @@ Frame lattice_frame(const Surface& s) {
       const Vec3 b = dirs[j].second - a * dot(dirs[j].second, a);
       if (norm(b) < 0.5) continue;  // not far enough from a to fix the second axis
       const Frame f{a, normalized(b), normalized(cross(a, normalized(b)))};
-      double sc = 0;
-      const Frame g = refine(nm, f, sc);
-      if (sc > best_score + 1e-6) {
-        best = g;
+      exact.push_back(f);
+      const double sc = alignment(nm, f);
+      if (sc > best_score + kClearlyBetter) {
+        best = f;
         best_score = sc;
       }
     }
+  exact.push_back(identity);
+  double refined_score = 0;
+  Frame refined = best;
+  for (const Frame& f : exact) {
+    double sc = 0;
+    const Frame g = refine(nm, f, sc);
+    if (sc > refined_score) {
+      refined = g;
+      refined_score = sc;
+    }
+  }
+  if (refined_score > best_score + kClearlyBetter) best = refined;
   return best;
 }
 

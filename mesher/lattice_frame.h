@@ -17,8 +17,9 @@ using Frame = std::array<Vec3, 3>;
 // area, from 1/3 (normals along the cube diagonals) to 1 (every normal along an axis).
 double frame_alignment(const Surface& s, const Frame& f);
 
-// The frame of best alignment: the coordinate axes, the frames spanned by the dominant normal
-// directions, each refined by small rotations; the coordinate axes win ties.
+// The frame of best alignment among the coordinate axes, the frames spanned by two dominant
+// normal directions, and those refined by small rotations; a frame replaces a simpler one
+// (coordinate axes, then exact frames, then refined ones) only when clearly better aligned.
 Frame lattice_frame(const Surface& s);
 
 // Offset in [0, spacing) of the lattice planes along axis e (planes at offset + m x spacing, in

@@ -64,7 +64,7 @@ class PointHash {
 
 nlohmann::json PointReport::to_json() const {
   return {{"surface_points", surface_points}, {"layer_points", layer_points}, {"layer_rejected", layer_rejected},
-          {"grid_candidates", grid_candidates}, {"grid_points", grid_points},
+          {"grid_candidates", grid_candidates}, {"grid_points", grid_points}, {"grid_pushed", grid_pushed},
           {"grid_axes", {{grid_axes[0].x, grid_axes[0].y, grid_axes[0].z}, {grid_axes[1].x, grid_axes[1].y, grid_axes[1].z},
                          {grid_axes[2].x, grid_axes[2].y, grid_axes[2].z}}},
           {"grid_offset", {grid_offset.x, grid_offset.y, grid_offset.z}}, {"grid_alignment", grid_alignment}};
@@ -166,9 +166,22 @@ std::vector<Vec3> place_points(const Surface& surface, const PointOptions& opt, 
   for (std::int64_t i = 0; i < n[0]; ++i) {
     for (std::int64_t j = 0; j < n[1]; ++j)
       for (std::int64_t k = 0; k < n[2]; ++k) {
-        const Vec3 p = base + axes[0] * (static_cast<double>(i) * h) + axes[1] * (static_cast<double>(j) * h) +
-                       axes[2] * (static_cast<double>(k) * h);
-        if (depth(p) < clearance || !inside(p)) continue;
+        Vec3 p = base + axes[0] * (static_cast<double>(i) * h) + axes[1] * (static_cast<double>(j) * h) +
+                 axes[2] * (static_cast<double>(k) * h);
+        const double d = depth(p);
+        if (d < clearance) {
+          // Nearer the surface than the clearance: moved inward to it when not too near, which
+          // keeps a cell whose corner would otherwise be lost to tets.
+          if (d < opt.push_depth * h || !(d > 0) || !inside(p)) continue;
+          const Point q = tree.closest_point(Point(p.x, p.y, p.z));
+          const Vec3 qv{q.x(), q.y(), q.z()};
+          const Vec3 moved = qv + (p - qv) * (clearance / d);
+          if (depth(moved) < 0.9 * clearance || !inside(moved)) continue;
+          p = moved;
+          ++r.grid_pushed;
+        } else if (!inside(p)) {
+          continue;
+        }
         ++r.grid_candidates;
         if (surf_sep2 > 0 && surface_hash.has_point_near(p)) continue;
         if (layers > 0 && hash.has_point_near(p)) continue;

@@ -28,8 +28,10 @@ struct PointOptions {
   // A layer point is kept only where it stays this fraction of its intended depth from the
   // surface (else it sits in a thin part or a concave corner).
   double min_depth_fraction = 0.75;
-  // Grid points keep at least (layers + grid_clearance) x spacing from the surface triangles.
-  double grid_clearance = 0.3;
+  // Grid points keep at least (layers + grid_clearance) x spacing from the surface triangles;
+  // those between push_depth x spacing and that are moved inward onto the clearance.
+  double grid_clearance = 0.5;
+  double push_depth = 0.2;
   // Grid along the part's axes and shifted against its planar faces (else the coordinate axes,
   // centred in the bounding box).
   bool align_grid = true;
@@ -41,6 +43,7 @@ struct PointReport {
   std::vector<std::size_t> layer_points;  // kept per layer
   std::size_t layer_rejected = 0;
   std::size_t grid_candidates = 0, grid_points = 0;  // inside the core / kept
+  std::size_t grid_pushed = 0;  // kept after a move inward to the clearance
   std::array<Vec3, 3> grid_axes{};
   Vec3 grid_offset;          // the lattice offset along each axis, in units of the spacing
   double grid_alignment = 0; // frame_alignment of the axes (1: every face normal on an axis)
