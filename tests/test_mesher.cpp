@@ -263,9 +263,9 @@ TEST_P(PointsAndTets, LatticeTetsFillTheSurfaceExactly) {
   pto.spacing = h;
   PointReport ptr;
   const auto pts = place_points(s, pto, &ptr);
-  EXPECT_GT(ptr.grid_points, 0u);
-  ASSERT_EQ(ptr.layer_points.size(), 2u);
-  EXPECT_GT(ptr.layer_points[0], s.vertices.size() / 10);  // thin parts reject many
+  // No offset layers by default (place_points.h): the grid comes within half a cell of the surface.
+  EXPECT_TRUE(ptr.layer_points.empty());
+  EXPECT_GT(ptr.grid_points, s.vertices.size() / 2);
   TetgenReport tr;
   const Mesh m = tetrahedralize(s, pts, voids, {}, &tr);
   const CheckReport cr = check_mesh(m);
