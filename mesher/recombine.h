@@ -17,8 +17,10 @@ struct RecombineOptions {
   double min_scaled_jacobian = 0.3;  // keep only hexes/prisms at least this good
   // Largest dihedral angle between the two triangles of a hex or prism quad (either diagonal):
   // bounds the gap a non-conformal quad leaves against its triangles. The paper's inputs reached
-  // 46 and 54 degrees; 25 loses a third of the hexes of a lattice jittered by 15% of a cell.
-  double max_face_warp_deg = 40.0;
+  // 46 and 54 degrees; 25 loses a third of the hexes of a lattice jittered by 15% of a cell. The
+  // hexes between the grid and the surface need it: 40 -> 50 raises the samples' hex volume at
+  // the default size by 6-11 points (pillow_block_prt2 54 -> 63%), with no conversion retry.
+  double max_face_warp_deg = 50.0;
   bool make_prisms = true;
   bool make_hexes = true;
   // Hexes straight from tet groups first (true), or only as prism pairs after the prisms, as the

@@ -180,9 +180,9 @@ TEST(Recombine, StructuredBlocksComeBackAsAllHexes) {
 
 TEST(Recombine, JitteredLatticeFromTetGen) {
   // 10x10x10 cells, points moved by up to a fraction of a cell, TetGen's Delaunay tets. Measured
-  // hex volume ratios with the default limits: 1.000 (jitter 0.10), 0.990 (0.15), 0.810 (0.20),
-  // 0.574 (0.25); the floors leave a margin for TetGen's tie-breaking.
-  const std::pair<double, double> cases[] = {{0.10, 0.99}, {0.15, 0.97}, {0.20, 0.75}};
+  // hex volume ratios with the default limits (50 degree warp): 1.000 (jitter 0.10), 1.000 (0.15),
+  // 0.968 (0.20); the floors leave a margin for TetGen's tie-breaking.
+  const std::pair<double, double> cases[] = {{0.10, 0.99}, {0.15, 0.99}, {0.20, 0.93}};
   for (const auto& [jitter, floor] : cases) {
     const Mesh in = jittered_lattice_tets(10, 10, 10, jitter, 7);
     RecombineReport rep;
