@@ -7,7 +7,7 @@
 #include <fmt/ostream.h>
 #include <tbb/parallel_for.h>
 
-#include "mesh/geometry.h"
+#include "convert/element_measures.h"
 
 namespace hc {
 
@@ -26,21 +26,28 @@ MeshStats mesh_stats(const Mesh& m) {
   for (const auto& b : m.blocks) {
     const int k = kind_index(b.type);
     const ElemType lt = linear_type(b.type);
-    const auto nc = static_cast<std::size_t>(corners_per_element(b.type));
+    const auto npe = static_cast<std::size_t>(nodes_per_element(b.type));
     if (is_quadratic(b.type)) s.quadratic_elements += b.size();
     s.elements[k] += b.size();
-    // Per element in parallel, summed in element order: the same figures for any thread count.
-    std::vector<double> vol(b.size()), sj(b.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, b.size(), 4096), [&](const auto& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        const auto e = b.element(i).first(nc);
-        vol[i] = std::abs(element_volume(lt, e, m.nodes));  // inside-out input elements count too
-        sj[i] = min_scaled_jacobian(lt, e, m.nodes);
+    // Fixed chunks summed in chunk order: the same figures for any thread count.
+    constexpr std::size_t kChunk = 8192;
+    const std::size_t nch = (b.size() + kChunk - 1) / kChunk;
+    std::vector<double> vol(nch, 0.0), sj(nch, 1.0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nch, 1), [&](const auto& r) {
+      for (std::size_t ch = r.begin(); ch != r.end(); ++ch) {
+        double v = 0, q = 1;
+        for (std::size_t i = ch * kChunk, e = std::min(b.size(), i + kChunk); i < e; ++i) {
+          const std::int32_t* n = b.conn.data() + i * npe;
+          v += std::abs(conv::fast_volume(lt, n, m.nodes.data()));  // inside-out input elements count too
+          q = std::min(q, conv::fast_min_sj(lt, n, m.nodes.data()));
+        }
+        vol[ch] = v;
+        sj[ch] = q;
       }
     });
-    for (std::size_t i = 0; i < b.size(); ++i) {
-      s.volume[k] += vol[i];
-      s.min_sj[k] = std::min(s.min_sj[k], sj[i]);
+    for (std::size_t ch = 0; ch < nch; ++ch) {
+      s.volume[k] += vol[ch];
+      s.min_sj[k] = std::min(s.min_sj[k], sj[ch]);
     }
   }
   return s;
@@ -85,7 +92,8 @@ nlohmann::json ConvertReport::to_json() const {
                        {"prisms_to_8_prisms_4split", prisms_split4},
                        {"prisms_to_8_prisms_fan", prisms_fan}};
   if (conflicts_resolved) j["prism_chains"]["worst_conflict_piece_sj"] = worst_conflict_sj;
-  j["tets"] = {{"to_16_with_centre", tets_16}, {"to_8_without_centre", tets_8}, {"centre_nodes_removed", centre_nodes_removed}};
+  j["tets"] = {{"to_16_with_centre", tets_16}, {"to_8_without_centre", tets_8}, {"centre_nodes_removed", centre_nodes_removed},
+               {"centre_nodes_removed_with_fanned_faces", centre_nodes_removed_constrained}};
   j["caps_suppressed"] = caps_suppressed;
   j["smoothing"] = {{"enabled", smoothed}, {"candidate_nodes", smooth_candidates}, {"moves", smooth_moves},
                     {"min_scaled_jacobian_before", min_sj_before_smoothing}};
@@ -115,7 +123,8 @@ void ConvertReport::print(std::ostream& os) const {
              chains, chain_cycles, chains_exposed, chains_tet, chains_nonconf_one, chains_nonconf_both, conflicts_resolved);
   fmt::print(os, "prisms: {} to 6 hexes, {} to 8 prisms (4-split), {} to 8 prisms (fan)\n", prisms_hex6, prisms_split4,
              prisms_fan);
-  fmt::print(os, "tets: {} to 16 (centre node), {} to 8 (centre node removed)\n", tets_16, tets_8);
+  fmt::print(os, "tets: {} to 16 (centre node), {} to 8 (centre node removed; {} of them with fanned faces)\n", tets_16,
+             tets_8, centre_nodes_removed_constrained);
   fmt::print(os, "pyramids split: {}; caps suppressed: {}; legalised: {}\n", pyramids_split, caps_suppressed, legalised.size());
   for (const auto& l : legalised) {
     std::string ids;
