@@ -8,10 +8,10 @@
 
 namespace hc {
 
-// Elements of the conformal mesh per H^3 of volume, measured on the samples (10.0-14.4, median
-// 12.1, on the nine samples at their default sizes; thin-walled housing_t13 17):
+// Elements of the conformal mesh per H^3 of volume, measured on the nine samples at their
+// default sizes (8.0-11.9, median 9.7, mean 10.0; thin-walled housing_t13 13.7):
 // the conversion makes about this many elements per cube of its edge length.
-inline constexpr double kElementsPerCubicSize = 12.0;
+inline constexpr double kElementsPerCubicSize = 10.0;
 
 // Final edge length H for about target_elements elements, capped at a quarter of the
 // smallest bounding-box extent so thin solids still get elements across. s: closed (either orientation).
