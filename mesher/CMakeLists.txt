@@ -11,6 +11,7 @@ add_library(hexconform_mesher STATIC
   tetrahedralize.cpp
   stage_progress.cpp
   fit_boundary.cpp
+  improve_nodes.cpp
   mesh_pipeline.cpp
   tet_adjacency.cpp
   recombine.cpp

@@ -1,78 +1,317 @@
 #include "mesher/fit_boundary.h"
 
+#include <CGAL/AABB_segment_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <vector>
 
+#include "check/check_mesh.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
+#include "mesher/improve_nodes.h"
 
 namespace hc {
 
 namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Triangle = K::Triangle_3;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, std::vector<Triangle>::const_iterator>>>;
+using Segment = K::Segment_3;
+using TriTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, std::vector<Triangle>::const_iterator>>>;
+using SegTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_segment_primitive<K, std::vector<Segment>::const_iterator>>>;
+
+K::Point_3 kp(const Vec3& p) { return {p.x, p.y, p.z}; }
+Vec3 vp(const K::Point_3& p) { return {p.x(), p.y(), p.z()}; }
+
+std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
+  const auto lo = static_cast<std::uint32_t>(std::min(a, b)), hi = static_cast<std::uint32_t>(std::max(a, b));
+  return (std::uint64_t{lo} << 32) | hi;
+}
+
+// Edges of the input where the normals of its two triangles differ by more than the angle.
+std::vector<Segment> feature_segments(const Surface& s, double angle_deg) {
+  std::map<std::uint64_t, std::vector<std::size_t>> tris_of_edge;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      tris_of_edge[edge_key(s.triangles[t][static_cast<std::size_t>(k)], s.triangles[t][static_cast<std::size_t>((k + 1) % 3)])]
+          .push_back(t);
+  const auto normal = [&](std::size_t t) {
+    const auto& tr = s.triangles[t];
+    const Vec3 &a = s.vertices[static_cast<std::size_t>(tr[0])], &b = s.vertices[static_cast<std::size_t>(tr[1])],
+               &c = s.vertices[static_cast<std::size_t>(tr[2])];
+    return normalized(cross(b - a, c - a));
+  };
+  const double cos_limit = std::cos(angle_deg * std::numbers::pi / 180);
+  std::vector<Segment> seg;
+  for (const auto& [key, tris] : tris_of_edge) {
+    if (tris.size() != 2 || dot(normal(tris[0]), normal(tris[1])) >= cos_limit) continue;
+    seg.emplace_back(kp(s.vertices[key >> 32]), kp(s.vertices[key & 0xffffffffu]));
+  }
+  return seg;
+}
+
 }  // namespace
 
 nlohmann::json FitReport::to_json() const {
-  return {{"boundary_nodes", boundary_nodes}, {"moved", moved}, {"refused", refused}, {"max_move", max_move}};
+  return {{"boundary_nodes", boundary_nodes},
+          {"feature_nodes", feature_nodes},
+          {"corner_nodes", corner_nodes},
+          {"on_feature", on_feature},
+          {"taken_back", taken_back},
+          {"check_rounds", check_rounds},
+          {"max_move", max_move},
+          {"max_distance_after", max_distance_after},
+          {"improve_candidates", improve_candidates},
+          {"improve_moves", improve_moves},
+          {"min_sj_before", min_sj_before},
+          {"min_sj_fitted", min_sj_fitted},
+          {"min_sj_after", min_sj_after}};
 }
 
-void fit_boundary(Mesh& m, const Surface& surface, double min_sj, FitReport* report) {
+void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitReport* report) {
   FitReport r;
   std::vector<Triangle> tris;
   tris.reserve(surface.triangles.size());
-  const auto P = [&](std::int32_t v) {
-    const Vec3& p = surface.vertices[static_cast<std::size_t>(v)];
-    return K::Point_3(p.x, p.y, p.z);
-  };
-  for (const auto& t : surface.triangles) tris.emplace_back(P(t[0]), P(t[1]), P(t[2]));
-  Tree tree(tris.begin(), tris.end());
+  for (const auto& t : surface.triangles)
+    tris.emplace_back(kp(surface.vertices[static_cast<std::size_t>(t[0])]), kp(surface.vertices[static_cast<std::size_t>(t[1])]),
+                      kp(surface.vertices[static_cast<std::size_t>(t[2])]));
+  TriTree tree(tris.begin(), tris.end());
   tree.accelerate_distance_queries();
+  const std::vector<Segment> segs = feature_segments(surface, opt.feature_angle_deg);
+  SegTree seg_tree(segs.begin(), segs.end());
+  if (!segs.empty()) seg_tree.accelerate_distance_queries();
 
-  std::vector<char> on_boundary(m.nodes.size(), 0);
-  for (const ElementFace& f : boundary_faces(m))
-    for (int k = 0; k < f.size; ++k) on_boundary[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(k)])] = 1;
-  const auto n2e = node_to_elements(m);
-  const auto worst_around = [&](std::size_t v) {
-    double w = std::numeric_limits<double>::infinity();
-    for (std::uint32_t e : n2e[v]) {
-      const ElemRef ref = m.ref(e);
-      w = std::min(w, min_scaled_jacobian(m.type(ref), m.element(ref), m.nodes));
-    }
-    return w;
-  };
-  for (std::size_t v = 0; v < m.nodes.size(); ++v) {
-    if (!on_boundary[v]) continue;
-    ++r.boundary_nodes;
-    const Vec3 old = m.nodes[v];
-    const K::Point_3 c = tree.closest_point(K::Point_3(old.x, old.y, old.z));
-    const Vec3 target{c.x(), c.y(), c.z()};
-    const double move = norm(target - old);
-    if (move == 0) continue;
-    const double floor = std::min(min_sj, worst_around(v));
-    bool done = false;
-    for (double t : {1.0, 0.5}) {
-      m.nodes[v] = lerp(old, target, t);
-      if (worst_around(v) >= floor) {
-        done = true;
-        ++r.moved;
-        r.max_move = std::max(r.max_move, t * move);
-        break;
-      }
-    }
-    if (!done) {
-      m.nodes[v] = old;
-      ++r.refused;
+  const std::size_t nn = m.nodes.size();
+  const std::vector<Vec3> orig = m.nodes;
+  const std::vector<double> q_orig = element_min_scaled_jacobians(m);
+  r.min_sj_before = q_orig.empty() ? 0 : *std::min_element(q_orig.begin(), q_orig.end());
+
+  // Boundary nodes, the boundary's sharp edges (feature degree per node) and a local length.
+  const std::vector<ElementFace> bf = boundary_faces(m);
+  std::vector<char> on_boundary(nn, 0);
+  std::map<std::uint64_t, std::vector<Vec3>> normals_of_edge;
+  std::vector<double> len(nn, 0);
+  std::vector<int> nlen(nn, 0);
+  for (const ElementFace& f : bf) {
+    const Vec3 &a = m.nodes[static_cast<std::size_t>(f.nodes[0])], &b = m.nodes[static_cast<std::size_t>(f.nodes[1])],
+               &c = m.nodes[static_cast<std::size_t>(f.nodes[2])];
+    const Vec3 n = f.size == 4 ? normalized(cross(c - a, m.nodes[static_cast<std::size_t>(f.nodes[3])] - b))
+                               : normalized(cross(b - a, c - a));
+    for (int k = 0; k < f.size; ++k) {
+      const std::int32_t u = f.nodes[static_cast<std::size_t>(k)], w = f.nodes[static_cast<std::size_t>((k + 1) % f.size)];
+      on_boundary[static_cast<std::size_t>(u)] = 1;
+      normals_of_edge[edge_key(u, w)].push_back(n);
+      const double l = norm(m.nodes[static_cast<std::size_t>(u)] - m.nodes[static_cast<std::size_t>(w)]);
+      len[static_cast<std::size_t>(u)] += l, ++nlen[static_cast<std::size_t>(u)];
+      len[static_cast<std::size_t>(w)] += l, ++nlen[static_cast<std::size_t>(w)];
     }
   }
+  const double cos_limit = std::cos(opt.feature_angle_deg * std::numbers::pi / 180);
+  std::vector<int> feature_degree(nn, 0);
+  for (const auto& [key, ns] : normals_of_edge)
+    if (ns.size() == 2 && dot(ns[0], ns[1]) < cos_limit) {
+      ++feature_degree[key >> 32];
+      ++feature_degree[key & 0xffffffffu];
+    }
+  for (std::size_t v = 0; v < nn; ++v)
+    if (nlen[v]) len[v] /= nlen[v];
+
+  // Where each boundary node goes. kind: 0 interior, 1 surface, 2 feature curve, 3 fixed corner.
+  std::vector<char> kind(nn, 0);
+  std::vector<Vec3> target = m.nodes;
+  const auto closest_surface = [&](const Vec3& p) { return vp(tree.closest_point(kp(p))); };
+  const auto closest_feature = [&](const Vec3& p) { return vp(seg_tree.closest_point(kp(p))); };
+  for (std::size_t v = 0; v < nn; ++v) {
+    if (!on_boundary[v]) continue;
+    ++r.boundary_nodes;
+    const int deg = feature_degree[v];
+    if (deg == 0) {
+      kind[v] = 1;
+      target[v] = closest_surface(m.nodes[v]);
+    } else if (deg == 2) {
+      ++r.feature_nodes;
+      kind[v] = 1;
+      target[v] = closest_surface(m.nodes[v]);
+      if (!segs.empty()) {
+        // The mesh's sharp edge follows an input feature when one is near; else it is an
+        // artefact of the coarse surface and the node just goes onto the surface.
+        const Vec3 c = closest_feature(m.nodes[v]);
+        if (norm(c - m.nodes[v]) < 0.5 * len[v]) kind[v] = 2, target[v] = c, ++r.on_feature;
+      }
+    } else {
+      ++r.corner_nodes;
+      kind[v] = 3;
+    }
+    r.max_move = std::max(r.max_move, norm(target[v] - m.nodes[v]));
+  }
+
+  // Node neighbours (corner edges), for spreading the displacement into the interior.
+  const auto edges = unique_edges(m);
+  std::vector<std::uint32_t> nstart(nn + 1, 0);
+  for (const auto& e : edges) ++nstart[static_cast<std::size_t>(e[0]) + 1], ++nstart[static_cast<std::size_t>(e[1]) + 1];
+  for (std::size_t i = 0; i < nn; ++i) nstart[i + 1] += nstart[i];
+  std::vector<std::int32_t> nbr(nstart.back());
+  {
+    std::vector<std::uint32_t> fill(nstart.begin(), nstart.end() - 1);
+    for (const auto& e : edges) {
+      nbr[fill[static_cast<std::size_t>(e[0])]++] = e[1];
+      nbr[fill[static_cast<std::size_t>(e[1])]++] = e[0];
+    }
+  }
+  std::vector<Vec3> disp(nn, Vec3{});
+  for (std::size_t v = 0; v < nn; ++v)
+    if (kind[v]) disp[v] = target[v] - m.nodes[v];
+  if (opt.spread_rings > 0) {
+    // Interior nodes up to spread_rings edges from the boundary, in ring order; the displacement
+    // is relaxed towards the average of the neighbours' (zero beyond the last ring).
+    std::vector<int> ring(nn, -1);
+    std::vector<std::size_t> order;
+    for (std::size_t v = 0; v < nn; ++v)
+      if (on_boundary[v]) ring[v] = 0;
+    std::vector<std::size_t> front;
+    for (std::size_t v = 0; v < nn; ++v)
+      if (ring[v] == 0) front.push_back(v);
+    for (int k = 1; k <= opt.spread_rings; ++k) {
+      std::vector<std::size_t> next;
+      for (std::size_t v : front)
+        for (auto i = nstart[v]; i < nstart[v + 1]; ++i) {
+          const auto w = static_cast<std::size_t>(nbr[i]);
+          if (ring[w] < 0) ring[w] = k, next.push_back(w), order.push_back(w);
+        }
+      front = std::move(next);
+    }
+    for (int it = 0; it < 2 * opt.spread_rings; ++it)
+      for (std::size_t v : order) {
+        Vec3 s{};
+        for (auto i = nstart[v]; i < nstart[v + 1]; ++i) s += disp[static_cast<std::size_t>(nbr[i])];
+        disp[v] = s / static_cast<double>(nstart[v + 1] - nstart[v]);
+      }
+  }
+  for (std::size_t v = 0; v < nn; ++v) m.nodes[v] += disp[v];
+  for (std::size_t v = 0; v < nn; ++v)
+    if (kind[v] == 1 || kind[v] == 2) m.nodes[v] = target[v];  // exactly, not up to rounding
+  {
+    const auto q = element_min_scaled_jacobians(m);
+    r.min_sj_fitted = q.empty() ? 0 : *std::min_element(q.begin(), q.end());
+  }
+
+  // Node moves stay local: each boundary node is projected onto the input triangles (or feature
+  // edges) near its target only, which is much faster than the whole tree and cannot jump to a
+  // distant sheet of a thin part.
+  std::vector<std::uint32_t> lstart(nn + 1, 0);
+  std::vector<std::uint32_t> local;
+  {
+    std::vector<std::vector<std::uint32_t>> near(nn);
+    std::vector<TriTree::Primitive_id> hits;
+    std::vector<SegTree::Primitive_id> shits;
+    for (std::size_t v = 0; v < nn; ++v) {
+      if (kind[v] != 1 && kind[v] != 2) continue;
+      const double rad = 1.5 * len[v];
+      const Vec3& t = target[v];
+      const CGAL::Bbox_3 box(t.x - rad, t.y - rad, t.z - rad, t.x + rad, t.y + rad, t.z + rad);
+      if (kind[v] == 1) {
+        hits.clear();
+        tree.all_intersected_primitives(box, std::back_inserter(hits));
+        for (auto h : hits) near[v].push_back(static_cast<std::uint32_t>(h - tris.cbegin()));
+      } else {
+        shits.clear();
+        seg_tree.all_intersected_primitives(box, std::back_inserter(shits));
+        for (auto h : shits) near[v].push_back(static_cast<std::uint32_t>(h - segs.cbegin()));
+      }
+    }
+    for (std::size_t v = 0; v < nn; ++v) lstart[v + 1] = lstart[v] + static_cast<std::uint32_t>(near[v].size());
+    local.reserve(lstart.back());
+    for (auto& l : near) local.insert(local.end(), l.begin(), l.end());
+  }
+  const auto project_local = [&](std::size_t v, const Vec3& p) -> Vec3 {
+    if (lstart[v] == lstart[v + 1]) return kind[v] == 2 ? closest_feature(p) : closest_surface(p);
+    const K::Point_3 x = kp(p);
+    K::Point_3 best = x;
+    double bd = std::numeric_limits<double>::infinity();
+    for (auto i = lstart[v]; i < lstart[v + 1]; ++i) {
+      const K::Point_3 c = kind[v] == 2 ? K().construct_projected_point_3_object()(segs[local[i]], x)
+                                        : K().construct_projected_point_3_object()(tris[local[i]], x);
+      const double d = CGAL::squared_distance(c, x);
+      if (d < bd) bd = d, best = c;
+    }
+    return vp(best);
+  };
+
+  std::vector<char> movable(nn, 0);
+  for (std::size_t v = 0; v < nn; ++v) movable[v] = kind[v] != 3;
+  const NodeConstraint constrain = [&](std::size_t v, const Vec3& p) -> Vec3 {
+    return kind[v] == 1 || kind[v] == 2 ? project_local(v, p) : p;
+  };
+  ImproveOptions io;
+  io.sweeps = opt.improve_sweeps;
+  io.target = opt.improve_target;
+  const ImproveStats is = improve_nodes(m, movable, constrain, io);
+  r.improve_candidates = is.candidates;
+  r.improve_moves = is.moves;
+
+  // Take moves back around elements still below their floor: halfway, again, then wholly.
+  std::vector<char> taken(nn, 0);
+  for (int round = 0;; ++round) {
+    const auto q = element_min_scaled_jacobians(m);
+    std::vector<char> bad_node(nn, 0);
+    bool any = false;
+    std::size_t g = 0;
+    for_each_element(m, [&](ElemRef, std::span<const std::int32_t> nodes, ElemType) {
+      if (q[g] < std::min(opt.floor, q_orig[g])) {
+        any = true;
+        for (auto n : nodes) bad_node[static_cast<std::size_t>(n)] = 1;
+      }
+      ++g;
+    });
+    if (!any) break;
+    const double t = round < 2 ? 0.5 : 0.0;
+    for (std::size_t v = 0; v < nn; ++v)
+      if (bad_node[v]) {
+        m.nodes[v] = lerp(orig[v], m.nodes[v], t);
+        if (kind[v]) taken[v] = 1;
+      }
+    if (round == 2) {
+      // Optimise once more around what was taken back, those nodes held; later rounds only take
+      // back, so the loop ends (at worst at the unfitted positions, which meet every floor).
+      improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, io);
+    }
+  }
+  // The check's geometric rules (a boundary node lying in another element's face where fitted
+  // nodes crowd one flat input triangle): the moves of the elements named are taken back.
+  CheckOptions co;
+  co.max_examples = 1u << 20;
+  for (int round = 0; round < 6; ++round) {
+    const CheckReport cr = check_mesh(m, co);
+    if (cr.passed()) break;
+    std::vector<std::size_t> back;
+    for (const CheckIssue& is : cr.issues) {
+      for (std::int64_t e : {is.element, is.other_element}) {
+        if (e < 0) continue;
+        const auto nodes = m.element(m.ref(static_cast<std::size_t>(e)));
+        for (auto n : nodes) back.push_back(static_cast<std::size_t>(n));
+      }
+      if (is.node >= 0) back.push_back(static_cast<std::size_t>(is.node));
+    }
+    for (std::size_t v : back) {
+      m.nodes[v] = orig[v];
+      if (kind[v]) taken[v] = 1;
+    }
+    ++r.check_rounds;
+  }
+  for (std::size_t v = 0; v < nn; ++v) {
+    r.taken_back += taken[v];
+    if (kind[v]) r.max_distance_after = std::max(r.max_distance_after, norm(closest_surface(m.nodes[v]) - m.nodes[v]));
+  }
+  const auto q = element_min_scaled_jacobians(m);
+  r.min_sj_after = q.empty() ? 0 : *std::min_element(q.begin(), q.end());
   if (report) *report = r;
 }
 

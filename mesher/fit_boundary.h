@@ -1,7 +1,11 @@
-// Moves the boundary nodes of a volume mesh onto the input surface (closest point), each move
-// kept only when no element around the node drops below a scaled-Jacobian floor. The conversion
-// halves edges with straight midpoints, so without this its boundary is only as faithful as the
-// surface remeshed at twice the final size.
+// Puts the boundary of the converted mesh onto the input surface. The conversion halves edges
+// with straight midpoints and face centres, so its boundary is only as faithful as the surface
+// remeshed at twice the final size; here every boundary node goes to the input: nodes on sharp
+// edges of the mesh boundary onto the input's sharp edges, the others to the closest point of the
+// input surface, corners stay. The displacement is spread into the interior, then the nodes
+// around poor elements are optimised (boundary nodes sliding on the input, see improve_nodes),
+// and wherever an element is still below a floor the moves around it are partly taken back, so
+// the result never has an element worse than that floor or than it was before the fit.
 #pragma once
 
 #include <cstddef>
@@ -12,14 +16,32 @@
 
 namespace hc {
 
+struct FitOptions {
+  // Input edges whose triangles' normals differ by more than this (degrees) are feature edges;
+  // mesh boundary edges as sharp carry feature nodes.
+  double feature_angle_deg = 60;
+  // No element ends below min(floor, its scaled Jacobian before the fit).
+  double floor = 0.1;
+  // Nodes around elements below this scaled Jacobian are optimised after the fit.
+  double improve_target = 0.3;
+  int improve_sweeps = 6;
+  // Rings of interior nodes the boundary displacement is spread over (0: none).
+  int spread_rings = 6;
+};
+
 struct FitReport {
-  std::size_t boundary_nodes = 0, moved = 0, refused = 0;
-  double max_move = 0;
+  std::size_t boundary_nodes = 0, feature_nodes = 0, corner_nodes = 0;
+  std::size_t on_feature = 0;          // feature nodes put on an input feature edge
+  std::size_t taken_back = 0;          // boundary nodes whose move was partly or wholly undone
+  int check_rounds = 0;                // rounds of taking back what the mesh check named
+  double max_move = 0;                 // largest distance a boundary node moved to reach the input
+  double max_distance_after = 0;       // largest distance of a boundary node from the input after
+  std::size_t improve_candidates = 0, improve_moves = 0;
+  double min_sj_before = 0, min_sj_fitted = 0, min_sj_after = 0;  // before, after the raw fit, at the end
   nlohmann::json to_json() const;
 };
 
-// surface: the input surface the mesh stands for. min_scaled_jacobian: the floor a move must
-// keep for every element using the node (a move that would go below it is halved, then dropped).
-void fit_boundary(Mesh& m, const Surface& surface, double min_scaled_jacobian = 0.05, FitReport* report = nullptr);
+// surface: the input surface the mesh stands for (closed, outward). Linear elements only.
+void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt = {}, FitReport* report = nullptr);
 
 }  // namespace hc

@@ -290,11 +290,14 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         });
         unfitted = mesh;
         run.stage("fit boundary", [&](StageRecord& rec) {
+          FitOptions fo;
+          fo.feature_angle_deg = opt.feature_angle_deg;
           FitReport fr;
-          fit_boundary(mesh, input, 0.05, &fr);
+          fit_boundary(mesh, input, fo, &fr);
           rec.stats = fr.to_json();
-          return fmt::format("{} of {} boundary nodes moved onto the input surface (at most {:.3g})", thousands(fr.moved),
-                             thousands(fr.boundary_nodes), fr.max_move);
+          rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+          return fmt::format("{} boundary nodes on the input surface ({} moves taken back), min scaled Jacobian {:.3g}",
+                             thousands(fr.boundary_nodes - fr.taken_back), thousands(fr.taken_back), fr.min_sj_after);
         });
         run.keep("conformal.vtu", mesh);
         break;
@@ -321,8 +324,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     const QualityReport q = measure_quality(mesh);
     rec.stats = check_to_json(cr);
     report["quality"] = quality_to_json(q);
-    const double vin = enclosed_volume(surface);
-    report["volume"] = {{"mesh", q.total_volume}, {"surface", vin},
+    // Against the input: what the user's STL encloses, not the remeshed surface.
+    const double vin = std::abs(enclosed_volume(input));
+    report["volume"] = {{"mesh", q.total_volume}, {"surface", vin}, {"prepared_surface", enclosed_volume(surface)},
                         {"relative_difference", vin > 0 ? (q.total_volume - vin) / vin : 0.0}};
     report["check"] = rec.stats;
     const bool ok = opt.stop_after == StopAfter::HexDominant

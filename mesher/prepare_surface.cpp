@@ -1,5 +1,8 @@
 #include "mesher/prepare_surface.h"
 
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
@@ -437,10 +440,63 @@ void edge_stats(const Surface& s, PrepareReport& r) {
   r.min_edge = n ? mn : 0, r.max_edge = mx, r.mean_edge = n ? sum / static_cast<double>(n) : 0;
 }
 
+using FaceTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<SM>>>;
+
+// Points on every triangle of m about `spacing` apart (corners, and a barycentric grid).
+std::vector<Point> surface_samples(const SM& m, double spacing) {
+  std::vector<Point> pts;
+  for (FD f : m.faces()) {
+    std::array<Point, 3> c;
+    int k = 0;
+    for (VD v : CGAL::vertices_around_face(m.halfedge(f), m)) c[static_cast<std::size_t>(k++)] = m.point(v);
+    const double longest = std::sqrt(std::max({CGAL::squared_distance(c[0], c[1]), CGAL::squared_distance(c[1], c[2]),
+                                               CGAL::squared_distance(c[2], c[0])}));
+    const int n = std::clamp(static_cast<int>(std::ceil(longest / spacing)), 1, 64);
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) {
+        const double a = static_cast<double>(i) / n, b = static_cast<double>(j) / n;
+        pts.push_back(CGAL::barycenter(c[0], 1 - a - b, c[1], a, c[2], b));
+      }
+  }
+  return pts;
+}
+
+// Faces of m farther than tol from the input somewhere (either way), with their vertex
+// neighbours, so a refined patch grades into its surroundings.
+std::vector<FD> deviating_faces(SM& m, const FaceTree& input_tree, const std::vector<Point>& input_samples, double tol) {
+  auto mark = m.add_property_map<FD, bool>("f:deviates", false).first;
+  FaceTree tree(faces(m).first, faces(m).second, m);
+  tree.accelerate_distance_queries();
+  for (const Point& p : input_samples) {
+    const auto [c, f] = tree.closest_point_and_primitive(p);
+    if (CGAL::squared_distance(c, p) > tol * tol) mark[f] = true;
+  }
+  for (const Point& p : surface_samples(m, tol)) {
+    if (CGAL::squared_distance(input_tree.closest_point(p), p) <= tol * tol) continue;
+    const auto [c, f] = tree.closest_point_and_primitive(p);  // the face p lies on
+    (void)c;
+    mark[f] = true;
+  }
+  std::vector<char> near(m.number_of_vertices(), 0);
+  for (FD f : m.faces())
+    if (mark[f])
+      for (VD v : CGAL::vertices_around_face(m.halfedge(f), m)) near[v.idx()] = 1;
+  std::vector<FD> out;
+  for (FD f : m.faces()) {
+    bool sel = false;
+    for (VD v : CGAL::vertices_around_face(m.halfedge(f), m)) sel = sel || near[v.idx()];
+    if (sel) out.push_back(f);
+  }
+  m.remove_property_map(mark);
+  return out;
+}
+
 // Isotropic remeshing of a checked surface, sharp edges kept, every vertex projected back to
-// the original surface after each iteration.
-SM remesh(const SM& original, double target, double feature_angle, int iterations,
-          const std::function<void(double)>& progress, PrepareReport& r) {
+// the original surface after each iteration. Then, where the result is farther than
+// chord_tolerance from the original (curved or thin parts, features below the angle), those
+// faces are remeshed finer, halving the edge length up to refine_levels times.
+SM remesh(const SM& original, double target, double feature_angle, int iterations, double chord_tolerance,
+          int refine_levels, const std::function<void(double)>& progress, PrepareReport& r) {
   SM m = original;
   auto ecm = m.add_property_map<ED, bool>("e:feature", false).first;
   auto vdeg = m.add_property_map<VD, int>("v:feature_degree", 0).first;
@@ -459,7 +515,40 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
                                .vertex_is_constrained_map(vcm)
                                .protect_constraints(false)
                                .relax_constraints(false));
-  if (progress) progress(0.8);
+  if (progress) progress(0.6);
+  r.refined_faces = 0;
+  r.refine_levels = 0;
+  if (chord_tolerance > 0 && refine_levels > 0) {
+    FaceTree input_tree(faces(original).first, faces(original).second, original);
+    input_tree.accelerate_distance_queries();
+    const std::vector<Point> input_samples = surface_samples(original, chord_tolerance);
+    // The refinement remeshes a patch of the current surface: its vertices are projected onto
+    // the original, not onto the patch (the default would flatten what the first pass cut).
+    const auto project = [&](VD v) { return input_tree.closest_point(m.point(v)); };
+    double t = target;
+    for (int level = 1; level <= refine_levels; ++level) {
+      m.collect_garbage();
+      const std::vector<FD> sel = deviating_faces(m, input_tree, input_samples, chord_tolerance);
+      if (sel.empty()) break;
+      t *= 0.5;
+      SM before = m;
+      PMP::isotropic_remeshing(sel, t, m,
+                               CGAL::parameters::number_of_iterations(3)
+                                   .edge_is_constrained_map(ecm)
+                                   .vertex_is_constrained_map(vcm)
+                                   .protect_constraints(false)
+                                   .relax_constraints(false)
+                                   .projection_functor(project));
+      if (progress) progress(0.6 + 0.2 * level / refine_levels);
+      if (PMP::does_self_intersect(m)) {  // a refined thin part folded: keep the level before
+        m = std::move(before);
+        r.remesh_note += fmt::format("refining to {:.4g} made the surface intersect itself, so it stopped at {:.4g}; ", t, 2 * t);
+        break;
+      }
+      r.refined_faces += sel.size();
+      r.refine_levels = level;
+    }
+  }
   m.collect_garbage();
   return m;
 }
@@ -490,6 +579,8 @@ nlohmann::json PrepareReport::to_json() const {
           {"distance_output_to_input", distance_output_to_input},
           {"remeshed", remeshed},
           {"features_kept", features_kept},
+          {"refined_faces", refined_faces},
+          {"refine_levels", refine_levels},
           {"remesh_note", remesh_note}};
 }
 
@@ -545,7 +636,8 @@ Surface prepare_surface(const Surface& input, const PrepareOptions& opt, Prepare
     const double t0 = opt.target_edge;
     const std::pair<double, bool> attempts[] = {{t0, true}, {t0, false}, {0.7 * t0, true}, {0.7 * t0, false}};
     for (const auto& [target, features] : attempts) {
-      SM m = remesh(original, target, features ? opt.feature_angle_deg : 180.0, opt.remesh_iterations, opt.progress, r);
+      SM m = remesh(original, target, features ? opt.feature_angle_deg : 180.0, opt.remesh_iterations,
+                    opt.chord_tolerance * target, opt.refine_levels, opt.progress, r);
       if (PMP::does_self_intersect(m)) {
         r.remesh_note += fmt::format("remeshing at {:.4g}{} made the surface intersect itself; ", target,
                                      features ? "" : " without feature edges");

@@ -28,6 +28,11 @@ struct PrepareOptions {
   // Target edge length of the remeshed surface (absolute units); 0 keeps the input triangles.
   double target_edge = 0;
   int remesh_iterations = 5;
+  // Where the remeshed surface is farther than this fraction of target_edge from the input
+  // (either way: curved or thin parts, edges blunter than the feature angle), it is remeshed
+  // finer, the edge length halved up to refine_levels times. 0 turns this off.
+  double chord_tolerance = 0.15;
+  int refine_levels = 2;
   std::function<void(double)> progress;  // fraction done in [0,1]; may be empty
 };
 
@@ -43,6 +48,8 @@ struct PrepareReport {
   // Approximate two-sided Hausdorff distance between the input and the prepared surface.
   double distance_input_to_output = 0, distance_output_to_input = 0;
   bool remeshed = false;
+  std::size_t refined_faces = 0;  // faces remeshed finer, summed over the levels
+  int refine_levels = 0;          // halvings of the edge length used
   bool features_kept = false;  // sharp edges were constrained (dropped when they fold the surface)
   std::string remesh_note;  // why remeshing fell back, when it did
   nlohmann::json to_json() const;

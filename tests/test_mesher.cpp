@@ -22,6 +22,7 @@
 #include "mesher/prepare_surface.h"
 #include "mesher/surface_distance.h"
 #include "mesher/tetrahedralize.h"
+#include "quality/mesh_quality.h"
 #include "util/error.h"
 
 namespace fs = std::filesystem;
@@ -305,7 +306,10 @@ TEST(MeshCommand, StopAfterTetsWritesACheckedMeshAndAReport) {
   EXPECT_EQ(j["stages"][3]["name"], "tetrahedralize");
   EXPECT_EQ(j["stages"][3]["stats"]["mesh"]["elements"].get<std::size_t>(), m.num_elements());
   EXPECT_TRUE(j["check"]["accepted"].get<bool>());
-  EXPECT_NEAR(j["volume"]["relative_difference"].get<double>(), 0.0, 1e-9);
+  // The tets fill the prepared surface exactly; the difference to the STL is the remeshing's.
+  EXPECT_NEAR(j["volume"]["mesh"].get<double>(), j["volume"]["prepared_surface"].get<double>(),
+              1e-9 * j["volume"]["mesh"].get<double>());
+  EXPECT_NEAR(j["volume"]["relative_difference"].get<double>(), 0.0, 0.01);
 }
 
 TEST(MeshCommand, QuietPrintsNothing) {
@@ -362,11 +366,10 @@ const char* const kSamples[] = {"pillow_block_prt2.stl", "housing_t13.stl", "cou
 std::string sample_name(const ::testing::TestParamInfo<const char*>& info) { return fs::path(info.param).stem().string(); }
 
 // Meshes the sample and checks what a user relies on: the output passes the checker, holds the
-// enclosed volume within 1%, its boundary lies within 0.5 H of the input surface both ways, and
-// meshio and gmsh read the files written.
-// Fidelity (volume within 1%, boundary within 0.5 H) is the issue's target; the default suite
-// prints it and asserts it only when `fidelity` is set (the full suite), since the coarse
-// remeshing does not meet it on every sample yet.
+// enclosed volume within 1%, its boundary lies within 0.5 H of the input surface both ways, its
+// hexes and prisms have a scaled Jacobian of at least 0.2, and meshio and gmsh read the files.
+// Fidelity and quality are the issue's targets: the default suite (coarser meshes) prints them;
+// they are asserted when `fidelity` is set (the full suite, at the default size and half of it).
 void verify_sample(const std::string& file, const PipelineOptions& opt, const std::string& tag,
                    bool fidelity) {
   const fs::path stl = fs::path(HC_SAMPLES) / file;
@@ -380,11 +383,19 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
   EXPECT_EQ(r.mesh.num_elements(ElemType::Pyramid5), 0u);
   const double v_in = enclosed_volume(in), v = mesh_volume(r.mesh);
   const SurfaceDistance d = hausdorff_distance(boundary_surface(r.mesh), in, H / 4);
-  std::printf("%s %s: H %.4g, volume error %+.2f%%, boundary distance %.2f H (mesh->input %.3g, input->mesh %.3g)\n",
-              tag.c_str(), file.c_str(), H, 100.0 * (v - v_in) / v_in, d.max() / H, d.a_to_b, d.b_to_a);
+  const QualityReport q = measure_quality(r.mesh);
+  const auto min_sj = [&](ElemFamily f) { return q.family(f).count ? q.family(f).min_scaled_jacobian : 1.0; };
+  std::printf("%s %s: H %.4g, volume error %+.2f%%, boundary distance %.2f H (mesh->input %.3g, input->mesh %.3g), "
+              "min SJ hex %.3f prism %.3f tet %.3f, max warp %.1f deg, max tet radius ratio %.3g\n",
+              tag.c_str(), file.c_str(), H, 100.0 * (v - v_in) / v_in, d.max() / H, d.a_to_b, d.b_to_a,
+              min_sj(ElemFamily::Hex), min_sj(ElemFamily::Prism), min_sj(ElemFamily::Tet), q.max_quad_warp_deg,
+              q.max_radius_ratio);
   if (fidelity) {
     EXPECT_NEAR(v, v_in, 0.01 * v_in) << file;
     EXPECT_LT(d.max(), 0.5 * H) << file << ": mesh->input " << d.a_to_b << ", input->mesh " << d.b_to_a;
+    // The paper's Table 1 level for hexes and prisms.
+    EXPECT_GE(min_sj(ElemFamily::Hex), 0.2) << file;
+    EXPECT_GE(min_sj(ElemFamily::Prism), 0.2) << file;
   }
   int rc = -1;
   const std::string cells = run_capture(

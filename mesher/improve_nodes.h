@@ -1,0 +1,39 @@
+// Guarded local optimisation of node positions: each candidate node moves to raise the minimum
+// scaled Jacobian of the elements around it (centroid step, then steepest ascent of that minimum
+// with backtracking), and a move is kept only when that minimum rises. So no element gets worse
+// than the worst element around the moved node was, and inverted elements are untangled where a
+// single node can do it. Nodes on a surface stay on it through a caller-given constraint.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "mesh/mesh.h"
+
+namespace hc {
+
+struct ImproveOptions {
+  int sweeps = 6;
+  // Nodes with an element below this scaled Jacobian are optimised.
+  double target = 0.35;
+  int ascent_steps = 3;  // steepest-ascent iterations per node and sweep
+};
+
+struct ImproveStats {
+  std::size_t candidates = 0, moves = 0;  // candidates of the first sweep; accepted moves of all
+  double min_before = 0, min_after = 0;   // mesh minimum scaled Jacobian
+};
+
+// Maps a trial position of node v onto where v may be (its surface, its feature curve, or v's
+// current position for a fixed node); the identity for free interior nodes.
+using NodeConstraint = std::function<Vec3(std::size_t v, const Vec3& p)>;
+
+// movable[v]: whether v may move at all. Linear elements only (corner nodes are all nodes).
+ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const NodeConstraint& constrain,
+                           const ImproveOptions& opt = {});
+
+// Minimum scaled Jacobian of each element (global id order).
+std::vector<double> element_min_scaled_jacobians(const Mesh& m);
+
+}  // namespace hc
