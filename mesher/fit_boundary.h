@@ -23,8 +23,8 @@ struct FitOptions {
   // No element ends below min(floor, its scaled Jacobian before the fit).
   double floor = 0.1;
   // Nodes around elements below this scaled Jacobian are optimised after the fit.
-  double improve_target = 0.3;
-  int improve_sweeps = 6;
+  double improve_target = 0.2;
+  int improve_sweeps = 4;
   // Rings of interior nodes the boundary displacement is spread over (0: none).
   int spread_rings = 6;
 };
