@@ -12,6 +12,7 @@ add_library(hexconform_mesher STATIC
   stage_progress.cpp
   fit_boundary.cpp
   improve_nodes.cpp
+  peel_slivers.cpp
   mesh_pipeline.cpp
   tet_adjacency.cpp
   recombine.cpp

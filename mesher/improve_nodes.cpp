@@ -97,8 +97,10 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
       double len = 0;  // mean length of the edges from v to the other corners of its elements
       Vec3 centroid{};
       int nlen = 0;
+      double penalty = 0;
       for (auto i = b; i < e; ++i) {
         best = std::min(best, q[adj[i]]);
+        if (q[adj[i]] < opt.target) penalty += (opt.target - q[adj[i]]) * (opt.target - q[adj[i]]);
         const Elem& el = els[adj[i]];
         Vec3 c{};
         for (int k = 0; k < el.nc; ++k) {
@@ -117,8 +119,12 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
       const auto try_pos = [&](const Vec3& p) {
         m.nodes[v] = constrain(v, p);
         const double w = around();
-        if (w > best + 1e-9) {
-          best = w, cur = m.nodes[v], improved = true;
+        // Better when the minimum rises, or stays while the elements below the target improve
+        // (a node whose worst element cannot improve may still fix its other poor ones).
+        double pen = 0;
+        for (double x : trial) pen += x < opt.target ? (opt.target - x) * (opt.target - x) : 0;
+        if (w > best + 1e-9 || (w >= best && pen < penalty - 1e-12)) {
+          best = w, penalty = pen, cur = m.nodes[v], improved = true;
           commit();
           return true;
         }

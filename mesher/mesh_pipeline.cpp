@@ -15,6 +15,7 @@
 #include "mesh/geometry.h"
 #include "mesher/fit_boundary.h"
 #include "mesher/mesh_size.h"
+#include "mesher/peel_slivers.h"
 #include "mesher/place_points.h"
 #include "mesher/prepare_surface.h"
 #include "mesher/recombine.h"
@@ -234,6 +235,14 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     TetgenReport tr;
     mesh = tetrahedralize(surface, points, voids, opt.tetgen, &tr);
     rec.stats = tetgen_json(tr);
+    if (opt.stop_after != StopAfter::Tets) {
+      // Slivers flat on the surface would spoil what the conversion makes of them; the fit puts
+      // the new boundary back onto the input.
+      PeelReport pr;
+      peel_boundary_slivers(mesh, 0.1, &pr);
+      rec.stats["peeled_slivers"] = pr.peeled;
+      rec.stats["peeled_volume"] = pr.volume_removed;
+    }
     rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
     return count_line(mesh);
   });
