@@ -200,12 +200,23 @@ std::string linear_name(const std::string& t) {
 // exactly once. Also the line rules. Returns the number of surface faces checked.
 std::size_t check_deck(const std::string& text) {
   std::istringstream in(text);
+  bool heading = false;
   for (std::string line; std::getline(in, line);) {
     EXPECT_LE(line.size(), 132u) << line;
     EXPECT_NE(line, "*END") << "bare *END";
-    if (!line.empty() && line[0] != '*') {
+    if (!line.empty() && line[0] == '*' && line.rfind("**", 0) != 0) heading = line.rfind("*HEADING", 0) == 0;
+    if (!line.empty() && line[0] != '*' && !heading) {
       const auto entries = std::count(line.begin(), line.end(), ',') + (line.back() == ',' ? 0 : 1);
       EXPECT_LE(entries, 16) << line;
+      // CalculiX reads each number as Fortran F20.0: a longer field is cut (and refused).
+      std::istringstream fields(line);
+      for (std::string f; std::getline(fields, f, ',');) {
+        f.erase(0, f.find_first_not_of(' '));
+        f.erase(f.find_last_not_of(' ') + 1);
+        if (!f.empty() && (std::isdigit(static_cast<unsigned char>(f[0])) || f[0] == '-' || f[0] == '.')) {
+          EXPECT_LE(f.size(), 20u) << "number field longer than CalculiX reads: " << line;
+        }
+      }
     }
   }
   const auto blocks = parse_deck(text);

@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <map>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -71,6 +72,15 @@ LineLayout line_layout(std::size_t max_id) {
   return {std::clamp(132 / (digits + 1), 1, 16), false};
 }
 
+// A coordinate in at most 20 characters: CalculiX reads every field of a data line as Fortran
+// F20.0, cutting longer ones (the shortest exact form of -4.850967675798859e-05 has 22 characters
+// and ccx refuses the node). Exact where it fits, else the most significant digits that fit (14+).
+std::string_view coordinate(double v, char (&buf)[32]) {
+  auto r = fmt::format_to_n(buf, sizeof buf, "{}", v);
+  for (int digits = 16; r.size > 20 && digits >= 10; --digits) r = fmt::format_to_n(buf, sizeof buf, "{:.{}g}", v, digits);
+  return {buf, std::min<std::size_t>(r.size, sizeof buf)};
+}
+
 }  // namespace
 
 void write_abaqus(std::ostream& os, const Mesh& m, const AbaqusWriteOptions& opt) {
@@ -82,7 +92,8 @@ void write_abaqus(std::ostream& os, const Mesh& m, const AbaqusWriteOptions& opt
   out.print("*HEADING\n{}\n*NODE, NSET=NALL\n", heading.substr(0, 120));
   for (std::size_t i = 0; i < m.nodes.size(); ++i) {
     const auto& p = m.nodes[i];
-    out.print("{}, {}, {}, {}\n", i + 1, p.x, p.y, p.z);
+    char bx[32], by[32], bz[32];
+    out.print("{}, {}, {}, {}\n", i + 1, coordinate(p.x, bx), coordinate(p.y, by), coordinate(p.z, bz));
   }
   const std::size_t ne = m.num_elements();
   const LineLayout lay = line_layout(std::max(ne, m.nodes.size()));
