@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -25,6 +27,7 @@
 #include "mesh/geometry.h"
 #include "mesh/make_quadratic.h"
 #include "mesh/topology.h"
+#include "mesher/mesh_size.h"
 
 #include <nlohmann/json.hpp>
 
@@ -502,3 +505,267 @@ TEST(FeCcx, DeckCommand) {
   EXPECT_EQ(run("block.inp -o job2.inp --analysis bad.json"), 2);
   EXPECT_FALSE(fs::exists(dir / "job2.inp"));
 }
+
+// The sweep below trusts run_ccx to see what ccx prints about bad elements (ccx still exits 0
+// after many *ERRORs): an inverted hex must be reported, by its nonpositive Jacobian.
+TEST(FeCcx, ProblemsCcxPrintsAreSeen) {
+  Mesh m = hex_block(1, 1, 1, 1, 1, 1);
+  auto& c = m.blocks[0].conn;
+  std::rotate(c.begin(), c.begin() + 4, c.end());  // top face first: inside out
+  const fs::path dir = scratch("inverted");
+  {
+    std::ofstream os(dir / "job.inp");
+    write_abaqus(os, m);
+    os << "*MATERIAL, NAME=M\n*ELASTIC\n1000, 0.3\n*SOLID SECTION, ELSET=EALL, MATERIAL=M\n"
+          "*STEP\n*STATIC\n*BOUNDARY\n1, 1, 3\n2, 1, 3\n3, 1, 3\n4, 1, 3\n*CLOAD\n7, 3, 1.0\n*END STEP\n";
+  }
+  const CcxRun run = run_ccx(dir, "job");
+  EXPECT_FALSE(run.ok());
+  ASSERT_FALSE(run.problems.empty()) << run.log;
+  EXPECT_NE(run.problems.front().find("jacobian"), std::string::npos) << run.problems.front();
+}
+
+// ---- Every sample through CalculiX: the decks `mesh` and `deck` write, linear and quadratic,
+// plain and with an analysis, run without any error, warning, Jacobian or distortion message,
+// and the solutions are finite and in equilibrium.
+
+namespace {
+
+const char* const kFeSamples[] = {"pillow_block_prt2.stl", "housing_t13.stl", "coupling.stl",
+                                  "fandisk.stl",           "elephant.stl",    "aortic_arch.stl",
+                                  "hip_bone.stl",          "femur.stl",       "conrod_linkrod2.stl"};
+
+std::string fe_sample_name(const ::testing::TestParamInfo<const char*>& info) {
+  return fs::path(info.param).stem().string();
+}
+
+// Runs the CLI in dir; output to log. Returns the exit code.
+int hexconform_cli(const fs::path& dir, const std::string& args, const std::string& log) {
+  const int rc = std::system(("cd '" + dir.string() + "' && '" HC_EXE "' " + args + " > " + log + " 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// "sample job: N nodes, counts per type, ccx seconds" from the deck text.
+std::string fmt_line(const std::string& sample, const std::string& job, const std::string& deck, double secs) {
+  std::size_t nodes = 0;
+  std::string types;
+  for (const auto& b : parse_deck(deck)) {
+    if (b.keyword.rfind("*NODE,", 0) == 0 || b.keyword == "*NODE") nodes += b.data.size();
+    if (b.keyword.rfind("*ELEMENT", 0) == 0) {
+      std::size_t n = 0;
+      for (const auto& l : b.data) n += l.empty() || l.back() != ',';
+      types += " " + std::to_string(n) + " " + param(b.keyword, "TYPE");
+    }
+  }
+  char t[32];
+  std::snprintf(t, sizeof t, "%.1f", secs);
+  return sample + " " + job + ": " + std::to_string(nodes) + " nodes," + types + ", ccx " + t + " s";
+}
+
+Vec3 json_vec(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+
+// The resultant of a uniform pressure p on a deck's surface, from the deck alone (nodes, element
+// records, element sets, *SURFACE lines, the Abaqus manual's face tables): -p times the vector
+// area of every face. A face's vector area depends only on its boundary curve, (1/2) closed
+// integral of x cross dx, and a quadratic face's edges are parabolas through corner, mid-edge
+// node, corner, for which Simpson's rule is exact.
+Vec3 pressure_resultant(const std::string& text, const std::string& surface, double p) {
+  std::map<long long, Vec3> xyz;
+  std::map<long long, std::pair<std::string, std::vector<long long>>> elems;
+  std::map<std::string, std::vector<long long>> elsets;
+  std::vector<std::pair<std::string, int>> faces;  // (element set, label)
+  for (const auto& b : parse_deck(text)) {
+    if (b.keyword.rfind("*NODE,", 0) == 0) {
+      for (const auto& l : b.data) {
+        std::string t = l;
+        std::replace(t.begin(), t.end(), ',', ' ');
+        std::istringstream ls(t);
+        long long n;
+        Vec3 x;
+        ls >> n >> x.x >> x.y >> x.z;
+        xyz[n] = x;
+      }
+    } else if (b.keyword.rfind("*ELEMENT", 0) == 0) {
+      std::string rec;
+      for (const auto& l : b.data) {
+        rec += l;
+        if (!l.empty() && l.back() == ',') continue;
+        const auto v = ints({rec});
+        elems[v[0]] = {param(b.keyword, "TYPE"), std::vector<long long>(v.begin() + 1, v.end())};
+        rec.clear();
+      }
+    } else if (b.keyword.rfind("*ELSET", 0) == 0) {
+      for (long long e : ints(b.data)) elsets[param(b.keyword, "ELSET")].push_back(e);
+    } else if (b.keyword.rfind("*SURFACE", 0) == 0 && param(b.keyword, "NAME") == surface) {
+      for (const auto& l : b.data) {
+        const auto c = l.find(", S");
+        faces.push_back({l.substr(0, c), std::stoi(l.substr(c + 3))});
+      }
+    }
+  }
+  Vec3 area{};
+  for (const auto& [set, label] : faces)
+    for (long long e : elsets.at(set)) {
+      const auto& [type, nodes] = elems.at(e);
+      const auto& c = kAbaqusFaces.at(linear_name(type)).at(label - 1);
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        const int a = c[i], b = c[(i + 1) % c.size()];
+        const Vec3 x0 = xyz.at(nodes[a - 1]), x1 = xyz.at(nodes[b - 1]);
+        Vec3 xm = (x0 + x1) * 0.5;  // straight edge
+        if (kAbaqusMidEdges.count(type))
+          for (const auto& [mid, ends] : kAbaqusMidEdges.at(type))
+            if ((ends.first == a && ends.second == b) || (ends.first == b && ends.second == a)) xm = xyz.at(nodes[mid - 1]);
+        // x(t) = x0 (1-t)(1-2t) + 4 xm t(1-t) + x1 t(2t-1); x cross x' at t = 0, 1/2, 1.
+        const Vec3 d0 = xm * 4 - x0 * 3 - x1, dm = x1 - x0, d1 = x0 + x1 * 3 - xm * 4;
+        area += (cross(x0, d0) + cross(xm, dm) * 4 + cross(x1, d1)) * (0.5 / 6);
+      }
+    }
+  return area * -p;
+}
+
+// The node sets of a deck by name.
+std::map<std::string, std::set<long long>> deck_nsets(const std::string& deck) {
+  std::map<std::string, std::set<long long>> out;
+  for (const auto& b : parse_deck(deck))
+    if (b.keyword.rfind("*NSET", 0) == 0 && b.keyword.find("GENERATE") == std::string::npos)
+      for (long long n : ints(b.data)) out[param(b.keyword, "NSET")].insert(n);
+  return out;
+}
+
+// The analysis of a sample: the largest patch held and, under a pressure p, the patch farthest
+// from it among those of at least 0.5% of the boundary area that share no node with it (a load on
+// held nodes would bypass the reactions). Where no such patch exists (smooth organic models are
+// one patch), the boundary faces in the lowest and highest 10% along the longest box axis.
+nlohmann::json sample_analysis(const nlohmann::json& surfaces, const std::map<std::string, std::set<long long>>& nsets,
+                               const BoundingBox& box, double p) {
+  double boundary = 0;
+  const nlohmann::json* held = nullptr;
+  for (const auto& s : surfaces) {
+    if (s["kind"] == "boundary") boundary = s["area"].get<double>();
+    if (s["kind"] == "patch" && (!held || s["area"].get<double>() > (*held)["area"].get<double>())) held = &s;
+  }
+  const nlohmann::json* loaded = nullptr;
+  double far = -1;
+  if (held) {
+    const auto& hn = nsets.at((*held)["name"].get<std::string>());
+    for (const auto& s : surfaces) {
+      if (s["kind"] != "patch" || &s == held || s["area"].get<double>() < 0.005 * boundary) continue;
+      const auto& sn = nsets.at(s["name"].get<std::string>());
+      if (std::any_of(sn.begin(), sn.end(), [&](long long n) { return hn.count(n) > 0; })) continue;
+      const double d = norm(json_vec(s["centroid"]) - json_vec((*held)["centroid"]));
+      if (d > far) far = d, loaded = &s;
+    }
+  }
+  nlohmann::json a = {{"title", "sweep"},
+                      {"material", {{"name", "STEEL"}, {"E", 210000.0}, {"nu", 0.3}}},
+                      {"output", {{"frd", false}, {"print_u", true}, {"print_reactions", true}}}};
+  std::string fixed = "HELD", load = "LOAD";
+  if (loaded) {
+    fixed = (*held)["name"].get<std::string>();
+    load = (*loaded)["name"].get<std::string>();
+  } else {
+    const Vec3 ext = box.max - box.min;
+    const int ax = ext.x >= ext.y && ext.x >= ext.z ? 0 : ext.y >= ext.z ? 1 : 2;
+    Vec3 lo = box.min, hi = box.max, n{};
+    lo[ax] += 0.1 * ext[ax];
+    hi[ax] -= 0.1 * ext[ax];
+    n[ax] = 1;
+    auto half = [](const Vec3& pt, const Vec3& nr) {
+      return nlohmann::json{{"from", "BOUNDARY"},
+                            {"half_space", {{"point", {pt.x, pt.y, pt.z}}, {"normal", {nr.x, nr.y, nr.z}}}}};
+    };
+    a["surfaces"]["HELD"] = half(lo, n * -1.0);
+    a["surfaces"]["LOAD"] = half(hi, n);
+  }
+  a["fixed"] = {{{"surface", fixed}}};
+  a["pressure"] = {{{"surface", load}, {"value", p}}};
+  return a;
+}
+
+// One sample: meshed by `mesh` at the size for about target elements; decks: mesh-written order 1
+// (plain), deck-written order 2 (plain), deck-written order 1 with the analysis, mesh-written order
+// 2 with the analysis. Every deck goes through ccx.
+void sweep_sample(const std::string& sample, std::size_t target, const std::string& tag) {
+  const fs::path stl = fs::path(HC_SAMPLES) / sample;
+  const fs::path dir = scratch(tag + "_" + fs::path(sample).stem().string());
+  const Surface in = read_stl(stl);
+  // pillow_block_prt2 at the size for 4,000 elements (7.81) comes out all tets (the conversion
+  // refuses every recombination there); 7 gives hexes and prisms too, so every type is run.
+  const double h = target == 4000 && sample == "pillow_block_prt2.stl" ? 7.0 : default_mesh_size(in, target);
+  const std::string size = " --size " + std::to_string(h) + " -q";
+  const std::string s = "'" + stl.string() + "'";
+  ASSERT_EQ(hexconform_cli(dir, "mesh " + s + " -o m.vtu -o mesh_o1.inp" + size, "mesh1.log"), 0) << slurp(dir / "mesh1.log");
+  ASSERT_EQ(hexconform_cli(dir, "deck m.vtu --surface " + s + " --order 2 -o deck_o2.inp --surfaces-json s.json", "deck2.log"), 0)
+      << slurp(dir / "deck2.log");
+  const BoundingBox box = bounding_box(read_mesh(dir / "m.vtu").nodes);
+  const double diag = norm(box.max - box.min);
+  const double p = 1.0;
+  const nlohmann::json a = sample_analysis(nlohmann::json::parse(slurp(dir / "s.json"))["surfaces"],
+                                           deck_nsets(slurp(dir / "deck_o2.inp")), box, p);
+  const std::string held = a["fixed"][0]["surface"], loaded = a["pressure"][0]["surface"];
+  std::cout << "[ sweep ] " << sample << ": size " << h << ", " << held << " held, " << loaded << " under pressure\n";
+  std::ofstream(dir / "a.json") << a.dump(1);
+  ASSERT_EQ(hexconform_cli(dir, "deck m.vtu --surface " + s + " --analysis a.json -o deck_a_o1.inp --surfaces-json sa.json",
+                           "deck3.log"),
+            0)
+      << slurp(dir / "deck3.log");
+  double load_area = 0;
+  const auto sa = nlohmann::json::parse(slurp(dir / "sa.json"));
+  for (const auto& f : sa["surfaces"])
+    if (f["name"] == loaded) load_area = f["area"].get<double>();
+  ASSERT_GT(load_area, 0);
+  ASSERT_EQ(hexconform_cli(dir, "mesh " + s + " -o m2.vtu -o mesh_a_o2.inp --order 2 --analysis a.json" + size, "mesh4.log"), 0)
+      << slurp(dir / "mesh4.log");
+  for (const std::string job : {"mesh_o1", "deck_o2", "deck_a_o1", "mesh_a_o2"}) {
+    const std::string text = slurp(dir / (job + ".inp"));
+    check_deck(text);
+    const auto t0 = std::chrono::steady_clock::now();
+    const CcxRun run = run_ccx(dir, job);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(run.exit_code, 0) << sample << " " << job;
+    for (const auto& line : run.problems) ADD_FAILURE() << sample << " " << job << ": ccx: " << line;
+    std::string summary = fmt_line(sample, job, text, secs);
+    if (job.find("_a_") != std::string::npos) {
+      const std::string dat = slurp(run.dat);
+      const auto u = dat_block(dat, "displacements", "NALL");
+      const auto rf = dat_block(dat, "total force", held);
+      double umax = 0;
+      bool finite = !u.empty();
+      for (const auto& r : u) {
+        if (r.size() != 4) finite = false;
+        for (double x : r) finite = finite && std::isfinite(x);
+        if (r.size() == 4) umax = std::max(umax, std::sqrt(r[1] * r[1] + r[2] * r[2] + r[3] * r[3]));
+      }
+      EXPECT_TRUE(finite) << sample << " " << job << ": displacements missing or not finite";
+      EXPECT_GT(umax, 0) << sample << " " << job;
+      EXPECT_LT(umax, 0.1 * diag) << sample << " " << job << ": implausibly large displacement";
+      // Equilibrium: ccx's reaction total of the held set (the force the body puts on its support,
+      // summed from the internal forces there) equals the pressure's resultant on the body.
+      ASSERT_EQ(rf.size(), 1u) << sample << " " << job << ": no reaction totals";
+      const Vec3 r{rf[0][0], rf[0][1], rf[0][2]};
+      const Vec3 load = pressure_resultant(text, loaded, p);
+      // ccx prints 7 digits.
+      const double tol = 1e-5 * (norm(load) + p * load_area);
+      EXPECT_LT(norm(r - load), tol) << sample << " " << job << ": reaction (" << r.x << ", " << r.y << ", " << r.z
+                                     << ") vs load (" << load.x << ", " << load.y << ", " << load.z << ")";
+      summary += ", max |u| " + std::to_string(umax);
+    }
+    std::cout << "[ sweep ] " << summary << (run.ok() ? "" : "  CCX PROBLEMS") << "\n";
+  }
+}
+
+}  // namespace
+
+class CcxSamples : public ::testing::TestWithParam<const char*> {};
+
+// Coarse meshes (about 4,000 elements) so that the default suite stays short.
+TEST_P(CcxSamples, Coarse) { sweep_sample(GetParam(), 4000, "sweep"); }
+
+// The mesher's default size (about 100,000 elements): run by tests/scripts/fe.cmake with
+// HC_FULL=1 (LABELS full); skipped otherwise.
+TEST_P(CcxSamples, DefaultSize) {
+  if (!std::getenv("HC_FULL")) GTEST_SKIP() << "HC_FULL not set";
+  sweep_sample(GetParam(), 100000, "sweep_full");
+}
+
+INSTANTIATE_TEST_SUITE_P(Samples, CcxSamples, ::testing::ValuesIn(kFeSamples), fe_sample_name);

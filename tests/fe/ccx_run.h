@@ -1,6 +1,7 @@
 // Runs CalculiX (ccx) on a deck in its own folder and reads the .dat it writes.
 #pragma once
 
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -16,7 +17,7 @@ namespace hc::fe_test {
 struct CcxRun {
   int exit_code = -1;
   std::string log;                    // ccx's standard output and error
-  std::vector<std::string> problems;  // lines with *ERROR or *WARNING
+  std::vector<std::string> problems;  // lines naming an error, a warning, a Jacobian or a distorted element
   std::filesystem::path dat;
   bool ok() const { return exit_code == 0 && problems.empty(); }
 };
@@ -36,9 +37,18 @@ inline CcxRun run_ccx(const std::filesystem::path& dir, const std::string& job) 
   const int rc = std::system(cmd.c_str());
   r.exit_code = (rc != -1 && WIFEXITED(rc)) ? WEXITSTATUS(rc) : -1;
   r.log = slurp(dir / (job + ".log"));
+  // ccx exits 0 after most *ERRORs, so its output is read: any line naming an error, a warning,
+  // a Jacobian (nonpositive / negative) or a distorted element, in any case, is a problem.
   std::istringstream ls(r.log);
-  for (std::string line; std::getline(ls, line);)
-    if (line.find("*ERROR") != std::string::npos || line.find("*WARNING") != std::string::npos) r.problems.push_back(line);
+  for (std::string line; std::getline(ls, line);) {
+    std::string low = line;
+    for (char& c : low) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    for (const char* w : {"error", "warning", "jacobian", "distorted"})
+      if (low.find(w) != std::string::npos) {
+        r.problems.push_back(line);
+        break;
+      }
+  }
   r.dat = dir / (job + ".dat");
   if (!std::filesystem::exists(r.dat)) r.problems.push_back("no .dat written");
   return r;
