@@ -160,18 +160,25 @@ def solve(exe, mesh, stl, order, work, tag):
     env = dict(os.environ, OMP_NUM_THREADS="1", CCX_NPROC_EQUATION_SOLVER="1")
     cpu, wall = run(["ccx", "-i", job], cwd=work, log=os.path.join(work, job + ".log"), env=env)
     log = open(os.path.join(work, job + ".log")).read()
-    problems = [l for l in log.splitlines() if "*ERROR" in l or "*WARNING" in l]
+    # ccx exits 0 after most errors: any line naming an error, warning, Jacobian or distortion counts.
+    problems = [l for l in log.splitlines() if any(w in l.lower() for w in ("error", "warning", "jacobian", "distorted"))]
     disp, stress = read_frd(os.path.join(work, job + ".frd"))
     # "deck: N nodes, E elements (...)" as hexconform deck prints it.
-    head = [l for l in open(os.path.join(work, job + "_deck.log")) if l.startswith("deck: ")][0].split()
+    line = [l for l in open(os.path.join(work, job + "_deck.log")) if l.startswith("deck: ")][0]
+    head = line.split()
     nodes, elements = int(head[1]), int(head[3])
+    counts = {}  # "(1256 C3D20, 1984 C3D15, 10168 C3D10)"
+    for part in line[line.index("(") + 1:line.rindex(")")].split(","):
+        n, t = part.split()
+        counts[t] = int(n)
     skip = read_nset(deck, "LOAD") | read_nset(deck, "HELD")
     umax = max(math.sqrt(sum(x * x for x in v[:3])) for v in disp.values())
     vm = {k: von_mises(v) for k, v in stress.items()}
     smax = max(vm.values())
     smax_away = max(v for k, v in vm.items() if k not in skip)
     os.remove(deck)  # decks of the finest meshes are large; the analysis JSON and logs stay
-    return {"nodes": nodes, "elements": elements, "elements_per_node": elements / nodes, "max_displacement": umax,
+    return {"nodes": nodes, "elements": elements, "hexes": counts.get("C3D8", 0) + counts.get("C3D20", 0),
+            "prisms": counts.get("C3D6", 0) + counts.get("C3D15", 0), "tets": counts.get("C3D4", 0) + counts.get("C3D10", 0), "elements_per_node": elements / nodes, "max_displacement": umax,
             "max_von_mises": smax, "max_von_mises_away": smax_away, "ccx_cpu_s": cpu, "ccx_wall_s": wall,
             "pressure": p, "load_patches": "+".join(big["names"]), "held_patches": "+".join(small["names"]),
             "ccx_problems": len(problems)}
@@ -186,13 +193,25 @@ def mesh_hexconform(exe, stl, size, out, stop_after, log):
 
 
 def mesh_gmsh(stl, size, out, log):
+    """Gmsh tets (its surface remeshed from the STL). Debian's Gmsh 4.8 fails now and then with
+    "overlapping facets" on the reparametrised STL surfaces; the size is then nudged by a few
+    percent (the mesh differs, the resolution hardly). Returns (wall seconds, size used)."""
     geo = out + ".geo"
-    with open(geo, "w") as f:
-        f.write(f'Merge "{os.path.abspath(stl)}";\nClassifySurfaces{{40*Pi/180, 1, 1, Pi}};\nCreateGeometry;\n'
-                f'Surface Loop(1) = Surface{{:}};\nVolume(1) = {{1}};\nMesh.MeshSizeMax = {size};\n'
-                f'Mesh.MeshSizeMin = {size / 4};\nMesh.Algorithm3D = 1;\n')
-    cpu, wall = run(["gmsh", "-3", geo, "-o", out, "-format", "msh41", "-nt", "1"], log=log)
-    return wall
+    wall = 0.0
+    for k, h in enumerate([size, size * 0.97, size * 1.03, size * 0.94, size * 1.06]):
+        with open(geo, "w") as f:
+            f.write(f'Merge "{os.path.abspath(stl)}";\nClassifySurfaces{{40*Pi/180, 1, 1, Pi}};\nCreateGeometry;\n'
+                    f'Surface Loop(1) = Surface{{:}};\nVolume(1) = {{1}};\nMesh.MeshSizeMax = {h};\n'
+                    f'Mesh.MeshSizeMin = {h / 4};\nMesh.Algorithm3D = 1;\n')
+        try:
+            cpu, w = run(["gmsh", "-3", geo, "-o", out, "-format", "msh41", "-nt", "1"], log=log)
+        except RuntimeError:
+            continue
+        wall += w
+        if "No elements in volume" not in open(log).read() and os.path.exists(out):
+            return wall, h
+        print(f"gmsh failed at size {h:g}, retrying", file=sys.stderr)
+    raise RuntimeError(f"gmsh failed at size {size:g} and four nudged sizes (see {log})")
 
 
 def plot(rows, outdir):
@@ -252,7 +271,7 @@ def plot_only(a):
     for path in a.plot_only:
         with open(path) as f:
             for r in csv.DictReader(f):
-                for k in ("order", "nodes", "elements", "ccx_problems"):
+                for k in ("order", "nodes", "elements", "hexes", "prisms", "tets", "ccx_problems"):
                     r[k] = int(r[k])
                 for k in ("size", "elements_per_node", "max_displacement", "max_von_mises", "max_von_mises_away",
                           "ccx_cpu_s", "ccx_wall_s", "mesh_wall_s", "pressure"):
@@ -280,10 +299,15 @@ def main():
                     help="the hexconform that runs `mesh` (default: --exe), e.g. a build of the mesher branch")
     ap.add_argument("--stl", default=os.path.join(ROOT, "samples", "conrod_linkrod2.stl"))
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "fe_study"))
-    ap.add_argument("--sizes", default="0.32,0.26,0.21,0.17,0.14,0.115",
-                    help="mesh sizes H (model units), coarse to fine")
+    ap.add_argument("--sizes", default="0.17,0.14,0.12,0.1,0.085,0.075",
+                    help="hex-dominant mesh sizes H (model units), coarse to fine")
+    ap.add_argument("--tet-sizes", default="0.2,0.15,0.115,0.09,0.072,0.06",
+                    help="tet mesh sizes (Gmsh's MeshSizeMax, or H of --tet-route hexconform): chosen so that the "
+                         "node counts span those of the hex-dominant meshes")
     ap.add_argument("--routes", default="hexdom,tet")
-    ap.add_argument("--tet-route", default="hexconform", choices=["hexconform", "gmsh"])
+    ap.add_argument("--tet-route", default="gmsh", choices=["hexconform", "gmsh"],
+                    help="gmsh: Gmsh's tets (default); hexconform: the tets of our own pipeline (`mesh --stop-after "
+                         "tets`, TetGen with the recombination lattice inserted, edge 2H)")
     ap.add_argument("--orders", default="1,2")
     ap.add_argument("--docs", default=None, help="also copy the PNGs and CSV here (e.g. docs)")
     ap.add_argument("--plot-only", nargs="+", metavar="CSV",
@@ -291,7 +315,7 @@ def main():
     a = ap.parse_args()
     if a.plot_only:
         return plot_only(a)
-    sizes = [float(s) for s in a.sizes.split(",")]
+    sizes = {"hexdom": [float(s) for s in a.sizes.split(",")], "tet": [float(s) for s in a.tet_sizes.split(",")]}
     routes = a.routes.split(",")
     orders = [int(o) for o in a.orders.split(",")]
     os.makedirs(a.out, exist_ok=True)
@@ -307,20 +331,21 @@ def main():
                 return 2
     rows = []
     csv_path = os.path.join(a.out, "fe_study.csv")
-    fields = ["route", "order", "size", "nodes", "elements", "elements_per_node", "max_displacement", "max_von_mises",
+    fields = ["route", "order", "size", "nodes", "elements", "hexes", "prisms", "tets", "elements_per_node", "max_displacement", "max_von_mises",
               "max_von_mises_away", "ccx_cpu_s", "ccx_wall_s", "mesh_wall_s", "pressure", "load_patches",
               "held_patches", "ccx_problems"]
     t_start = time.time()
     for route in routes:
-        for size in sizes:
+        for size in sizes[route]:
             tag = f"{route}_h{size:g}"
             mesh = os.path.join(a.out, tag + ".vtu" if not (route == "tet" and a.tet_route == "gmsh") else tag + ".msh")
             log = os.path.join(a.out, tag + "_mesh.log")
             try:
+                used = size
                 if route == "hexdom":
                     mw = mesh_hexconform(mesh_exe, a.stl, size, mesh, None, log)
                 elif a.tet_route == "gmsh":
-                    mw = mesh_gmsh(a.stl, size, mesh, log)
+                    mw, used = mesh_gmsh(a.stl, size, mesh, log)
                 else:
                     mw = mesh_hexconform(mesh_exe, a.stl, size, mesh, "tets", log)
             except RuntimeError as e:
@@ -332,7 +357,7 @@ def main():
                 except (RuntimeError, ValueError) as e:
                     print(f"{tag} order {order}: failed: {e}", file=sys.stderr)
                     continue
-                r.update(route=route, order=order, size=size, mesh_wall_s=mw)
+                r.update(route=route, order=order, size=used, mesh_wall_s=mw)
                 rows.append(r)
                 print(f"{tag:>14} order {order}: {r['nodes']:>7} nodes {r['elements']:>7} elements "
                       f"({r['elements_per_node']:.2f}/node)  u_max {r['max_displacement']:.5g}  "
