@@ -137,6 +137,46 @@ def read_frd(path):
     return blocks.get("DISP", {}), blocks.get("STRESS", {})
 
 
+def quality(exe, mesh):
+    """Hex volume ratio and the worst scaled Jacobian of a linear mesh (`hexconform quality --json`)."""
+    p = subprocess.run([exe, "quality", mesh, "--json"], capture_output=True, text=True)
+    if p.returncode != 0:
+        return {"hex_volume_ratio": float("nan"), "min_scaled_jacobian": float("nan")}
+    fam = json.loads(p.stdout)["families"]
+    sj = [f["min_scaled_jacobian"] for f in fam.values() if f.get("count") and f.get("min_scaled_jacobian") is not None]
+    return {"hex_volume_ratio": fam.get("hex", {}).get("volume_ratio", 0.0), "min_scaled_jacobian": min(sj)}
+
+
+def stl_volume(path):
+    """Enclosed volume of a binary or ASCII STL (divergence theorem)."""
+    import numpy as np
+    data = open(path, "rb").read()
+    n = int.from_bytes(data[80:84], "little") if len(data) >= 84 else 0
+    if len(data) == 84 + 50 * n:
+        rec = np.frombuffer(data[84:], dtype=np.dtype([("n", "<3f4"), ("v", "<9f4"), ("a", "<u2")]))
+        tri = rec["v"].astype(float).reshape(-1, 3, 3)
+    else:
+        v = [list(map(float, l.split()[1:4])) for l in data.decode().splitlines() if l.strip().startswith("vertex")]
+        tri = np.array(v).reshape(-1, 3, 3)
+    return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6)
+
+
+def mesh_volume(path):
+    """Volume of a linear tet / prism / hex mesh (meshio), each element split into tets."""
+    import meshio
+    import numpy as np
+    m = meshio.read(path)
+    p = m.points[:, :3]
+    splits = {"tetra": [(0, 1, 2, 3)], "wedge": [(0, 1, 2, 3), (1, 2, 3, 4), (2, 3, 4, 5)],
+              "hexahedron": [(0, 1, 3, 4), (1, 2, 3, 6), (1, 4, 5, 6), (3, 4, 6, 7), (1, 3, 4, 6)]}
+    vol = 0.0
+    for block in m.cells:
+        for a, b, c, d in splits.get(block.type, []):
+            e = block.data
+            vol += np.einsum("ij,ij->i", p[e[:, b]] - p[e[:, a]], np.cross(p[e[:, c]] - p[e[:, a]], p[e[:, d]] - p[e[:, a]])).sum() / 6
+    return float(vol)
+
+
 def von_mises(s):
     sxx, syy, szz, sxy, syz, szx = s[:6]
     return math.sqrt(0.5 * ((sxx - syy) ** 2 + (syy - szz) ** 2 + (szz - sxx) ** 2) + 3 * (sxy ** 2 + syz ** 2 + szx ** 2))
@@ -272,10 +312,13 @@ def plot_only(a):
         with open(path) as f:
             for r in csv.DictReader(f):
                 for k in ("order", "nodes", "elements", "hexes", "prisms", "tets", "ccx_problems"):
-                    r[k] = int(r[k])
+                    if k in r:
+                        r[k] = int(r[k])
                 for k in ("size", "elements_per_node", "max_displacement", "max_von_mises", "max_von_mises_away",
-                          "ccx_cpu_s", "ccx_wall_s", "mesh_wall_s", "pressure"):
-                    r[k] = float(r[k])
+                          "ccx_cpu_s", "ccx_wall_s", "mesh_wall_s", "volume_error", "hex_volume_ratio",
+                          "min_scaled_jacobian", "pressure"):
+                    if k in r:
+                        r[k] = float(r[k])
                 rows.append(r)
     os.makedirs(a.out, exist_ok=True)
     csv_path = os.path.join(a.out, "fe_study.csv")
@@ -301,7 +344,7 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "fe_study"))
     ap.add_argument("--sizes", default="0.17,0.14,0.12,0.1,0.085,0.075",
                     help="hex-dominant mesh sizes H (model units), coarse to fine")
-    ap.add_argument("--tet-sizes", default="0.2,0.15,0.115,0.09,0.072,0.06",
+    ap.add_argument("--tet-sizes", default="0.2,0.15,0.115,0.09,0.075,0.065",
                     help="tet mesh sizes (Gmsh's MeshSizeMax, or H of --tet-route hexconform): chosen so that the "
                          "node counts span those of the hex-dominant meshes")
     ap.add_argument("--routes", default="hexdom,tet")
@@ -332,9 +375,10 @@ def main():
     rows = []
     csv_path = os.path.join(a.out, "fe_study.csv")
     fields = ["route", "order", "size", "nodes", "elements", "hexes", "prisms", "tets", "elements_per_node", "max_displacement", "max_von_mises",
-              "max_von_mises_away", "ccx_cpu_s", "ccx_wall_s", "mesh_wall_s", "pressure", "load_patches",
+              "max_von_mises_away", "ccx_cpu_s", "ccx_wall_s", "mesh_wall_s", "volume_error", "hex_volume_ratio", "min_scaled_jacobian", "pressure", "load_patches",
               "held_patches", "ccx_problems"]
     t_start = time.time()
+    stl_vol = stl_volume(a.stl)
     for route in routes:
         for size in sizes[route]:
             tag = f"{route}_h{size:g}"
@@ -351,13 +395,21 @@ def main():
             except RuntimeError as e:
                 print(f"{tag}: meshing failed: {e}", file=sys.stderr)
                 continue
+            # Mesh quality (hex volume share as in the paper's Table 2, worst scaled Jacobian).
+            q = quality(a.exe, mesh)
+            # The mesh's volume against the STL's: how faithful the geometry is (a stiffness at stake).
+            try:
+                volume_error = mesh_volume(mesh) / stl_vol - 1
+            except Exception as e:  # meshio missing or cannot read the file: the column stays empty
+                print(f"{tag}: no volume ({e})", file=sys.stderr)
+                volume_error = float("nan")
             for order in orders:
                 try:
                     r = solve(a.exe, mesh, a.stl, order, a.out, tag)
                 except (RuntimeError, ValueError) as e:
                     print(f"{tag} order {order}: failed: {e}", file=sys.stderr)
                     continue
-                r.update(route=route, order=order, size=used, mesh_wall_s=mw)
+                r.update(route=route, order=order, size=used, mesh_wall_s=mw, volume_error=volume_error, **q)
                 rows.append(r)
                 print(f"{tag:>14} order {order}: {r['nodes']:>7} nodes {r['elements']:>7} elements "
                       f"({r['elements_per_node']:.2f}/node)  u_max {r['max_displacement']:.5g}  "
