@@ -1,15 +1,20 @@
 // Determinism (same bytes across runs and thread counts), --max-elements refusals, and an
 // interrupted run leaving the previous output and no temp file behind.
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/inotify.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -184,5 +189,103 @@ TEST(Interrupt, SignalDuringWriteRemovesTempFile) {
 
 TEST(Interrupt, SigintLeavesPreviousOutput) { interrupt_test(SIGINT, "sigint"); }
 TEST(Interrupt, SigtermLeavesPreviousOutput) { interrupt_test(SIGTERM, "sigterm"); }
+
+bool has_temp_file(const fs::path& d) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(d, ec))
+    if (e.path().filename().string().find(".tmp") != std::string::npos) return true;
+  return false;
+}
+
+// Runs `hexconform mesh femur.stl -o out.inp -o out.vtu -o out.msh` with its progress on a pipe
+// and sends sig as soon as fire(progress so far, folder) holds. The earlier outputs must stay
+// byte-identical and no temp file may remain.
+void interrupt_when(int sig, const std::string& tag,
+                    const std::function<bool(const std::string&, const fs::path&)>& fire) {
+  const fs::path d = tmp_dir() / tag;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::vector<std::string> names = {"out.inp", "out.vtu", "out.msh"};
+  for (const auto& n : names) std::ofstream(d / n) << "previous " << n << "\n";
+  const std::string sample = std::string(HC_SAMPLES) + "/femur.stl";
+  int fd[2];
+  ASSERT_EQ(pipe(fd), 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    close(fd[0]);
+    dup2(fd[1], 2);
+    freopen("/dev/null", "w", stdout);
+    const std::string a = (d / names[0]).string(), b = (d / names[1]).string(), c = (d / names[2]).string();
+    execl(HC_EXE, HC_EXE, "mesh", sample.c_str(), "-o", a.c_str(), "-o", b.c_str(), "-o", c.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(fd[1]);
+  fcntl(fd[0], F_SETFL, O_NONBLOCK);
+  std::string progress;
+  bool fired = false;
+  int st = 0;
+  for (;;) {
+    char buf[4096];
+    const ssize_t n = read(fd[0], buf, sizeof buf);
+    if (n > 0) progress.append(buf, std::size_t(n));
+    if (fire(progress, d)) {
+      kill(pid, sig);
+      fired = true;
+      break;
+    }
+    if (waitpid(pid, &st, WNOHANG) == pid) break;  // ended before the moment came
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  if (fired) waitpid(pid, &st, 0);
+  close(fd[0]);
+  ASSERT_TRUE(fired) << "the run ended (status " << st << ") before the moment to interrupt it:\n" << progress;
+  EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == sig) << "status " << st << "\n" << progress;
+  for (const auto& n : names) EXPECT_EQ(slurp(d / n), "previous " + n + "\n") << n;
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
+}
+
+// The stage banner "[6/10] convert" is printed when the stage starts.
+TEST(Interrupt, SigintDuringConversion) {
+  interrupt_when(SIGINT, "sigint_convert",
+                 [](const std::string& p, const fs::path&) { return p.find("] convert") != std::string::npos; });
+}
+
+// Once a temp output exists the run is writing: the signal lands mid-write.
+TEST(Interrupt, SigtermDuringWrite) {
+  interrupt_when(SIGTERM, "sigterm_write", [](const std::string& p, const fs::path& d) {
+    return p.find("] write") != std::string::npos && has_temp_file(d);
+  });
+}
+
+// Each output path is replaced exactly once, by its final file: no intermediate version (such as
+// a mesh-only .inp before the full deck) is ever in place, so no interrupt can leave one behind.
+TEST(Interrupt, EachOutputReplacedOnce) {
+  const fs::path d = tmp_dir() / "replaced_once";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const int ino = inotify_init1(IN_NONBLOCK);
+  ASSERT_GE(ino, 0);
+  ASSERT_GE(inotify_add_watch(ino, d.c_str(), IN_MOVED_TO | IN_CLOSE_WRITE), 0);
+  const CliRun r = run_cli("mesh " + kSample + " " + kCoarse + " -q -o '" + (d / "out.inp").string() + "' -o '" +
+                               (d / "out.vtu").string() + "'",
+                           "replaced_once");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  std::map<std::string, int> moved, written;
+  alignas(inotify_event) char buf[1 << 16];
+  for (ssize_t n; (n = read(ino, buf, sizeof buf)) > 0;)
+    for (char* p = buf; p < buf + n;) {
+      const auto* e = reinterpret_cast<const inotify_event*>(p);
+      if (e->len) ++((e->mask & IN_MOVED_TO) ? moved : written)[e->name];
+      p += sizeof(inotify_event) + e->len;
+    }
+  close(ino);
+  EXPECT_EQ(moved["out.inp"], 1);
+  EXPECT_EQ(moved["out.vtu"], 1);
+  EXPECT_EQ(written["out.inp"], 0) << "written in place instead of renamed";
+  EXPECT_EQ(written["out.vtu"], 0) << "written in place instead of renamed";
+}
 
 }  // namespace

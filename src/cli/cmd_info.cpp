@@ -71,7 +71,7 @@ int info_surface(const std::string& file, bool as_json) {
                            rep.nonmanifold_edges, rep.nonmanifold_vertices);
   std::cout << fmt::format("  oriented       {} ({} edges used twice in the same direction)\n", yes(rep.oriented()),
                            rep.inconsistent_edges);
-  std::cout << fmt::format("  degenerate     {} triangles removed\n", rep.degenerate_triangles);
+  std::cout << fmt::format("  degenerate     {} triangles (collapsed ones removed, zero-area ones kept)\n", rep.degenerate_triangles);
   std::cout << fmt::format("  duplicates     {} triangles\n", rep.duplicate_triangles);
   for (const auto& e : rep.examples) std::cout << "  - " << e << "\n";
   return 0;

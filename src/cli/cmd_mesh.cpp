@@ -103,9 +103,16 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.threads = a->threads;
             o.hex_min_scaled_jacobian = a->hex_min_sj;
             const std::vector<std::filesystem::path> outputs(a->outputs.begin(), a->outputs.end());
-            const hc::PipelineResult r = hc::mesh_stl(a->input, outputs, o);
-            // .inp outputs of the final mesh become full decks: sets, surfaces, order, analysis.
-            if (o.stop_after == hc::StopAfter::Conformal) {
+            // .inp outputs of the final mesh become full decks (sets, surfaces, order, analysis),
+            // written once, below: the pipeline writes the other outputs. Were it to write them
+            // too, an interrupt before the deck would leave a mesh-only .inp in place of the
+            // previous output.
+            const bool decks = o.stop_after == hc::StopAfter::Conformal;
+            std::vector<std::filesystem::path> pipeline_outputs;
+            for (const auto& out : outputs)
+              if (!decks || hc::format_from_path(out) != hc::MeshFormat::Abaqus) pipeline_outputs.push_back(out);
+            const hc::PipelineResult r = hc::mesh_stl(a->input, pipeline_outputs, o);
+            if (decks) {
               hc::FeDeckOptions d;
               std::unique_ptr<hc::FeAnalysis> analysis;
               a->deck.apply(d, analysis);

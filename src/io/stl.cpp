@@ -389,11 +389,12 @@ Surface read_stl_from_memory(std::string_view d, const std::string& name, Surfac
       const double area2 = norm2(cross(b - a, c - a));
       const double lmax2 = std::max({norm2(b - a), norm2(c - b), norm2(a - c)});
       // Zero area: sine of the largest angle's complement below ~1e-14, i.e. collinear in doubles.
+      // Kept: such a sliver closes the surface along its longest edge, and dropping it would turn
+      // it into a hole; the mesher names it as degenerate.
       if (area2 <= 1e-28 * lmax2 * lmax2) {
         ++zero_area;
-        drop = true;
         if (deg_examples.size() < kMaxExamples)
-          deg_examples.push_back(fmt::format("input triangle {} has zero area (collinear corners; removed)", t));
+          deg_examples.push_back(fmt::format("input triangle {} has zero area (collinear corners)", t));
       }
     }
     if (drop) continue;

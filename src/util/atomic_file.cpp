@@ -4,25 +4,42 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <mutex>
-#include <set>
+#include <string>
 
 #include "util/error.h"
 
 namespace hc {
 
 namespace {
-std::mutex g_mutex;
-std::set<std::string>& pending() {
-  static std::set<std::string> s;
-  return s;
+// The temp files being written, in fixed slots so that a signal handler can walk them without
+// locking or allocating (async-signal-safe): a slot's path is valid while its flag is set.
+constexpr int kSlots = 64;
+struct Slot {
+  std::atomic<bool> used{false};
+  char path[4096];
+};
+Slot g_slots[kSlots];
+std::mutex g_claim;
+
+int claim_slot(const std::string& p) {
+  std::lock_guard lock(g_claim);
+  if (p.size() >= sizeof(Slot::path)) return -1;
+  for (int i = 0; i < kSlots; ++i)
+    if (!g_slots[i].used.load(std::memory_order_relaxed)) {
+      std::memcpy(g_slots[i].path, p.c_str(), p.size() + 1);
+      g_slots[i].used.store(true, std::memory_order_release);
+      return i;
+    }
+  return -1;  // more concurrent writes than slots: that file is just not cleaned on a signal
 }
 }  // namespace
 
 void remove_pending_temp_files() noexcept {
-  // Called from signal handlers: no locking, best effort unlink.
-  for (const auto& p : pending()) ::unlink(p.c_str());
+  for (auto& s : g_slots)
+    if (s.used.load(std::memory_order_acquire)) ::unlink(s.path);
 }
 
 void write_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write,
@@ -34,13 +51,9 @@ void write_atomically(const std::filesystem::path& path, const std::function<voi
     throw Error(ErrorKind::BadInput, "output folder does not exist", Location{path.string()},
                 "create " + dir.string() + " first");
   const fs::path tmp = dir / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
-  {
-    std::lock_guard lock(g_mutex);
-    pending().insert(tmp.string());
-  }
+  const int slot = claim_slot(tmp.string());
   auto forget = [&] {
-    std::lock_guard lock(g_mutex);
-    pending().erase(tmp.string());
+    if (slot >= 0) g_slots[slot].used.store(false, std::memory_order_release);
   };
   try {
     std::ofstream out(tmp, binary ? std::ios::binary | std::ios::out : std::ios::out);
