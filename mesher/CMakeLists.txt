@@ -8,9 +8,12 @@ add_library(hexconform_mesher STATIC
   surface_distance.cpp
   mesh_size.cpp
   place_points.cpp
+  lattice_frame.cpp
   tetrahedralize.cpp
   stage_progress.cpp
   fit_boundary.cpp
+  improve_nodes.cpp
+  peel_slivers.cpp
   mesh_pipeline.cpp
   tet_adjacency.cpp
   recombine.cpp

@@ -15,6 +15,7 @@
 #include "mesh/geometry.h"
 #include "mesher/fit_boundary.h"
 #include "mesher/mesh_size.h"
+#include "mesher/peel_slivers.h"
 #include "mesher/place_points.h"
 #include "mesher/prepare_surface.h"
 #include "mesher/recombine.h"
@@ -116,7 +117,8 @@ nlohmann::json recombine_json(const RecombineReport& r) {
           {"rejected_for_requirements", r.rejected_for_requirements},
           {"hex_candidates", r.hex_candidates},
           {"prism_candidates", r.prism_candidates},
-          {"prisms_broken", r.prisms_broken}};
+          {"prisms_broken", r.prisms_broken},
+          {"flat_tets_taken_in", r.flat_tets_taken_in}};
 }
 
 class Runner {
@@ -234,6 +236,14 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     TetgenReport tr;
     mesh = tetrahedralize(surface, points, voids, opt.tetgen, &tr);
     rec.stats = tetgen_json(tr);
+    if (opt.stop_after != StopAfter::Tets) {
+      // Slivers flat on the surface would spoil what the conversion makes of them; the fit puts
+      // the new boundary back onto the input.
+      PeelReport pr;
+      peel_boundary_slivers(mesh, 0.1, &pr);
+      rec.stats["peeled_slivers"] = pr.peeled;
+      rec.stats["peeled_volume"] = pr.volume_removed;
+    }
     rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
     return count_line(mesh);
   });
@@ -290,11 +300,14 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         });
         unfitted = mesh;
         run.stage("fit boundary", [&](StageRecord& rec) {
+          FitOptions fo;
+          fo.feature_angle_deg = opt.feature_angle_deg;
           FitReport fr;
-          fit_boundary(mesh, input, 0.05, &fr);
+          fit_boundary(mesh, input, fo, &fr);
           rec.stats = fr.to_json();
-          return fmt::format("{} of {} boundary nodes moved onto the input surface (at most {:.3g})", thousands(fr.moved),
-                             thousands(fr.boundary_nodes), fr.max_move);
+          rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+          return fmt::format("{} boundary nodes on the input surface ({} moves taken back), min scaled Jacobian {:.3g}",
+                             thousands(fr.boundary_nodes - fr.taken_back), thousands(fr.taken_back), fr.min_sj_after);
         });
         run.keep("conformal.vtu", mesh);
         break;
@@ -321,8 +334,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     const QualityReport q = measure_quality(mesh);
     rec.stats = check_to_json(cr);
     report["quality"] = quality_to_json(q);
-    const double vin = enclosed_volume(surface);
-    report["volume"] = {{"mesh", q.total_volume}, {"surface", vin},
+    // Against the input: what the user's STL encloses, not the remeshed surface.
+    const double vin = std::abs(enclosed_volume(input));
+    report["volume"] = {{"mesh", q.total_volume}, {"surface", vin}, {"prepared_surface", enclosed_volume(surface)},
                         {"relative_difference", vin > 0 ? (q.total_volume - vin) / vin : 0.0}};
     report["check"] = rec.stats;
     const bool ok = opt.stop_after == StopAfter::HexDominant
