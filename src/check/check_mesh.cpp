@@ -505,6 +505,23 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
   std::vector<std::int64_t> ids;
   BigVector<std::uint32_t> touch_tri;  // per quad group: a triangle group touching it
   touch_tri.reserve(fe.size());
+  // Only a triple that occurs twice in a bucket can break a rule, and that is rare: a small
+  // hash table (stamped per bucket, never cleared) finds out before anything is sorted.
+  constexpr std::size_t kTriplesHashed = 96, kSlots = 256;
+  std::array<std::uint64_t, kSlots> slot_key{};
+  std::array<std::uint32_t, kSlots> slot_stamp{};
+  auto has_repeat = [&](std::size_t bucket) {
+    const auto stamp = static_cast<std::uint32_t>(bucket + 1);
+    for (const Triple& t : tri) {
+      const std::uint64_t key = std::uint64_t(std::uint32_t(t.b)) << 32 | std::uint32_t(t.c);
+      std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 56);
+      for (; slot_stamp[h] == stamp; h = (h + 1) % kSlots)
+        if (slot_key[h] == key) return true;
+      slot_stamp[h] = stamp;
+      slot_key[h] = key;
+    }
+    return false;
+  };
   for (std::size_t s = 0; s < nn; ++s) {
     const auto lo = fe.begin() + fstart[s], hi = fe.begin() + fstart[s + 1];
     if (hi - lo < 24) {  // insertion sort: buckets hold a dozen faces or so
@@ -565,7 +582,7 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
       }
       a = b;
     }
-    if (tri.size() < 2) continue;
+    if (tri.size() < 2 || (tri.size() <= kTriplesHashed && !has_repeat(s))) continue;
     std::sort(tri.begin(), tri.end(), [](const Triple& x, const Triple& y) {
       return x.b != y.b ? x.b < y.b : x.c != y.c ? x.c < y.c : x.tag < y.tag;
     });
