@@ -58,10 +58,37 @@ const TypeEdges& type_edges(ElemType t) {
   }
 }
 
+// Edge and corner counts as template arguments: the loops unroll for the common types (the
+// statistics of a million output elements spend most of their time here).
+template <int NE, int NC>
+double min_sj_impl(const TypeEdges& te, const std::int32_t* n, const Vec3* x) {
+  std::array<Vec3, 12> e;
+  std::array<double, 12> inv;
+  for (int k = 0; k < NE; ++k) {
+    const auto& ed = te.edges[static_cast<std::size_t>(k)];
+    e[static_cast<std::size_t>(k)] = x[n[ed[1]]] - x[n[ed[0]]];
+    const double l = norm(e[static_cast<std::size_t>(k)]);
+    inv[static_cast<std::size_t>(k)] = l > 0 ? 1.0 / l : 0.0;  // a zero edge gives the corner 0
+  }
+  double m = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < NC; ++c) {
+    const CornerEdges& ce = te.corners[static_cast<std::size_t>(c)];
+    const auto a = ce.edge[0], b = ce.edge[1], d = ce.edge[2];
+    m = std::min(m, ce.sign * triple(e[a], e[b], e[d]) * (inv[a] * inv[b] * inv[d]));
+  }
+  return m;
+}
+
 }  // namespace
 
 double fast_min_sj(ElemType t, const std::int32_t* n, const Vec3* x) {
   const TypeEdges& te = type_edges(t);
+  switch (t) {
+    case ElemType::Hex8: return min_sj_impl<12, 8>(te, n, x);
+    case ElemType::Prism6: return min_sj_impl<9, 6>(te, n, x);
+    case ElemType::Tet4: return min_sj_impl<6, 4>(te, n, x);
+    default: break;
+  }
   std::array<Vec3, 12> e;
   std::array<double, 12> inv;
   for (int k = 0; k < te.num_edges; ++k) {
