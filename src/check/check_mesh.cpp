@@ -433,14 +433,14 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
   auto elem_of = [shift](std::uint32_t src) { return static_cast<std::int64_t>(src >> shift); };
   auto local_of = [shift](std::uint32_t src) { return static_cast<std::uint8_t>((src >> (shift - 3)) & 7); };
   auto code_of = [shift](std::uint32_t src) { return shift > 3 ? src & 7 : 7u; };
+  // (k1, k2, k3, src) ascending, as two unsigned 64-bit compares (node ids are >= 0, k3 >= -1).
   auto entry_less = [](const FaceEntry& x, const FaceEntry& y) {
-    if (x.k1 != y.k1) return x.k1 < y.k1;
-    if (x.k2 != y.k2) return x.k2 < y.k2;
-    if (x.k3 != y.k3) return x.k3 < y.k3;
-    return x.src < y.src;
+    const auto hi = [](const FaceEntry& e) { return std::uint64_t(std::uint32_t(e.k1)) << 32 | std::uint32_t(e.k2); };
+    const auto lo = [](const FaceEntry& e) { return std::uint64_t(std::uint32_t(e.k3 + 1)) << 32 | e.src; };
+    return hi(x) != hi(y) ? hi(x) < hi(y) : lo(x) < lo(y);
   };
-  // Visits every local face as (key sorted ascending, source).
-  auto for_each_face = [&](auto&& f) {
+  // Visits every local face as (key sorted ascending, source); the winding code only when asked.
+  auto for_each_face = [&](bool with_code, auto&& f) {
     std::uint32_t gid = 0;
     for (const auto& blk : m.blocks) {
       const auto& faces = element_table(blk.type).faces;
@@ -452,7 +452,7 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
           ef.nodes = {-1, -1, -1, -1};
           for (int k = 0; k < ef.size; ++k) ef.nodes[k] = nodes[faces[lf].v[k]];
           const FaceKey k = face_key(ef);
-          f(k, gid << shift | static_cast<std::uint32_t>(lf) << (shift - 3) | (shift > 3 ? winding_code(ef, k) : 7u));
+          f(k, gid << shift | static_cast<std::uint32_t>(lf) << (shift - 3) | (shift > 3 && with_code ? winding_code(ef, k) : 7u));
         }
       }
     }
@@ -461,7 +461,7 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
   // Bucket starts: faces by smallest node, and quads' upper triples (the three largest nodes) by
   // their smallest, the second node of the quad.
   BigVector<std::uint32_t> fstart(nn + 1, 0), ustart(nn + 1, 0);
-  for_each_face([&](const FaceKey& k, std::uint32_t) {
+  for_each_face(false, [&](const FaceKey& k, std::uint32_t) {
     ++fstart[static_cast<std::size_t>(k[0]) + 1];
     if (k[3] >= 0) ++ustart[static_cast<std::size_t>(k[1]) + 1];
   });
@@ -469,7 +469,7 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
   BigVector<FaceEntry> fe(fstart[nn]);
   {
     BigVector<std::uint32_t> fill(fstart.begin(), fstart.end() - 1);
-    for_each_face([&](const FaceKey& k, std::uint32_t src) {
+    for_each_face(true, [&](const FaceKey& k, std::uint32_t src) {
       fe[fill[static_cast<std::size_t>(k[0])]++] = {k[1], k[2], k[3], src};
     });
   }
