@@ -1,7 +1,8 @@
 // The conformity checker every stage relies on: is this a valid conformal mesh of hexes, prisms
 // and tets with no pyramid and no inverted element? Counts every violation by rule and keeps the
-// first offending element ids of each. Near-linear: faces are grouped by sorting, and the
-// geometric tests (hanging nodes, triangles lying on quads) use a spatial hash grid.
+// first offending element ids of each. Near-linear: faces are grouped, and node triples shared
+// by faces found, in one sweep over the faces bucketed by their smallest node; the geometric
+// tests (hanging nodes, triangles lying on quads) use a spatial hash grid.
 //
 // Rules:
 // - pyramid: the element is a pyramid5.
@@ -92,7 +93,8 @@ struct CheckReport {
   }
 };
 
-// Throws Error(BadInput) on a missing or non-finite node (validate_references).
+// Throws Error(BadInput) on a missing or non-finite node (validate_references) and on more than
+// 2^29 elements.
 CheckReport check_mesh(const Mesh& m, const CheckOptions& opt = {});
 
 // Human summary: verdict, counts, boundary faces, then the first offending elements by rule.
