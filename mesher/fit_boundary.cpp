@@ -272,16 +272,19 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
       ++g;
     });
     if (!any) break;
-    const double t = round < 2 ? 0.5 : 0.0;
+    // Halve the moves four times, letting the nodes around adapt after each; then take back.
+    const double t = round < 4 ? 0.5 : 0.0;
     for (std::size_t v = 0; v < nn; ++v)
       if (bad_node[v]) {
         m.nodes[v] = lerp(orig[v], m.nodes[v], t);
         if (kind[v]) taken[v] = 1;
       }
-    if (round == 2) {
-      // Optimise once more around what was taken back, those nodes held; later rounds only take
-      // back, so the loop ends (at worst at the unfitted positions, which meet every floor).
-      improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, io);
+    if (round < 4) {
+      // The nodes taken back are held; later rounds only take back, so the loop ends (at worst
+      // at the unfitted positions, which meet every floor).
+      ImproveOptions once = io;
+      once.sweeps = 1;
+      improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, once);
     }
   }
   // The check's geometric rules (a boundary node lying in another element's face where fitted
