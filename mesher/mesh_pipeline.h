@@ -1,6 +1,6 @@
 // STL to conformal hex-dominant mesh, as named stages run one after the other:
-//   read surface -> prepare surface -> place points -> tetrahedralize -> recombine -> convert
-//   -> check -> write
+//   read surface -> prepare surface -> place points -> tetrahedralize (boundary slivers peeled)
+//   -> recombine -> convert -> fit boundary (onto the input surface) -> check -> write
 // Each stage prints its name, a progress bar when it runs longer than a second, and its time;
 // each records its statistics for the JSON report. The mesh is checked before it is written:
 // an invalid mesh is never written.

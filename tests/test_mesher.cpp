@@ -17,7 +17,9 @@
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
 #include "mesher/mesh_pipeline.h"
+#include "mesher/fit_boundary.h"
 #include "mesher/mesh_size.h"
+#include "mesher/peel_slivers.h"
 #include "mesher/place_points.h"
 #include "mesher/prepare_surface.h"
 #include "mesher/surface_distance.h"
@@ -230,6 +232,77 @@ TEST(Tetrahedralize, InsertedPointsAreUsed) {
   for (int i = 0; i < 8; ++i) EXPECT_EQ(m.nodes[static_cast<std::size_t>(i)], unit_cube().vertices[static_cast<std::size_t>(i)]);
   EXPECT_NEAR(mesh_volume(m), 1.0, 1e-14);
   EXPECT_TRUE(check_mesh(m).passed());
+}
+
+// ---- fitting the boundary, peeling slivers ------------------------------------------------
+
+// A 4x4x4 grid of hexes filling the unit cube.
+Mesh cube_of_hexes() {
+  Mesh m;
+  const int n = 4;
+  const auto id = [&](int i, int j, int k) { return static_cast<std::int32_t>(i + (n + 1) * (j + (n + 1) * k)); };
+  for (int k = 0; k <= n; ++k)
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) m.nodes.push_back({i / double(n), j / double(n), k / double(n)});
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        m.block(ElemType::Hex8).add(std::array<std::int32_t, 8>{id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k),
+                                                                id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1),
+                                                                id(i, j + 1, k + 1)});
+  return m;
+}
+
+TEST(FitBoundary, NodesOffTheSurfaceGoBackOntoItAndNothingInverts) {
+  Mesh m = cube_of_hexes();
+  // Nodes inside the cube's faces pushed inward, as on the chords of a coarse surface.
+  std::size_t pushed = 0;
+  for (Vec3& p : m.nodes) {
+    int on = 0;
+    for (int d = 0; d < 3; ++d) on += p[d] == 0 || p[d] == 1;
+    if (on != 1) continue;
+    for (int d = 0; d < 3; ++d)
+      if (p[d] == 0 || p[d] == 1) p[d] += p[d] == 0 ? 0.03 : -0.03;
+    ++pushed;
+  }
+  ASSERT_EQ(pushed, 6u * 9u);
+  FitReport r;
+  fit_boundary(m, unit_cube(), {}, &r);
+  EXPECT_EQ(r.boundary_nodes, 98u);
+  EXPECT_EQ(r.corner_nodes, 8u);
+  EXPECT_EQ(r.feature_nodes, 12u * 3u);
+  EXPECT_EQ(r.taken_back, 0u);
+  EXPECT_NEAR(r.max_move, 0.03, 1e-12);
+  EXPECT_LT(r.max_distance_after, 1e-12);
+  EXPECT_NEAR(mesh_volume(m), 1.0, 1e-9);
+  EXPECT_TRUE(check_mesh(m).passed());
+  EXPECT_GT(r.min_sj_after, 0.5);
+}
+
+TEST(PeelSlivers, AFlatTetOnTwoSurfaceTrianglesIsRemoved) {
+  // Two tets under the square A B C D (D raised a little) and a sliver on top of it.
+  Mesh m;
+  m.nodes = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0.02}, {0.5, 0.5, -1}};  // A B C D P
+  const auto add = [&](std::array<std::int32_t, 4> t) {
+    if (tet_volume(m.nodes[t[0]], m.nodes[t[1]], m.nodes[t[2]], m.nodes[t[3]]) < 0) std::swap(t[2], t[3]);
+    m.block(ElemType::Tet4).add(t);
+  };
+  add({0, 1, 2, 4});
+  add({0, 2, 3, 4});
+  const double below = mesh_volume(m);
+  add({0, 1, 2, 3});
+  ASSERT_TRUE(check_mesh(m).passed());
+  PeelReport r;
+  peel_boundary_slivers(m, 0.1, &r);
+  EXPECT_EQ(r.peeled, 1u);
+  EXPECT_EQ(m.num_elements(), 2u);
+  EXPECT_NEAR(mesh_volume(m), below, 1e-12);
+  const CheckReport cr = check_mesh(m);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+  EXPECT_EQ(cr.boundary_triangles, 6u);
+  // The good tets that remain are never peeled.
+  peel_boundary_slivers(m, 0.1, &r);
+  EXPECT_EQ(r.peeled, 0u);
 }
 
 // ---- points and tets on samples ------------------------------------------------------------
