@@ -3,7 +3,11 @@
 // and the ratio of conversion time to TetGen's time to tetrahedralise the same model (its boundary
 // surface, with a volume bound giving about as many tets as the conversion gives elements).
 //   build/bench_convert [--benchmark_filter=...]
-// On a shared machine read the CPU column for the one-core runs (real time includes waiting).
+// Counters: out_elements_per_s (wall clock), out_elements_per_cpu_s (process CPU time: on a
+// shared machine the one-core figure to read, since waiting for a core does not count), s_<stage>
+// (wall seconds per stage; `verify` is the final check_mesh), min_sj_<type> of the output; the
+// TetGen rows give convert_over_tetgen_cpu (one-core conversion with check_mesh over TetGen's CPU
+// time) and convert_nocheck_over_tetgen_cpu (without the final check).
 #include <benchmark/benchmark.h>
 
 #include <ctime>
@@ -41,7 +45,7 @@ const hc::Mesh& model(int which) {
   return which == 0 ? hexes : mixed;
 }
 
-double g_convert_seconds[2] = {0, 0};
+double g_convert_seconds[2][2] = {{0, 0}, {0, 0}};  // [model][with check_mesh]
 std::size_t g_output_elements[2] = {0, 0};
 
 void BM_Convert(benchmark::State& st) {
@@ -56,21 +60,34 @@ void BM_Convert(benchmark::State& st) {
   opt.verify = verify;
   std::size_t out = 0;
   double secs = 0;
+  hc::ConvertReport rep;
   for (auto _ : st) {
     const std::clock_t t0 = std::clock();  // process CPU time: the ratio stays fair on a busy machine
-    const hc::Mesh r = hc::convert_mesh(m, opt);
+    const hc::Mesh r = hc::convert_mesh(m, opt, &rep);
     secs = static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC;
     out = r.num_elements();
     benchmark::DoNotOptimize(r.nodes.data());
   }
-  if (threads == 1 && !smooth && verify) {
-    g_convert_seconds[which] = secs;
+  if (threads == 1 && !smooth) {
+    g_convert_seconds[which][verify ? 1 : 0] = secs;
     g_output_elements[which] = out;
   }
   st.counters["in_elements"] = static_cast<double>(m.num_elements());
   st.counters["out_elements"] = static_cast<double>(out);
   st.counters["out_elements_per_s"] = benchmark::Counter(static_cast<double>(out), benchmark::Counter::kIsIterationInvariantRate);
+  // The same per CPU second (process time over all threads): on a loaded machine the one-core
+  // figure to read, since waiting for a core does not count.
+  st.counters["out_elements_per_cpu_s"] = secs > 0 ? static_cast<double>(out) / secs : 0.0;
+  st.counters["cpu_s"] = secs;
   st.counters["threads"] = threads;
+  for (const auto& [name, s] : rep.seconds) st.counters["s_" + name] = s;
+  if (smooth) {
+    st.counters["smooth_candidates"] = static_cast<double>(rep.smooth_candidates);
+    st.counters["smooth_moves"] = static_cast<double>(rep.smooth_moves);
+  }
+  st.counters["min_sj_tet"] = rep.output.min_sj[0];
+  st.counters["min_sj_prism"] = rep.output.min_sj[2];
+  st.counters["min_sj_hex"] = rep.output.min_sj[3];
   st.SetLabel(std::string(which == 0 ? "hex block" : "hex-dominant block") + (smooth ? ", smoothing" : ", no smoothing") +
               (verify ? ", check_mesh" : ", no check"));
 }
@@ -137,16 +154,19 @@ void BM_TetGen(benchmark::State& st) {
   }
   st.counters["tets"] = static_cast<double>(tets);
   st.counters["tets_per_s"] = benchmark::Counter(static_cast<double>(tets), benchmark::Counter::kIsIterationInvariantRate);
-  // CPU seconds of the one-core conversion (with check_mesh) over TetGen's CPU seconds.
-  if (g_convert_seconds[which] > 0) st.counters["convert_over_tetgen_cpu"] = g_convert_seconds[which] / secs;
+  // CPU seconds of the one-core conversion (with and without the final check_mesh) over TetGen's.
+  if (g_convert_seconds[which][1] > 0) st.counters["convert_over_tetgen_cpu"] = g_convert_seconds[which][1] / secs;
+  if (g_convert_seconds[which][0] > 0) st.counters["convert_nocheck_over_tetgen_cpu"] = g_convert_seconds[which][0] / secs;
+  st.counters["tetgen_cpu_s"] = secs;
   st.SetLabel(which == 0 ? "hex block surface" : "hex-dominant block surface");
 }
 
 }  // namespace
 
 // Args: model (0 hex block, 1 hex-dominant), threads (1 one core, 0 all), smoothing, check_mesh.
-BENCHMARK(BM_Convert)->Args({0, 1, 0, 1})->Args({0, 1, 0, 0})->Args({0, 0, 0, 1})->Args({1, 1, 0, 1})
-    ->Args({1, 1, 0, 0})->Args({1, 0, 0, 1})->Args({1, 1, 1, 1})
+BENCHMARK(BM_Convert)->Args({0, 1, 0, 1})->Args({0, 1, 0, 0})->Args({0, 0, 0, 1})->Args({0, 0, 0, 0})
+    ->Args({1, 1, 0, 1})->Args({1, 1, 0, 0})->Args({1, 0, 0, 1})->Args({1, 0, 0, 0})->Args({1, 1, 1, 1})
+    ->Args({1, 0, 1, 1})
     ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_TetGen)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK_MAIN();

@@ -37,11 +37,10 @@ NodeCorners node_corners(std::span<const CornerIds> corners, std::size_t num_nod
 }
 
 namespace {
-
 const Vec3& at(std::span<const Vec3> x, std::int32_t i) { return x[static_cast<std::size_t>(i)]; }
+}  // namespace
 
-// Scaled Jacobian of a corner and its gradient with respect to the four nodes.
-double sj_and_grad(const CornerIds& c, std::span<const Vec3> x, Vec3 g[4]) {
+double corner_sj_and_grad(const CornerIds& c, std::span<const Vec3> x, Vec3 g[4]) {
   const Vec3 o = at(x, c[0]);
   const Vec3 e1 = at(x, c[1]) - o, e2 = at(x, c[2]) - o, e3 = at(x, c[3]) - o;
   const double l1 = norm(e1), l2 = norm(e2), l3 = norm(e3);
@@ -57,8 +56,6 @@ double sj_and_grad(const CornerIds& c, std::span<const Vec3> x, Vec3 g[4]) {
   g[0] = -(g[1] + g[2] + g[3]);
   return s;
 }
-
-}  // namespace
 
 double corner_sj(const CornerIds& c, std::span<const Vec3> x) {
   const Vec3 o = at(x, c[0]);
@@ -83,12 +80,15 @@ template <class Value, class Grad>
 double local_sweeps(std::vector<Vec3>& x, NodeCornersView nt, std::size_t num_terms, std::span<const char> is_free,
                     double target, double focus, int max_sweeps, const Value& value, const Grad& grad_of) {
   constexpr double kSoft = 40;  // soft-min sharpness, in quality units
+  // Every term's value, kept current: a move changes only the terms of the moved node.
+  std::vector<double> cur(num_terms);
+  for (std::size_t j = 0; j < num_terms; ++j) cur[j] = value(static_cast<std::int32_t>(j), x);
   auto global_min = [&] {
     double m = std::numeric_limits<double>::infinity();
-    for (std::size_t j = 0; j < num_terms; ++j) m = std::min(m, value(static_cast<std::int32_t>(j), x));
+    for (double v : cur) m = std::min(m, v);
     return m;
   };
-  std::vector<double> step(x.size(), 0.0), val;
+  std::vector<double> step(x.size(), 0.0), trial;
   double gmin = global_min();
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     const double bar = std::min(target, gmin + focus);
@@ -97,14 +97,13 @@ double local_sweeps(std::vector<Vec3>& x, NodeCornersView nt, std::size_t num_te
       if (!is_free[i]) continue;
       const auto b = static_cast<std::size_t>(nt.begin[i]), e = static_cast<std::size_t>(nt.begin[i + 1]);
       if (b == e) continue;
-      val.resize(e - b);
       double m = std::numeric_limits<double>::infinity();
-      for (std::size_t j = b; j < e; ++j) m = std::min(m, val[j - b] = value(nt.items[j], x));
+      for (std::size_t j = b; j < e; ++j) m = std::min(m, cur[static_cast<std::size_t>(nt.items[j])]);
       if (m >= bar) continue;
       Vec3 grad{};
       double wsum = 0;
       for (std::size_t j = b; j < e; ++j) {
-        const double w = std::exp(-kSoft * (val[j - b] - m));
+        const double w = std::exp(-kSoft * (cur[static_cast<std::size_t>(nt.items[j])] - m));
         if (w > 1e-4) grad += grad_of(nt.items[j], x, static_cast<std::int32_t>(i)) * w;
         wsum += w;
       }
@@ -114,16 +113,18 @@ double local_sweeps(std::vector<Vec3>& x, NodeCornersView nt, std::size_t num_te
       if (step[i] == 0) step[i] = 0.05 / gn;  // a first move worth about 0.05 in quality
       const Vec3 dir = grad / gn, old = x[i];
       bool ok = false;
+      trial.resize(e - b);
       for (int t = 0; t < 6 && !ok; ++t) {
         x[i] = old + dir * step[i];
         double nm = std::numeric_limits<double>::infinity();
-        for (std::size_t j = b; j < e && nm > m; ++j) nm = std::min(nm, value(nt.items[j], x));
-        if (nm > m + 1e-12) ok = true;
+        for (std::size_t j = b; j < e && nm > m; ++j) nm = std::min(nm, trial[j - b] = value(nt.items[j], x));
+        if (nm > m + 1e-12) ok = true;  // then every trial value was computed
         else step[i] *= 0.5;
       }
       if (ok) {
         moved = true;
         step[i] *= 1.5;
+        for (std::size_t j = b; j < e; ++j) cur[static_cast<std::size_t>(nt.items[j])] = trial[j - b];
       } else {
         x[i] = old;
       }
@@ -142,7 +143,7 @@ double improve_nodes_local(std::vector<Vec3>& x, std::span<const CornerIds> corn
   auto grad = [&](std::int32_t j, std::span<const Vec3> p, std::int32_t node) {
     const CornerIds& c = corners[static_cast<std::size_t>(j)];
     Vec3 g[4], r{};
-    sj_and_grad(c, p, g);
+    corner_sj_and_grad(c, p, g);
     for (int k = 0; k < 4; ++k)
       if (c[static_cast<std::size_t>(k)] == node) r += g[k];
     return r;
@@ -193,7 +194,7 @@ struct Terms {
     Vec3 r{};
     if (t.kind == TermKind::CornerSJ) {
       Vec3 g[4];
-      sj_and_grad(t.n, x, g);
+      corner_sj_and_grad(t.n, x, g);
       for (int k = 0; k < 4; ++k)
         if (t.n[static_cast<std::size_t>(k)] == node) r += g[k];
       return r;

@@ -8,9 +8,14 @@
 #include <map>
 #include <set>
 
+#include <tbb/global_control.h>
+
 #include "check/check_mesh.h"
 #include "convert/convert_mesh.h"
 #include "convert/convert_report.h"
+#include "convert/hex_template.h"
+#include "convert/smooth_interior.h"
+#include "convert/split_tet.h"
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
@@ -258,8 +263,108 @@ TEST(Convert, PyramidOnHexBecomesTwoFannedTets) {
   const auto c = convert_ok(m, exact());
   EXPECT_EQ(c.report.pyramids_split, 1u);
   EXPECT_EQ(c.report.template_classes[1], 1u);
-  EXPECT_EQ(c.mesh.num_elements(ElemType::Tet4), 32u);  // two fanned tets keep their centre nodes
-  EXPECT_EQ(c.report.tets_16, 2u);
+  // Each tet has one fanned face (the hex's T face): its centre node goes by a 2-2 flip, 8 tets.
+  EXPECT_EQ(c.mesh.num_elements(ElemType::Tet4), 16u);
+  EXPECT_EQ(c.report.tets_8, 2u);
+  EXPECT_EQ(c.report.tets_16, 0u);
+  EXPECT_EQ(c.report.centre_nodes_removed, 2u);
+  EXPECT_EQ(c.report.centre_nodes_removed_constrained, 2u);
+  ConvertOptions keep = exact();
+  keep.remove_centre_nodes = false;
+  const auto k = convert_ok(m, keep);
+  EXPECT_EQ(k.mesh.num_elements(ElemType::Tet4), 32u);
+  EXPECT_EQ(k.report.tets_16, 2u);
+  EXPECT_EQ(k.report.centre_nodes_removed, 0u);
+  EXPECT_EQ(k.mesh.nodes.size(), c.mesh.nodes.size() + 2u);
+  EXPECT_NEAR(volume(k.mesh), volume(c.mesh), 1e-12);
+  EXPECT_EQ(c.mesh.num_elements(ElemType::Hex8), k.mesh.num_elements(ElemType::Hex8));
+}
+
+// Every combination of face patterns of one tet (each face Split4 or fanned from any of its three
+// edges: 4^4 = 256): the split with the centre is always valid; the one without exists whenever
+// all fan edges lie on one pair of opposite edges (one octahedron diagonal: 3 x 2^4 - 2 = 46
+// combinations) and, through chained flips, for 158 in all. Every split fills the tet (volume),
+// passes check and shows exactly the requested face patterns.
+TEST(Convert, TetCentreRemovalByFlips) {
+  using namespace hc::conv;
+  for (const bool regular : {true, false}) {
+    std::array<Vec3, 11> x;
+    x[0] = {0, 0, 0};
+    x[1] = {1, 0, 0};
+    x[2] = regular ? Vec3{0.5, std::sqrt(3.0) / 2, 0} : Vec3{0.3, 0.9, 0.1};
+    x[3] = regular ? Vec3{0.5, std::sqrt(3.0) / 6, std::sqrt(2.0 / 3.0)} : Vec3{0.6, 0.2, 0.8};
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) x[static_cast<std::size_t>(kTetMid[a][b])] = (x[a] + x[b]) * 0.5;
+    x[kTetCentroid] = (x[0] + x[1] + x[2] + x[3]) * 0.25;
+    const double vol = tet_volume(x[0], x[1], x[2], x[3]);
+    int feasible = 0, on_diagonal = 0;
+    for (int code = 0; code < 256; ++code) {
+      std::array<int, 4> fan;
+      std::set<std::array<int, 3>> want;
+      auto tri = [&](int a, int b, int c) {
+        std::array<int, 3> t{a, b, c};
+        std::sort(t.begin(), t.end());
+        want.insert(t);
+      };
+      std::set<std::pair<int, int>> fan_edges;
+      for (int f = 0; f < 4; ++f) {
+        const int pick = (code >> (2 * f)) & 3;
+        const auto& v = tables::kTetFaces[static_cast<std::size_t>(f)].v;
+        fan[static_cast<std::size_t>(f)] = pick == 3 ? -1 : v[pick];
+        if (pick == 3) {
+          tri(v[0], kTetMid[v[0]][v[1]], kTetMid[v[0]][v[2]]);
+          tri(v[1], kTetMid[v[1]][v[0]], kTetMid[v[1]][v[2]]);
+          tri(v[2], kTetMid[v[2]][v[0]], kTetMid[v[2]][v[1]]);
+          tri(kTetMid[v[0]][v[1]], kTetMid[v[1]][v[2]], kTetMid[v[2]][v[0]]);
+        } else {
+          const int y = v[pick], z = v[(pick + 1) % 3], xx = v[(pick + 2) % 3], M = kTetMid[z][xx];
+          tri(M, xx, kTetMid[xx][y]);
+          tri(M, kTetMid[xx][y], y);
+          tri(M, y, kTetMid[y][z]);
+          tri(M, kTetMid[y][z], z);
+          fan_edges.insert({std::min(z, xx), std::max(z, xx)});
+        }
+      }
+      // On one diagonal: the fan edges are a subset of one opposite pair.
+      bool one_diagonal = false;
+      for (const auto& pair : {std::set<std::pair<int, int>>{{0, 1}, {2, 3}}, std::set<std::pair<int, int>>{{0, 2}, {1, 3}},
+                               std::set<std::pair<int, int>>{{0, 3}, {1, 2}}})
+        one_diagonal = one_diagonal || std::includes(pair.begin(), pair.end(), fan_edges.begin(), fan_edges.end());
+      auto verify = [&](const TetSplit& sp, const char* what) {
+        Mesh m;
+        m.nodes.assign(x.begin(), x.end());
+        for (int k = 0; k < sp.count; ++k) {
+          const auto& t = sp.tets[static_cast<std::size_t>(k)];
+          m.block(ElemType::Tet4).add({t[0], t[1], t[2], t[3]});
+        }
+        const CheckReport chk = check_mesh(m);
+        EXPECT_TRUE(chk.passed()) << what << " code " << code << ": " << format_check_report(chk);
+        EXPECT_NEAR(volume(m), vol, 1e-12) << what << " code " << code;
+        std::set<std::array<int, 3>> got;
+        for (const auto& f : boundary_faces(m)) {
+          std::array<int, 3> t{f.nodes[0], f.nodes[1], f.nodes[2]};
+          std::sort(t.begin(), t.end());
+          got.insert(t);
+        }
+        EXPECT_EQ(got, want) << what << " code " << code;
+      };
+      const TetSplit with = split_with_centre(fan, x);
+      ASSERT_EQ(with.count, 16);
+      EXPECT_GT(with.min_sj, 0.0);
+      verify(with, "with centre");
+      const TetSplit without = split_without_centre(fan, x, 0.2, with.min_sj);
+      if (one_diagonal) EXPECT_EQ(without.count, 8) << "code " << code;
+      if (one_diagonal) ++on_diagonal;
+      if (without.count == 8) {
+        ++feasible;
+        EXPECT_GE(without.min_sj, std::min(0.2, with.min_sj));
+        verify(without, "without centre");
+      }
+    }
+    EXPECT_EQ(on_diagonal, 46);
+    std::printf("  %s tet: centre-free split for %d of 256 face-pattern combinations\n", regular ? "regular" : "irregular", feasible);
+    EXPECT_EQ(feasible, 158) << (regular ? "regular" : "irregular") << " tet";
+  }
 }
 
 namespace {
@@ -291,10 +396,13 @@ TEST(Convert, ConflictingChainIsResolvedInOnePrism) {
     o.chain_edge = e;
     const auto c = convert_ok(gen::random_hexdom(o), exact());
     EXPECT_EQ(c.report.conflicts_resolved, 1u);
-    // The split prism: 2 tets (16 each) + 3 prisms (8 each, 4-split); the other two keep fans.
+    // The split prism: 2 tets + 3 prisms (8 each, 4-split); the other two keep fans. Each tet
+    // caps the chain with one fanned face, so it loses its centre node (8 tets, not 16).
     EXPECT_EQ(c.report.prisms_fan, 2u);
     EXPECT_EQ(c.report.prisms_split4, 3u);
-    EXPECT_EQ(c.report.tets_16, 2u);
+    EXPECT_EQ(c.report.tets_8, 2u);
+    EXPECT_EQ(c.report.tets_16, 0u);
+    EXPECT_EQ(c.report.centre_nodes_removed_constrained, 2u);
     EXPECT_GT(c.report.output.min_sj[0], 0.0);
   }
 }
@@ -305,6 +413,36 @@ TEST(Convert, ThreeSharedNodesWithTheDiagonalArePermitted) {
   const auto c = convert_ok(gen::random_hexdom(o), exact());
   EXPECT_TRUE(c.report.legalised.empty());
   EXPECT_EQ(c.report.t_faces, 2u);  // the cell's top and the upper hex's bottom
+}
+
+// A T cap can face another T cap only across a three-node contact (a fully shared quad is
+// always R on both sides): here the lower hex's T top and the upper hex's T bottom share the
+// triangle a-b-c, and the other halves meet a tet. The caps are not mirror images across one
+// face, so they must stay: suppression finds no pair and changes nothing.
+TEST(Convert, TCapsFacingAcrossAThreeNodeContactAreKept) {
+  auto o = bare(1, 1, 1);
+  o.three_share = true;
+  const Mesh m = gen::random_hexdom(o);
+  const auto on = convert_ok(m, exact());
+  ConvertOptions no_caps = exact();
+  no_caps.suppress_caps = false;
+  const auto off = convert_ok(m, no_caps);
+  EXPECT_EQ(on.report.template_classes[1], 2u);  // both hexes H1, each with its T cap on the contact
+  FacePatterns top{}, bottom{};
+  top[1] = FacePattern::Tri;
+  bottom[0] = FacePattern::Tri;
+  for (const auto& [p, f] : {std::pair{top, 1}, std::pair{bottom, 0}}) {
+    const HexTemplate& t = hex_template(p);
+    std::size_t prisms = 0, hexes = 0;
+    for (const ElemRef& r : t.cap_elements[static_cast<std::size_t>(f)])
+      (t.blocks[r.block].type == ElemType::Prism6 ? prisms : hexes)++;
+    EXPECT_EQ(prisms, 16u);  // a T cap: 16 prisms + 2 hexes
+    EXPECT_EQ(hexes, 2u);
+  }
+  EXPECT_EQ(on.report.caps_suppressed, 0u);
+  EXPECT_TRUE(on.mesh.nodes == off.mesh.nodes);
+  ASSERT_EQ(on.mesh.blocks.size(), off.mesh.blocks.size());
+  for (std::size_t b = 0; b < on.mesh.blocks.size(); ++b) EXPECT_EQ(on.mesh.blocks[b].conn, off.mesh.blocks[b].conn);
 }
 
 TEST(Convert, Fig18IsLegalisedOrRefused) {
@@ -401,6 +539,73 @@ TEST(Convert, SmoothingNeverLowersTheMinimumAndKeepsVolume) {
   EXPECT_GT(r1.smooth_moves, 0u);
 }
 
+// smooth_interior() itself: a 3x3x3 hex block whose 8 interior nodes are pushed towards one
+// corner (still valid) and whose boundary has a poor element too. Only the interior nodes move,
+// the minimum scaled Jacobian rises, nothing inverts, the boundary is bit-identical, and the
+// result is the same on one thread and on several.
+TEST(Convert, SmoothingMovesOnlyInteriorNodesAndRaisesTheMinimum) {
+  auto block = [] {
+    Mesh m;
+    auto id = [](int i, int j, int k) { return (k * 4 + j) * 4 + i; };
+    for (int k = 0; k <= 3; ++k)
+      for (int j = 0; j <= 3; ++j)
+        for (int i = 0; i <= 3; ++i) {
+          Vec3 p{double(i), double(j), double(k)};
+          const bool interior = i > 0 && i < 3 && j > 0 && j < 3 && k > 0 && k < 3;
+          if (interior) p = p + Vec3{-0.3, -0.25, -0.35} + Vec3{0.05 * i, 0.02 * j, -0.04 * k} * (i + j + k - 3);
+          if (i == 1 && j == 0 && k == 0) p.x = 0.35;  // a boundary node making a poor boundary hex
+          m.nodes.push_back(p);
+        }
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i)
+          m.block(ElemType::Hex8).add({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
+                                       id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
+    return m;
+  };
+  const Mesh before = block();
+  Mesh a = block(), b = block();
+  conv::SmoothStats sa, sb;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    sa = conv::smooth_interior(a);
+  }
+  {
+    tbb::global_control two(tbb::global_control::max_allowed_parallelism, 2);
+    sb = conv::smooth_interior(b);
+  }
+  EXPECT_TRUE(a.nodes == b.nodes);
+  EXPECT_EQ(sa.moves, sb.moves);
+  EXPECT_GT(sa.moves, 0u);
+  // Candidates: the interior nodes with an element below the bar (min SJ + 0.2 here); never a boundary node.
+  std::set<std::int32_t> boundary;
+  for (const auto& f : boundary_faces(before))
+    for (int k = 0; k < f.size; ++k) boundary.insert(f.nodes[k]);
+  const conv::SmoothOptions so;
+  const double bar = std::min(so.cap, std::max(so.target, sa.min_sj_before + so.focus));
+  std::set<std::int32_t> expected;
+  for (std::size_t e = 0; e < before.blocks[0].size(); ++e) {
+    const auto el = before.blocks[0].element(e);
+    if (min_scaled_jacobian(ElemType::Hex8, el, before.nodes) >= bar) continue;
+    for (auto v : el)
+      if (!boundary.count(v)) expected.insert(v);
+  }
+  EXPECT_EQ(sa.candidates, expected.size());
+  EXPECT_GE(expected.size(), 1u);
+  EXPECT_GT(sa.min_sj_after, sa.min_sj_before + 0.05);
+  EXPECT_NEAR(sa.min_sj_before, mesh_stats(before).min_sj[3], 1e-12);
+  EXPECT_NEAR(sa.min_sj_after, mesh_stats(a).min_sj[3], 1e-12);
+  std::size_t moved_interior = 0;
+  for (std::size_t v = 0; v < before.nodes.size(); ++v) {
+    if (boundary.count(static_cast<std::int32_t>(v))) EXPECT_TRUE(a.nodes[v] == before.nodes[v]) << "boundary node " << v;
+    else moved_interior += a.nodes[v] == before.nodes[v] ? 0 : 1;
+  }
+  EXPECT_GT(moved_interior, 0u);
+  EXPECT_TRUE(check_mesh(a).passed());
+  EXPECT_NEAR(volume(a), volume(before), 1e-12);
+  std::printf("  min SJ %.3f -> %.3f, %zu moves\n", sa.min_sj_before, sa.min_sj_after, sa.moves);
+}
+
 // 200 seeded cases by default; HC_RANDOM_CASES=1000 (the `full` label) runs more.
 TEST(ConvertRandom, AdmissibleConvertInadmissibleRefused) {
   const char* env = std::getenv("HC_RANDOM_CASES");
@@ -446,6 +651,8 @@ TEST(ConvertRandom, AdmissibleConvertInadmissibleRefused) {
       if (rep.chains_nonconf_one) ++count["  with a chain on one non-conformal face"];
       if (rep.pyramids_split) ++count["  with pyramids split"];
       if (rep.caps_suppressed) ++count["  with caps suppressed"];
+      if (rep.centre_nodes_removed_constrained) ++count["  with tet centre nodes removed at fanned faces"];
+      if (rep.tets_16) ++count["  with tet centre nodes kept"];
       std::size_t nontrivial = 0;
       for (int k = 1; k < 9; ++k) nontrivial += rep.template_classes[k];
       if (nontrivial) ++count["  with non-trivial templates"];
