@@ -6,6 +6,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/compute_normal.h>
 #include <CGAL/Polygon_mesh_processing/detect_features.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
@@ -524,7 +525,14 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
     const std::vector<Point> input_samples = surface_samples(original, chord_tolerance);
     // The refinement remeshes a patch of the current surface: its vertices are projected onto
     // the original, not onto the patch (the default would flatten what the first pass cut).
-    const auto project = [&](VD v) { return input_tree.closest_point(m.point(v)); };
+    // On thin parts the closest input point can lie on the opposite sheet, which folds the
+    // surface: a vertex whose closest point faces the other way stays where it is.
+    const auto project = [&](VD v) {
+      const auto [c, f] = input_tree.closest_point_and_primitive(m.point(v));
+      if (CGAL::scalar_product(PMP::compute_vertex_normal(v, m), PMP::compute_face_normal(f, original)) < 0.3)
+        return m.point(v);
+      return c;
+    };
     double t = target;
     for (int level = 1; level <= refine_levels; ++level) {
       m.collect_garbage();

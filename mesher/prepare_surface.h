@@ -32,7 +32,7 @@ struct PrepareOptions {
   // (either way: curved or thin parts, edges blunter than the feature angle), it is remeshed
   // finer, the edge length halved up to refine_levels times. 0 turns this off.
   double chord_tolerance = 0.15;
-  int refine_levels = 1;
+  int refine_levels = 2;
   std::function<void(double)> progress;  // fraction done in [0,1]; may be empty
 };
 
