@@ -27,7 +27,6 @@
 #include "mesh/geometry.h"
 #include "mesh/make_quadratic.h"
 #include "mesh/topology.h"
-#include "mesher/mesh_size.h"
 
 #include <nlohmann/json.hpp>
 
@@ -535,6 +534,18 @@ const char* const kFeSamples[] = {"pillow_block_prt2.stl", "housing_t13.stl", "c
                                   "fandisk.stl",           "elephant.stl",    "aortic_arch.stl",
                                   "hip_bone.stl",          "femur.stl",       "conrod_linkrod2.stl"};
 
+// Coarse sizes (model units) for the default suite: 1,300 to 24,000 elements each with the mesher
+// of 13 December (measured; the element count is not monotonic in the size on these models, e.g.
+// elephant at 0.061 gives 91,000 elements where 0.049 gives 7,900, so a fixed table keeps the
+// run short where a target count would not).
+double coarse_size(const std::string& sample) {
+  static const std::map<std::string, double> sizes = {
+      {"pillow_block_prt2.stl", 7.81}, {"housing_t13.stl", 12.0},    {"coupling.stl", 0.0984},
+      {"fandisk.stl", 0.0889},         {"elephant.stl", 0.0487},     {"aortic_arch.stl", 0.789},
+      {"hip_bone.stl", 10.46},         {"femur.stl", 12.59},         {"conrod_linkrod2.stl", 0.246}};
+  return sizes.at(sample);
+}
+
 std::string fe_sample_name(const ::testing::TestParamInfo<const char*>& info) {
   return fs::path(info.param).stem().string();
 }
@@ -682,17 +693,14 @@ nlohmann::json sample_analysis(const nlohmann::json& surfaces, const std::map<st
   return a;
 }
 
-// One sample: meshed by `mesh` at the size for about target elements; decks: mesh-written order 1
+// One sample: meshed by `mesh` at size h; decks: mesh-written order 1
 // (plain), deck-written order 2 (plain), deck-written order 1 with the analysis, mesh-written order
 // 2 with the analysis. Every deck goes through ccx.
-void sweep_sample(const std::string& sample, std::size_t target, const std::string& tag) {
+// size 0: the mesher's default.
+void sweep_sample(const std::string& sample, double h, const std::string& tag) {
   const fs::path stl = fs::path(HC_SAMPLES) / sample;
   const fs::path dir = scratch(tag + "_" + fs::path(sample).stem().string());
-  const Surface in = read_stl(stl);
-  // pillow_block_prt2 at the size for 4,000 elements (7.81) comes out all tets (the conversion
-  // refuses every recombination there); 7 gives hexes and prisms too, so every type is run.
-  const double h = target == 4000 && sample == "pillow_block_prt2.stl" ? 7.0 : default_mesh_size(in, target);
-  const std::string size = " --size " + std::to_string(h) + " -q";
+  const std::string size = (h > 0 ? " --size " + std::to_string(h) : std::string()) + " -q";
   const std::string s = "'" + stl.string() + "'";
   ASSERT_EQ(hexconform_cli(dir, "mesh " + s + " -o m.vtu -o mesh_o1.inp" + size, "mesh1.log"), 0) << slurp(dir / "mesh1.log");
   ASSERT_EQ(hexconform_cli(dir, "deck m.vtu --surface " + s + " --order 2 -o deck_o2.inp --surfaces-json s.json", "deck2.log"), 0)
@@ -703,7 +711,7 @@ void sweep_sample(const std::string& sample, std::size_t target, const std::stri
   const nlohmann::json a = sample_analysis(nlohmann::json::parse(slurp(dir / "s.json"))["surfaces"],
                                            deck_nsets(slurp(dir / "deck_o2.inp")), box, p);
   const std::string held = a["fixed"][0]["surface"], loaded = a["pressure"][0]["surface"];
-  std::cout << "[ sweep ] " << sample << ": size " << h << ", " << held << " held, " << loaded << " under pressure\n";
+  std::cout << "[ sweep ] " << sample << ": size " << (h > 0 ? std::to_string(h) : "default") << ", " << held << " held, " << loaded << " under pressure\n";
   std::ofstream(dir / "a.json") << a.dump(1);
   ASSERT_EQ(hexconform_cli(dir, "deck m.vtu --surface " + s + " --analysis a.json -o deck_a_o1.inp --surfaces-json sa.json",
                            "deck3.log"),
@@ -758,14 +766,14 @@ void sweep_sample(const std::string& sample, std::size_t target, const std::stri
 
 class CcxSamples : public ::testing::TestWithParam<const char*> {};
 
-// Coarse meshes (about 4,000 elements) so that the default suite stays short.
-TEST_P(CcxSamples, Coarse) { sweep_sample(GetParam(), 4000, "sweep"); }
+// Coarse meshes so that the default suite stays short (about 2 minutes for the nine).
+TEST_P(CcxSamples, Coarse) { sweep_sample(GetParam(), coarse_size(GetParam()), "sweep"); }
 
-// The mesher's default size (about 100,000 elements): run by tests/scripts/fe.cmake with
-// HC_FULL=1 (LABELS full); skipped otherwise.
+// The mesher's default size (about 100,000 elements; quadratic solves take minutes and up to 5 GB
+// each): run by tests/scripts/fe.cmake with HC_FULL=1 (LABELS full); skipped otherwise.
 TEST_P(CcxSamples, DefaultSize) {
   if (!std::getenv("HC_FULL")) GTEST_SKIP() << "HC_FULL not set";
-  sweep_sample(GetParam(), 100000, "sweep_full");
+  sweep_sample(GetParam(), 0, "sweep_full");
 }
 
 INSTANTIATE_TEST_SUITE_P(Samples, CcxSamples, ::testing::ValuesIn(kFeSamples), fe_sample_name);
