@@ -342,9 +342,9 @@ def main():
                     help="the hexconform that runs `mesh` (default: --exe), e.g. a build of the mesher branch")
     ap.add_argument("--stl", default=os.path.join(ROOT, "samples", "conrod_linkrod2.stl"))
     ap.add_argument("--out", default=os.path.join(ROOT, "build", "fe_study"))
-    ap.add_argument("--sizes", default="0.17,0.14,0.12,0.1,0.085,0.075",
+    ap.add_argument("--sizes", default="0.17,0.14,0.12,0.11,0.09,0.1",
                     help="hex-dominant mesh sizes H (model units), coarse to fine")
-    ap.add_argument("--tet-sizes", default="0.2,0.15,0.115,0.09,0.075,0.065",
+    ap.add_argument("--tet-sizes", default="0.2,0.15,0.115,0.09,0.072,0.065",
                     help="tet mesh sizes (Gmsh's MeshSizeMax, or H of --tet-route hexconform): chosen so that the "
                          "node counts span those of the hex-dominant meshes")
     ap.add_argument("--routes", default="hexdom,tet")
