@@ -534,10 +534,10 @@ const char* const kFeSamples[] = {"pillow_block_prt2.stl", "housing_t13.stl", "c
                                   "fandisk.stl",           "elephant.stl",    "aortic_arch.stl",
                                   "hip_bone.stl",          "femur.stl",       "conrod_linkrod2.stl"};
 
-// Coarse sizes (model units) for the default suite: 3,600 to 34,000 elements each with the mesher
-// of 13 December (measured; the element count is not monotonic in the size on these models, e.g.
-// elephant at 0.061 gives 91,000 elements where 0.049 gives 7,900, so a fixed table keeps the
-// run short where a target count would not).
+// Coarse sizes (model units) for the default suite: 3,600 to 34,000 elements each with main of
+// 13 December 14:36 (measured). The element count is not monotonic in the size on these models
+// (earlier that day elephant at 0.061 gave 91,000 elements where 0.049 gave 7,900), so a fixed
+// table keeps the run short where a target count would not.
 double coarse_size(const std::string& sample) {
   static const std::map<std::string, double> sizes = {
       {"pillow_block_prt2.stl", 7.81}, {"housing_t13.stl", 12.0},    {"coupling.stl", 0.0984},
