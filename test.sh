@@ -16,7 +16,9 @@ for a in "$@"; do
 done
 if [ "$mode" = sanitize ]; then
   scripts/setup.sh build-sanitize -DHEXCONFORM_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEXCONFORM_BENCH=OFF
+  # Leaks are errors, except the known ones of the system's X11/GL stack (tests/lsan.supp).
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
   exec ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -LE full
 fi
 scripts/setup.sh build

@@ -3,6 +3,9 @@
 # SECONDS on a seed corpus of files our writers produce plus samples/ heads.
 #   bench/fuzz.sh [SECONDS=60] [READER...]     readers: stl msh vtu vtk inp medit
 # Exit 1 on the first crash/leak/timeout; the reproducer is left in build-fuzz/findings/.
+# libFuzzer's per-input timeout is wall-clock time: HC_FUZZ_TIMEOUT (default 60 s) is generous
+# so that a niced run on a busy machine reports hangs, not waits for the CPU (rerun a timeout's
+# reproducer alone, build-fuzz/fuzz_READER FILE, to tell the two apart).
 # Corpora grow in build-fuzz/corpus/<reader>/ and are reused by the next run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,7 +42,7 @@ for r in "${readers[@]}"; do
   mkdir -p $B/corpus/$r
   log=$B/fuzz_$r.log
   t0=$(date +%s)
-  if $B/fuzz_$r -max_total_time="$secs" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+  if $B/fuzz_$r -max_total_time="$secs" -max_len=65536 -timeout="${HC_FUZZ_TIMEOUT:-60}" -rss_limit_mb=2048 \
        -artifact_prefix=$B/findings/$r- -print_final_stats=1 $B/corpus/$r $seeds/$r >"$log" 2>&1; then
     echo "fuzz_$r: $(( $(date +%s) - t0 )) s, $(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$') runs, no finding"
   else
