@@ -21,7 +21,14 @@ foreach(src ${HC_TEST_SOURCES})
     target_compile_definitions(${name} PRIVATE HEXCONFORM_HAVE_VIEWER=1)
   endif()
   add_dependencies(${name} hexconform)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  set(props TIMEOUT 900)
+  if(HEXCONFORM_SANITIZE AND name STREQUAL "test_viewer")
+    # Mesa's GL driver is dlopen'ed by GLX and closed again before exit: LeakSanitizer then
+    # reports its 4 x 56 bytes in an unnamed module that no suppression can match. Memory errors
+    # are still caught (ASan itself stays on); only the leak report is off for the viewer tests.
+    list(APPEND props ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endforeach()
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # The viewer's interactive test sends key presses to its window through Xlib.
