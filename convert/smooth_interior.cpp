@@ -27,13 +27,14 @@ bool is_interior(std::int32_t v, std::span<const std::uint32_t> inc, const std::
     const El& e = els[i];
     for (const auto& f : element_table(e.type).faces) {
       std::array<std::int32_t, 4> k{-1, -1, -1, -1};
+      const int size = std::min<int>(f.size, 4);  // faces have 3 or 4 nodes; bounds it for GCC
       bool with_v = false;
-      for (int j = 0; j < f.size; ++j) {
+      for (int j = 0; j < size; ++j) {
         k[static_cast<std::size_t>(j)] = e.n[f.v[j]];
         with_v = with_v || k[static_cast<std::size_t>(j)] == v;
       }
       if (!with_v) continue;
-      std::sort(k.begin(), k.begin() + f.size);
+      std::sort(k.begin(), k.begin() + size);
       faces.push_back(k);
     }
   }
