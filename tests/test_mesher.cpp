@@ -339,7 +339,12 @@ TEST_P(PointsAndTets, LatticeTetsFillTheSurfaceExactly) {
   const auto pts = place_points(s, pto, &ptr);
   // No offset layers by default (place_points.h): the grid comes within half a cell of the surface.
   EXPECT_TRUE(ptr.layer_points.empty());
-  EXPECT_GT(ptr.grid_points, s.vertices.size() / 2);
+  // The grid fills the inside: its points against the cells the enclosed volume holds (a cell
+  // cut by the surface keeps no point, so thin parts keep a smaller share).
+  const double cells = enclosed_volume(s) / (h * h * h);
+  std::printf("%s: %zu grid points for %.0f cells of the volume (%.2f)\n", GetParam().file, ptr.grid_points, cells,
+              static_cast<double>(ptr.grid_points) / cells);
+  EXPECT_GT(static_cast<double>(ptr.grid_points), 0.5 * cells);
   TetgenReport tr;
   const Mesh m = tetrahedralize(s, pts, voids, {}, &tr);
   const CheckReport cr = check_mesh(m);
