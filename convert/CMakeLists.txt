@@ -17,7 +17,6 @@ add_library(hexconform_convert STATIC
   shared_nodes.cpp
   apply_templates.cpp
   subdivide_cells.cpp
-  huge_pages.cpp
   suppress_caps.cpp
   smooth_interior.cpp
   convert_report.cpp

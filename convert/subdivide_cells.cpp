@@ -6,7 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include "convert/apply_templates.h"
-#include "convert/huge_pages.h"
+#include "util/huge_pages.h"
 #include "convert/shared_nodes.h"
 #include "convert/split_tet.h"
 #include "mesh/element_tables.h"

@@ -13,6 +13,7 @@ namespace {
 struct Normals {
   std::vector<Vec3> n;
   std::vector<double> area;
+  std::vector<Vec3> centroid;
   double total = 0;
 };
 
@@ -28,6 +29,7 @@ Normals triangle_normals(const Surface& s) {
     if (!(l > 0)) continue;
     r.n.push_back(x / l);
     r.area.push_back(0.5 * l);
+    r.centroid.push_back((a + b + c) / 3);
     r.total += 0.5 * l;
   }
   return r;
@@ -144,15 +146,11 @@ Frame lattice_frame(const Surface& s) {
 double lattice_offset(const Surface& s, const Vec3& e, double spacing, double gap) {
   // Faces within 10 degrees of facing +-e, by their coordinate along e.
   std::vector<std::pair<double, double>> faces;  // (coordinate, signed area: + faces +e)
-  for (const auto& t : s.triangles) {
-    const Vec3 a = s.vertices[static_cast<std::size_t>(t[0])], b = s.vertices[static_cast<std::size_t>(t[1])],
-               c = s.vertices[static_cast<std::size_t>(t[2])];
-    const Vec3 x = cross(b - a, c - a);
-    const double l = norm(x);
-    if (!(l > 0)) continue;
-    const double d = dot(x, e) / l;
+  const Normals tn = triangle_normals(s);
+  for (std::size_t i = 0; i < tn.n.size(); ++i) {
+    const double d = dot(tn.n[i], e);
     if (std::abs(d) < std::cos(10 * std::numbers::pi / 180)) continue;
-    faces.emplace_back(dot(a + b + c, e) / 3, d > 0 ? 0.5 * l : -0.5 * l);
+    faces.emplace_back(dot(tn.centroid[i], e), d > 0 ? tn.area[i] : -tn.area[i]);
   }
   if (faces.empty()) return 0.5 * spacing;
   // The distance from each face inward to the first plane that keeps its points, per offset.

@@ -2,6 +2,7 @@
 add_library(hexconform_core STATIC
   util/error.cpp
   util/atomic_file.cpp
+  util/huge_pages.cpp
   mesh/mesh.cpp
   mesh/topology.cpp
   mesh/geometry.cpp

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <sys/mman.h>
+
 #include <cstdlib>
 
 #include "mesh/element_tables.h"
@@ -14,6 +14,7 @@
 #include "mesh/topology.h"
 #include "mesh/validate_references.h"
 #include "util/error.h"
+#include "util/huge_pages.h"
 #include "util/parallel_chunks.h"
 
 namespace hc {
@@ -330,9 +331,7 @@ struct HugeAlloc {
     if (bytes < 4 * kHuge) return static_cast<T*>(::operator new(bytes));
     void* p = std::aligned_alloc(kHuge, (bytes + kHuge - 1) / kHuge * kHuge);
     if (!p) throw std::bad_alloc();
-#ifdef MADV_HUGEPAGE
-    madvise(p, bytes, MADV_HUGEPAGE);
-#endif
+    advise_huge_pages(p, bytes);
     return static_cast<T*>(p);
   }
   void deallocate(T* p, std::size_t n) {

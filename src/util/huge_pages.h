@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace hc::conv {
+namespace hc {
 
 // A hint for [p, p + bytes): the whole 2 MB pages inside it. No effect where unsupported.
 void advise_huge_pages(const void* p, std::size_t bytes);
@@ -18,4 +18,4 @@ void reserve_huge(std::vector<T>& v, std::size_t n) {
   advise_huge_pages(v.data(), v.capacity() * sizeof(T));
 }
 
-}  // namespace hc::conv
+}  // namespace hc

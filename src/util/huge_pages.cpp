@@ -1,4 +1,4 @@
-#include "convert/huge_pages.h"
+#include "util/huge_pages.h"
 
 #include <cstdint>
 
@@ -6,7 +6,7 @@
 #include <sys/mman.h>
 #endif
 
-namespace hc::conv {
+namespace hc {
 
 void advise_huge_pages(const void* p, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
@@ -20,4 +20,4 @@ void advise_huge_pages(const void* p, std::size_t bytes) {
 #endif
 }
 
-}  // namespace hc::conv
+}  // namespace hc
