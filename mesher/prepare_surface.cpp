@@ -443,21 +443,33 @@ void edge_stats(const Surface& s, PrepareReport& r) {
 
 using FaceTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<SM>>>;
 
-// Points on every triangle of m about `spacing` apart (corners, and a barycentric grid).
+// Points on every triangle of m about `spacing` apart: rows parallel to the shortest edge, each
+// split to the spacing, so a long thin CAD triangle costs points in proportion to its area and
+// perimeter rather than to its longest edge squared.
 std::vector<Point> surface_samples(const SM& m, double spacing) {
   std::vector<Point> pts;
   for (FD f : m.faces()) {
     std::array<Point, 3> c;
     int k = 0;
     for (VD v : CGAL::vertices_around_face(m.halfedge(f), m)) c[static_cast<std::size_t>(k++)] = m.point(v);
-    const double longest = std::sqrt(std::max({CGAL::squared_distance(c[0], c[1]), CGAL::squared_distance(c[1], c[2]),
-                                               CGAL::squared_distance(c[2], c[0])}));
-    const int n = std::clamp(static_cast<int>(std::ceil(longest / spacing)), 1, 64);
-    for (int i = 0; i <= n; ++i)
-      for (int j = 0; i + j <= n; ++j) {
-        const double a = static_cast<double>(i) / n, b = static_cast<double>(j) / n;
-        pts.push_back(CGAL::barycenter(c[0], 1 - a - b, c[1], a, c[2], b));
-      }
+    // Apex a opposite the shortest edge bc.
+    int a = 0;
+    double shortest = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 3; ++i) {
+      const double l = CGAL::squared_distance(c[static_cast<std::size_t>((i + 1) % 3)], c[static_cast<std::size_t>((i + 2) % 3)]);
+      if (l < shortest) shortest = l, a = i;
+    }
+    const Point& A = c[static_cast<std::size_t>(a)];
+    const Point& B = c[static_cast<std::size_t>((a + 1) % 3)];
+    const Point& C = c[static_cast<std::size_t>((a + 2) % 3)];
+    const double side = std::sqrt(std::max(CGAL::squared_distance(A, B), CGAL::squared_distance(A, C)));
+    const int rows = std::clamp(static_cast<int>(std::ceil(side / spacing)), 1, 4096);
+    for (int i = 0; i <= rows; ++i) {
+      const double t = static_cast<double>(i) / rows;
+      const Point P = CGAL::barycenter(A, 1 - t, B, t), Q = CGAL::barycenter(A, 1 - t, C, t);
+      const int n = std::clamp(static_cast<int>(std::ceil(std::sqrt(CGAL::squared_distance(P, Q)) / spacing)), 0, 4096);
+      for (int j = 0; j <= n; ++j) pts.push_back(n == 0 ? P : CGAL::barycenter(P, 1 - static_cast<double>(j) / n, Q, static_cast<double>(j) / n));
+    }
   }
   return pts;
 }
