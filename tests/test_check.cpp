@@ -143,6 +143,44 @@ TEST(Check, InvertedTetFails) {
   EXPECT_EQ(r.boundary_triangles, 4u);
 }
 
+// A hex the mesher once wrote (pillow_block_prt2, coarse): every corner positive, but its
+// trilinear map folds between them and CalculiX stopped with "nonpositive jacobian".
+TEST(Check, HexFoldedBetweenPositiveCornersFails) {
+  Mesh m;
+  m.nodes = {{20.35238111, 7.7223729, 19.22416723}, {22.9893996, 6.25, 13.80775003},   {22.8300838, 10.43668539, 15.4617511},
+             {22.29266314, 8.31015694, 16.93005269}, {21.54905509, 8.73489241, 19.41254248}, {23.67957239, 8.48606597, 17.72262099},
+             {23.17874412, 9.5613921, 16.96139756},  {20.14823023, 8.94130461, 18.16835916}};
+  m.block(ElemType::Hex8).add({0, 1, 2, 3, 4, 5, 6, 7});
+  const CheckReport r = check_mesh(m);
+  EXPECT_FALSE(r.passed());
+  EXPECT_EQ(count(r, CheckRule::Inverted), 1u);
+  expect_only(r, {CheckRule::Inverted});
+  ASSERT_NE(first_issue(r, CheckRule::Inverted), nullptr);
+  EXPECT_NE(first_issue(r, CheckRule::Inverted)->detail.find("folds inside"), std::string::npos)
+      << first_issue(r, CheckRule::Inverted)->detail;
+  // Its quadratic version with straight edges has the same map: also refused.
+  Mesh q;
+  q.nodes = m.nodes;
+  static constexpr int e[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+  std::vector<std::int32_t> c{0, 1, 2, 3, 4, 5, 6, 7};
+  for (const auto& k : e) c.push_back(node(q, (m.nodes[static_cast<std::size_t>(k[0])] + m.nodes[static_cast<std::size_t>(k[1])]) * 0.5));
+  q.block(ElemType::Hex20).add(c);
+  EXPECT_EQ(count(check_mesh(q), CheckRule::Inverted), 1u);
+}
+
+// A twisted hex (top turned 150 degrees) is positive everywhere: not folded.
+TEST(Check, StronglyTwistedButValidHexPasses) {
+  Mesh m;
+  for (int k = 0; k < 2; ++k)
+    for (int i = 0; i < 4; ++i) {
+      const double a = (i * 90.0 + 45.0 + k * 150.0) * 3.14159265358979 / 180;
+      m.nodes.push_back({std::cos(a), std::sin(a), static_cast<double>(k)});
+    }
+  m.block(ElemType::Hex8).add({0, 1, 2, 3, 4, 5, 6, 7});
+  const CheckReport r = check_mesh(m);
+  EXPECT_TRUE(r.passed()) << format_check_report(r);
+}
+
 TEST(Check, HangingNodesOnEdges) {
   // One 2x1x1 hex under two unit hexes: the two middle nodes of the upper pair lie on the
   // long top edges of the lower hex.

@@ -5,6 +5,10 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include <iostream>
+#include <random>
+
+#include "mesh/geometry.h"
 #include "mesh/mesh.h"
 #include "quality/mesh_quality.h"
 #include "util/error.h"
@@ -227,4 +231,117 @@ TEST(Quality, DeterministicAndTableAndJson) {
   EXPECT_NE(table.find("# node"), std::string::npos);
   EXPECT_NE(table.find("grid"), std::string::npos);
   EXPECT_NE(table.find(std::to_string(n * n * n)), std::string::npos);
+}
+
+// det J of the trilinear hex map on [0,1]^3 and of the prism map (triangle x [0,1]) at a point,
+// by the textbook formulas, and its minimum over a dense lattice.
+namespace {
+double hex_det(const std::array<Vec3, 8>& p, double u, double v, double w) {
+  static constexpr int c[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  Vec3 du{}, dv{}, dw{};
+  for (int i = 0; i < 8; ++i) {
+    const double fu = c[i][0] ? u : 1 - u, fv = c[i][1] ? v : 1 - v, fw = c[i][2] ? w : 1 - w;
+    const double su = c[i][0] ? 1 : -1, sv = c[i][1] ? 1 : -1, sw = c[i][2] ? 1 : -1;
+    du += p[i] * (su * fv * fw), dv += p[i] * (fu * sv * fw), dw += p[i] * (fu * fv * sw);
+  }
+  return dot(du, cross(dv, dw));
+}
+double prism_det(const std::array<Vec3, 6>& p, double r, double s, double z) {
+  const Vec3 dr = (p[1] - p[0]) * (1 - z) + (p[4] - p[3]) * z, ds = (p[2] - p[0]) * (1 - z) + (p[5] - p[3]) * z;
+  const Vec3 dz = (p[3] - p[0]) * (1 - r - s) + (p[4] - p[1]) * r + (p[5] - p[2]) * s;
+  return dot(dr, cross(ds, dz));
+}
+template <std::size_t N>
+double interior(ElemType t, const std::array<Vec3, N>& p) {
+  std::vector<std::int32_t> ids(N);
+  for (std::size_t i = 0; i < N; ++i) ids[i] = static_cast<std::int32_t>(i);
+  return min_interior_jacobian(t, ids, std::span<const Vec3>(p.data(), N));
+}
+double dense_hex_min(const std::array<Vec3, 8>& p) {
+  double m = 1e300;
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 40; ++j)
+      for (int k = 0; k <= 40; ++k) m = std::min(m, hex_det(p, i / 40.0, j / 40.0, k / 40.0));
+  return m;
+}
+// The hex and prism the mesher once wrote for pillow_block_prt2 (coarse): every corner positive,
+// CalculiX stopped on the hex with "nonpositive jacobian" at a Gauss point.
+const std::array<Vec3, 8> kFoldedHex = {Vec3{20.35238111, 7.7223729, 19.22416723}, {22.9893996, 6.25, 13.80775003},
+                                        {22.8300838, 10.43668539, 15.4617511},    {22.29266314, 8.31015694, 16.93005269},
+                                        {21.54905509, 8.73489241, 19.41254248},   {23.67957239, 8.48606597, 17.72262099},
+                                        {23.17874412, 9.5613921, 16.96139756},    {20.14823023, 8.94130461, 18.16835916}};
+const std::array<Vec3, 6> kFoldedPrism = {Vec3{11.49337504, 6.12179631, 13.91936077}, {10.14235695, 8.75288347, 12.66177211},
+                                          {10.44039492, 10.74303371, 11.67395915},  {9.16687897, 3.05817091, 7.28703112},
+                                          {14.12466171, 10.49275731, 7.95170663},   {15.19852195, 7.75669679, 7.64079457}};
+}  // namespace
+
+TEST(InteriorJacobian, BoxesAndParallelepipedsAreConstant) {
+  EXPECT_DOUBLE_EQ(interior(ElemType::Hex8, box({0, 0, 0}, {1, 2, 3})), 6.0);
+  std::array<Vec3, 8> p = box({0, 0, 0}, {1, 1, 1});
+  for (auto& x : p) x = Vec3{x.x + 0.3 * x.y, x.y + 0.2 * x.z, x.z};  // linear shear: det 1
+  EXPECT_NEAR(interior(ElemType::Hex8, p), 1.0, 1e-12);
+  const std::array<Vec3, 6> w = {Vec3{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0, 0, 1}, {2, 0, 1}, {0, 2, 1}};
+  EXPECT_NEAR(interior(ElemType::Prism6, w), 4.0, 1e-12);  // |(2,0,0) x (0,2,0) . (0,0,1)|
+}
+
+TEST(InteriorJacobian, ElementsPositiveAtCornersButFoldedInsideAreCaught) {
+  std::vector<std::int32_t> ids8{0, 1, 2, 3, 4, 5, 6, 7}, ids6{0, 1, 2, 3, 4, 5};
+  EXPECT_GT(min_corner_jacobian(ElemType::Hex8, ids8, kFoldedHex), 0);
+  EXPECT_LT(dense_hex_min(kFoldedHex), 0);
+  EXPECT_LT(interior(ElemType::Hex8, kFoldedHex), 0);
+  // At CalculiX's 2x2x2 Gauss points the folded hex is negative at one at least.
+  const double g0 = 0.5 - 0.5 / std::sqrt(3.0), g1 = 0.5 + 0.5 / std::sqrt(3.0);
+  double gmin = 1e300;
+  for (double u : {g0, g1})
+    for (double v : {g0, g1})
+      for (double w : {g0, g1}) gmin = std::min(gmin, hex_det(kFoldedHex, u, v, w));
+  EXPECT_LT(gmin, 0);
+  EXPECT_GT(min_corner_jacobian(ElemType::Prism6, ids6, kFoldedPrism), 0);
+  EXPECT_LT(interior(ElemType::Prism6, kFoldedPrism), 0);
+}
+
+TEST(InteriorJacobian, AgreesWithDenseSamplingOnRandomDistortedElements) {
+  // Top face turned and shifted against the bottom, plus jitter: many stay positive at the
+  // corners while folding between them.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3), turn(0, 2.8), shift(-1, 1);
+  const auto twist = [&](Vec3 x, double a, Vec3 d) {
+    if (x.z < 0.5) return x;
+    const double c = std::cos(a), s = std::sin(a), cx = x.x - 0.5, cy = x.y - 0.5;
+    return Vec3{0.5 + c * cx - s * cy, 0.5 + s * cx + c * cy, x.z} + d;
+  };
+  int folded_hexes = 0, valid_hexes = 0, folded_prisms = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::array<Vec3, 8> p = box({0, 0, 0}, {1, 1, 1});
+    const double a = turn(rng);
+    const Vec3 d{shift(rng), shift(rng), 0};
+    for (auto& x : p) x = twist(x, a, d) + Vec3{jitter(rng), jitter(rng), jitter(rng)};
+    std::vector<std::int32_t> ids{0, 1, 2, 3, 4, 5, 6, 7};
+    if (!(min_corner_jacobian(ElemType::Hex8, ids, p) > 0)) continue;
+    const double f = interior(ElemType::Hex8, p), dense = dense_hex_min(p);
+    // Negative somewhere on the lattice: the function says folded. Folded per the function: the
+    // true minimum is at most a hair above zero (the subdivision's resolution).
+    if (dense < 0) EXPECT_LE(f, 0) << trial;
+    if (f <= 0) EXPECT_LT(dense, 1e-3) << trial;
+    if (f > 0) EXPECT_GE(f, dense - 1e-12) << trial;  // a sampled value
+    (f > 0 ? valid_hexes : folded_hexes) += 1;
+  }
+  std::cout << "[ interior ] hexes positive at the corners: " << valid_hexes << " valid, " << folded_hexes << " folded\n";
+  EXPECT_GT(folded_hexes, 5);
+  EXPECT_GT(valid_hexes, 20);
+  for (int trial = 0; trial < 400; ++trial) {
+    std::array<Vec3, 6> p = {Vec3{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
+    const double a = turn(rng);
+    const Vec3 d{shift(rng), shift(rng), 0};
+    for (auto& x : p) x = twist(x, a, d) + Vec3{jitter(rng), jitter(rng), jitter(rng)};
+    std::vector<std::int32_t> ids{0, 1, 2, 3, 4, 5};
+    if (!(min_corner_jacobian(ElemType::Prism6, ids, p) > 0)) continue;
+    double dense = 1e300;  // exact minimum lies on a vertical edge: sample those finely
+    for (int k = 0; k <= 2000; ++k)
+      for (const auto& rs : {std::array<double, 2>{0, 0}, {1, 0}, {0, 1}}) dense = std::min(dense, prism_det(p, rs[0], rs[1], k / 2000.0));
+    EXPECT_NEAR(interior(ElemType::Prism6, p), dense, 1e-6) << trial;
+    folded_prisms += dense < 0;
+  }
+  std::cout << "[ interior ] prisms positive at the corners and folded: " << folded_prisms << "\n";
+  EXPECT_GT(folded_prisms, 5);
 }

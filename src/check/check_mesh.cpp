@@ -408,6 +408,17 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
           r.a = worst;
           r.value = corner_scaled_jacobian(blk.type, nodes, m.nodes, worst);
           out[ti][1].push_back(r);
+        } else if (const ElemType lt = linear_type(blk.type); lt == ElemType::Hex8 || lt == ElemType::Prism6) {
+          // Positive corners, folded between them (what a solver meets at its Gauss points).
+          const double inside = min_interior_jacobian(blk.type, nodes, m.nodes);
+          if (!(inside > 0)) {
+            double jmax = 0;
+            for (int c = 0; c < nct; ++c) jmax = std::max(jmax, corner_jacobian(blk.type, nodes, m.nodes, c));
+            Raw r{id};
+            r.kind = 1;
+            r.value = inside / jmax;
+            out[ti][1].push_back(r);
+          }
         }
       }
     });
@@ -744,6 +755,12 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
       switch (static_cast<CheckRule>(k)) {
         case CheckRule::Pyramid: is.detail = fmt::format("{} element", tname); break;
         case CheckRule::Inverted: {
+          if (r.kind == 1) {
+            is.detail = fmt::format("{} folds inside: det J reaches {:.3g} of its largest corner value although every corner "
+                                    "is positive (a solver integrating at Gauss points rejects it)",
+                                    tname, r.value);
+            break;
+          }
           const int corner = element_table(m.type(er)).corner_triples[static_cast<std::size_t>(r.a)].corner;
           is.detail = fmt::format("{} corner {} (node {}) has scaled Jacobian {:.4g}", tname, corner,
                                   m.element(er)[static_cast<std::size_t>(corner)], r.value);

@@ -1,6 +1,7 @@
 #include "mesh/geometry.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -60,6 +61,101 @@ double min_corner_jacobian(ElemType t, std::span<const std::int32_t> nodes, std:
   const auto n = static_cast<int>(element_table(t).corner_triples.size());
   for (int c = 0; c < n; ++c) m = std::min(m, corner_jacobian(t, nodes, xyz, c));
   return m;
+}
+
+namespace {
+
+// 27 coefficients of a triquadratic polynomial, index (i * 3 + j) * 3 + k for axes u, v, w.
+using Tri27 = std::array<double, 27>;
+
+// Quadratic Bernstein coefficients (b0, b1, b2) of each axis line split at its middle: the
+// coefficients of the lower (hi = false) or upper half.
+Tri27 split_half(const Tri27& b, int axis, bool hi) {
+  static constexpr int stride[3] = {9, 3, 1};
+  const int s = stride[axis];
+  Tri27 out{};
+  for (int a = 0; a < 27; ++a) {
+    if ((a / s) % 3 != 0) continue;  // line starts
+    const double b0 = b[a], b1 = b[a + s], b2 = b[a + 2 * s];
+    const double mid = 0.25 * (b0 + 2 * b1 + b2);
+    if (hi) out[a] = mid, out[a + s] = 0.5 * (b1 + b2), out[a + 2 * s] = b2;
+    else out[a] = b0, out[a + s] = 0.5 * (b0 + b1), out[a + 2 * s] = mid;
+  }
+  return out;
+}
+
+// Smallest exact value found (corner coefficients of the sub-boxes are values of det J), or,
+// when still undecided at depth 0, the smallest coefficient (<= 0).
+double bernstein_min(const Tri27& b, int depth) {
+  double corner = std::numeric_limits<double>::infinity();
+  for (int i : {0, 2})
+    for (int j : {0, 2})
+      for (int k : {0, 2}) corner = std::min(corner, b[(i * 3 + j) * 3 + k]);
+  if (!(corner > 0)) return corner;
+  const double lo = *std::min_element(b.begin(), b.end());
+  if (lo > 0) return corner;
+  if (depth == 0) return lo;
+  const int axis = depth % 3;
+  return std::min(bernstein_min(split_half(b, axis, false), depth - 1), bernstein_min(split_half(b, axis, true), depth - 1));
+}
+
+double hex_min_jacobian(std::span<const std::int32_t> n, std::span<const Vec3> x) {
+  const Vec3 *p[8];
+  for (int i = 0; i < 8; ++i) p[i] = &P(n, x, i);
+  // Derivatives of the trilinear map on [0,1]^3: each is bilinear in the other two parameters.
+  const Vec3 du[4] = {*p[1] - *p[0], *p[2] - *p[3], *p[5] - *p[4], *p[6] - *p[7]};  // (v,w) = 00 10 01 11
+  const Vec3 dv[4] = {*p[3] - *p[0], *p[2] - *p[1], *p[7] - *p[4], *p[6] - *p[5]};  // (u,w)
+  const Vec3 dw[4] = {*p[4] - *p[0], *p[5] - *p[1], *p[7] - *p[3], *p[6] - *p[2]};  // (u,v)
+  auto bil = [](const Vec3* e, double a, double b) {
+    return e[0] * ((1 - a) * (1 - b)) + e[1] * (a * (1 - b)) + e[2] * ((1 - a) * b) + e[3] * (a * b);
+  };
+  static constexpr double t[3] = {0, 0.5, 1};
+  Tri27 f;
+  double smallest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) {
+        const double u = t[i], v = t[j], w = t[k];
+        f[(i * 3 + j) * 3 + k] = triple(bil(du, v, w), bil(dv, u, w), bil(dw, u, v));
+        smallest = std::min(smallest, f[(i * 3 + j) * 3 + k]);
+      }
+  if (!(smallest > 0)) return smallest;
+  // Values at 0, 1/2, 1 -> Bernstein coefficients, axis by axis: b1 = 2 f(1/2) - (f0 + f1) / 2.
+  for (int s : {9, 3, 1})
+    for (int a = 0; a < 27; ++a)
+      if ((a / s) % 3 == 0) f[a + s] = 2 * f[a + s] - 0.5 * (f[a] + f[a + 2 * s]);
+  const double m = bernstein_min(f, 18);
+  return m > 0 ? smallest : m;
+}
+
+double prism_min_jacobian(std::span<const std::int32_t> n, std::span<const Vec3> x) {
+  // det J is linear in (r, s) for a fixed height z, so its minimum lies on a vertical edge,
+  // where it is quadratic in z.
+  const Vec3 &p0 = P(n, x, 0), &p1 = P(n, x, 1), &p2 = P(n, x, 2), &q0 = P(n, x, 3), &q1 = P(n, x, 4),
+             &q2 = P(n, x, 5);
+  const Vec3 up[3] = {q0 - p0, q1 - p1, q2 - p2};
+  double m = std::numeric_limits<double>::infinity();
+  for (const Vec3& a : up) {
+    auto f = [&](double z) { return triple((p1 - p0) * (1 - z) + (q1 - q0) * z, (p2 - p0) * (1 - z) + (q2 - q0) * z, a); };
+    const double f0 = f(0), fh = f(0.5), f1 = f(1);
+    m = std::min({m, f0, f1});
+    const double qa = 2 * (f0 + f1) - 4 * fh, qb = f1 - f0 - qa;
+    if (qa > 0) {
+      const double z = -qb / (2 * qa);
+      if (z > 0 && z < 1) m = std::min(m, f0 - qb * qb / (4 * qa));
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+double min_interior_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz) {
+  switch (linear_type(t)) {
+    case ElemType::Prism6: return prism_min_jacobian(nodes, xyz);
+    case ElemType::Hex8: return hex_min_jacobian(nodes, xyz);
+    default: return min_corner_jacobian(linear_type(t), nodes, xyz);
+  }
 }
 
 double tet_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
