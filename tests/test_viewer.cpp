@@ -207,8 +207,10 @@ class Xvfb : public ::testing::Test {
       close(fd[0]);
       const int devnull = open("/dev/null", O_RDWR);
       dup2(devnull, 0), dup2(devnull, 1), dup2(devnull, 2);
+      // -noreset: by default the server resets when its last client leaves, and a client
+      // connecting during the reset is refused (the screenshot tests flaked on it).
       execlp("Xvfb", "Xvfb", "-displayfd", wfd.c_str(), "-screen", "0", "1280x1024x24", "-nolisten", "tcp",
-             static_cast<char*>(nullptr));
+             "-noreset", static_cast<char*>(nullptr));
       _exit(127);
     }
     close(fd[1]);
@@ -435,8 +437,13 @@ TEST_F(Xvfb, ViewDirectionsAndPyramidsRender) {
 // ---- The CLI: hexconform view --------------------------------------------------------------------
 
 namespace {
+// The last run's output, for failure messages.
+std::string g_last_output;
 int run(const std::string& args, const std::string& env = "") {
-  const int st = std::system((env + std::string(HC_EXE) + " " + args + " >/dev/null 2>&1").c_str());
+  const fs::path log = kTmp / "viewer_cli_run.log";
+  const int st = std::system((env + std::string(HC_EXE) + " " + args + " >'" + log.string() + "' 2>&1").c_str());
+  std::ifstream in(log);
+  g_last_output.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 }  // namespace
@@ -444,15 +451,15 @@ int run(const std::string& args, const std::string& env = "") {
 TEST(ViewCli, BadUsageIsExit2) {
   const fs::path mesh = kTmp / "viewer_cli_sample.vtu";
   write_mesh(mesh, sample_block());
-  EXPECT_EQ(run("view " + (kTmp / "no_such_mesh.vtu").string()), 2);
-  EXPECT_EQ(run("view " + mesh.string() + " --clip w --screenshot x.png"), 2);
-  EXPECT_EQ(run("view " + mesh.string() + " --clip x:1.5 --screenshot x.png"), 2);
-  EXPECT_EQ(run("view " + mesh.string() + " --color pink --screenshot x.png"), 2);
-  EXPECT_EQ(run("view " + mesh.string() + " --view diagonal --screenshot x.png"), 2);
-  EXPECT_EQ(run("view " + mesh.string() + " --size 100 --screenshot x.png"), 2);
-  EXPECT_EQ(run("view " + mesh.string() + " --threshold abc --screenshot x.png"), 2);
+  EXPECT_EQ(run("view " + (kTmp / "no_such_mesh.vtu").string()), 2) << g_last_output;
+  EXPECT_EQ(run("view " + mesh.string() + " --clip w --screenshot x.png"), 2) << g_last_output;
+  EXPECT_EQ(run("view " + mesh.string() + " --clip x:1.5 --screenshot x.png"), 2) << g_last_output;
+  EXPECT_EQ(run("view " + mesh.string() + " --color pink --screenshot x.png"), 2) << g_last_output;
+  EXPECT_EQ(run("view " + mesh.string() + " --view diagonal --screenshot x.png"), 2) << g_last_output;
+  EXPECT_EQ(run("view " + mesh.string() + " --size 100 --screenshot x.png"), 2) << g_last_output;
+  EXPECT_EQ(run("view " + mesh.string() + " --threshold abc --screenshot x.png"), 2) << g_last_output;
   // No X display: a clear refusal, before the mesh is read.
-  EXPECT_EQ(run("view " + mesh.string() + " --screenshot x.png", "env -u DISPLAY "), 2);
+  EXPECT_EQ(run("view " + mesh.string() + " --screenshot x.png", "env -u DISPLAY "), 2) << g_last_output;
   EXPECT_FALSE(fs::exists("x.png"));
 }
 
@@ -463,7 +470,7 @@ TEST_F(Xvfb, CliScreenshotOfAMeshFile) {
   const fs::path png = kTmp / "viewer_cli_clip.png";
   fs::remove(png);
   ASSERT_EQ(run("view " + mesh.string() + " --screenshot " + png.string() +
-                " --color type --clip y:0.5 --view iso --size 480x360 --no-overlay"), 0);
+                " --color type --clip y:0.5 --view iso --size 480x360 --no-overlay"), 0) << g_last_output;
   const RgbImage img = read_own_png(png);
   ASSERT_EQ(img.width, 480);
   ASSERT_EQ(img.height, 360);
@@ -472,7 +479,7 @@ TEST_F(Xvfb, CliScreenshotOfAMeshFile) {
   EXPECT_GT(count_like(img, type_colour(ElemType::Hex8)), 3000u);
   const fs::path q = kTmp / "viewer_cli_quality.png";
   ASSERT_EQ(run("view " + mesh.string() + " --screenshot " + q.string() +
-                " --color quality --view=-x --threshold 0.5 --size 480x360 --no-overlay"), 0);
+                " --color quality --view=-x --threshold 0.5 --size 480x360 --no-overlay"), 0) << g_last_output;
   const RgbImage qi = read_own_png(q);
   ASSERT_EQ(qi.width, 480);
   EXPECT_GT(count_like(qi, quality_colour(0.38)), 500u);
