@@ -21,7 +21,12 @@ foreach(src ${HC_TEST_SOURCES})
     target_compile_definitions(${name} PRIVATE HEXCONFORM_HAVE_VIEWER=1)
   endif()
   add_dependencies(${name} hexconform)
-  set(props TIMEOUT 900)
+  # Instrumented code runs several times slower: the sample pipelines need longer there.
+  if(HEXCONFORM_SANITIZE)
+    set(props TIMEOUT 3600)
+  else()
+    set(props TIMEOUT 900)
+  endif()
   if(HEXCONFORM_SANITIZE AND name STREQUAL "test_viewer")
     # Mesa's GL driver is dlopen'ed by GLX and closed again before exit: LeakSanitizer then
     # reports its 4 x 56 bytes in an unnamed module that no suppression can match. Memory errors
