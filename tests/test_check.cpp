@@ -168,6 +168,23 @@ TEST(Check, HexFoldedBetweenPositiveCornersFails) {
   EXPECT_EQ(count(check_mesh(q), CheckRule::Inverted), 1u);
 }
 
+// A quadratic hex whose mid-edge node is pulled deep into the element: straight corners are fine,
+// the curved map folds near that edge.
+TEST(Check, CurvedHexFoldedByAMidEdgeNodeFails) {
+  Mesh q;
+  q.nodes = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  static constexpr int e[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+  std::vector<std::int32_t> c{0, 1, 2, 3, 4, 5, 6, 7};
+  for (const auto& k : e) c.push_back(node(q, (q.nodes[static_cast<std::size_t>(k[0])] + q.nodes[static_cast<std::size_t>(k[1])]) * 0.5));
+  q.block(ElemType::Hex20).add(c);
+  ASSERT_TRUE(check_mesh(q).passed());
+  q.nodes[static_cast<std::size_t>(c[8])] = {0.5, 0.7, 0.7};  // mid-edge node of edge 0-1
+  const CheckReport r = check_mesh(q);
+  EXPECT_EQ(count(r, CheckRule::Inverted), 1u) << format_check_report(r);
+  ASSERT_NE(first_issue(r, CheckRule::Inverted), nullptr);
+  EXPECT_NE(first_issue(r, CheckRule::Inverted)->detail.find("folds inside"), std::string::npos);
+}
+
 // A twisted hex (top turned 150 degrees) is positive everywhere: not folded.
 TEST(Check, StronglyTwistedButValidHexPasses) {
   Mesh m;

@@ -11,6 +11,7 @@
 
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
+#include "mesh/quadratic_jacobian.h"
 #include "mesh/topology.h"
 #include "mesh/validate_references.h"
 #include "util/error.h"
@@ -408,15 +409,22 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
           r.a = worst;
           r.value = corner_scaled_jacobian(blk.type, nodes, m.nodes, worst);
           out[ti][1].push_back(r);
-        } else if (const ElemType lt = linear_type(blk.type); lt == ElemType::Hex8 || lt == ElemType::Prism6) {
-          // Positive corners, folded between them (what a solver meets at its Gauss points).
-          const double inside = min_interior_jacobian(blk.type, nodes, m.nodes);
-          if (!(inside > 0)) {
-            double jmax = 0;
-            for (int c = 0; c < nct; ++c) jmax = std::max(jmax, corner_jacobian(blk.type, nodes, m.nodes, c));
+        } else {
+          // Positive corners, folded between them (what a solver meets at its Gauss points): the
+          // corner element's map exactly, a curved quadratic one at its nodes and Gauss points.
+          const ElemType lt = linear_type(blk.type);
+          double ratio = 1;
+          if (lt == ElemType::Hex8 || lt == ElemType::Prism6)
+            if (const double inside = min_interior_jacobian(blk.type, nodes, m.nodes); !(inside > 0)) {
+              double jmax = 0;
+              for (int c = 0; c < nct; ++c) jmax = std::max(jmax, corner_jacobian(blk.type, nodes, m.nodes, c));
+              ratio = inside / jmax;
+            }
+          if (ratio > 0 && lt != blk.type) ratio = std::min(ratio, jacobian_ratio(blk.type, nodes, m.nodes));
+          if (!(ratio > 0)) {
             Raw r{id};
             r.kind = 1;
-            r.value = inside / jmax;
+            r.value = ratio;
             out[ti][1].push_back(r);
           }
         }
@@ -756,7 +764,7 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
         case CheckRule::Pyramid: is.detail = fmt::format("{} element", tname); break;
         case CheckRule::Inverted: {
           if (r.kind == 1) {
-            is.detail = fmt::format("{} folds inside: det J reaches {:.3g} of its largest corner value although every corner "
+            is.detail = fmt::format("{} folds inside: det J reaches {:.3g} of its largest value although every corner "
                                     "is positive (a solver integrating at Gauss points rejects it)",
                                     tname, r.value);
             break;

@@ -77,23 +77,40 @@ void shape(ElemType t, const Ref& p, double* N) {
   throw Error(ErrorKind::Internal, "jacobian_ratio: no shape functions for pyramids");
 }
 
-// Reference coordinates of the nodes, used as sample points.
+// Sample points: the reference coordinates of the nodes and the centroid, and the integration
+// points CalculiX uses for the type (full and reduced), where it stops on a non-positive det J.
 std::vector<Ref> samples(ElemType t) {
   std::vector<Ref> out;
+  const double g2 = 1 / std::sqrt(3.0), g3 = std::sqrt(0.6);
   switch (linear_type(t)) {
-    case ElemType::Tet4:
+    case ElemType::Tet4: {
       out = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.5, 0, 0}, {0.5, 0.5, 0}, {0, 0.5, 0},
              {0, 0, 0.5}, {0.5, 0, 0.5}, {0, 0.5, 0.5}, {0.25, 0.25, 0.25}};
+      const double a = 0.1381966011250105, b = 0.5854101966249685;  // 4-point rule (C3D10)
+      for (const Ref& p : {Ref{a, a, a}, Ref{b, a, a}, Ref{a, b, a}, Ref{a, a, b}}) out.push_back(p);
       break;
+    }
     case ElemType::Prism6:
       for (double z : {-1.0, 0.0, 1.0})
         for (const auto& rs : {std::array<double, 2>{0, 0}, {1, 0}, {0, 1}, {0.5, 0}, {0.5, 0.5}, {0, 0.5}, {1.0 / 3, 1.0 / 3}})
           out.push_back({rs[0], rs[1], z});
+      for (double z : {-g3, g3, -g2, g2})  // 3-point triangle x 3 (C3D15) and centroid x 2 (C3D6)
+        for (const auto& rs : {std::array<double, 2>{1.0 / 6, 1.0 / 6}, {2.0 / 3, 1.0 / 6}, {1.0 / 6, 2.0 / 3}, {1.0 / 3, 1.0 / 3}})
+          out.push_back({rs[0], rs[1], z});
+      for (const auto& rs : {std::array<double, 2>{1.0 / 6, 1.0 / 6}, {2.0 / 3, 1.0 / 6}, {1.0 / 6, 2.0 / 3}}) out.push_back({rs[0], rs[1], 0});
       break;
     default:
       for (double z : {-1.0, 0.0, 1.0})
         for (double s : {-1.0, 0.0, 1.0})
           for (double r : {-1.0, 0.0, 1.0}) out.push_back({r, s, z});
+      for (double g : {g2, g3})  // 2x2x2 (C3D8, C3D20R) and the outer points of 3x3x3 (C3D20)
+        for (double z : {-g, g})
+          for (double s : {-g, g})
+            for (double r : {-g, g}) out.push_back({r, s, z});
+      for (double z : {-g3, 0.0, g3})
+        for (double s : {-g3, 0.0, g3})
+          for (double r : {-g3, 0.0, g3})
+            if (r == 0 || s == 0 || z == 0) out.push_back({r, s, z});
       break;
   }
   return out;

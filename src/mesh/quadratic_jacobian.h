@@ -1,6 +1,6 @@
 // Validity of curved quadratic elements (tet10, prism15, hex20): the Jacobian determinant of the
-// isoparametric map sampled at every node and the centroid, as CalculiX would meet it at its
-// integration points (it stops at a non-positive one).
+// isoparametric map sampled at every node, the centroid and CalculiX's integration points for the
+// type (it stops at a non-positive one).
 #pragma once
 
 #include <span>
