@@ -21,6 +21,34 @@ double orient(LocalTet& t, const std::array<Vec3, 11>& x) {
   return fast_min_sj(ElemType::Tet4, n, x.data());
 }
 
+// orient() memoised on the tet's node sequence (the result depends on the order, so the key
+// keeps it): a split's candidates repeat most tets.
+class OrientCache {
+ public:
+  double orient(LocalTet& t, const std::array<Vec3, 11>& x) {
+    const std::uint32_t key = std::uint32_t(t[0]) | std::uint32_t(t[1]) << 8 | std::uint32_t(t[2]) << 16 | std::uint32_t(t[3]) << 24;
+    for (int i = 0; i < n_; ++i)
+      if (key_[i] == key) {
+        if (swapped_[i]) std::swap(t[2], t[3]);
+        return sj_[i];
+      }
+    const double sj = hc::conv::orient(t, x);
+    if (n_ < kSize) {
+      key_[n_] = key;
+      swapped_[n_] = t[2] != static_cast<std::uint8_t>(key >> 16);
+      sj_[n_++] = sj;
+    }
+    return sj;
+  }
+
+ private:
+  static constexpr int kSize = 64;
+  int n_ = 0;
+  std::uint32_t key_[kSize];
+  bool swapped_[kSize];
+  double sj_[kSize];
+};
+
 bool has(const LocalTet& t, int v) { return std::find(t.begin(), t.end(), static_cast<std::uint8_t>(v)) != t.end(); }
 
 // The face's corners in its outward winding, rotated so that the Fan's opposite corner y is last:
@@ -117,12 +145,19 @@ TetSplit split_without_centre(const std::array<int, 4>& fan, const std::array<Ve
   TetSplit best;
   best.min_sj = -std::numeric_limits<double>::infinity();
   std::array<LocalTet, 8> t;
+  // The candidates share most of their tets (the four corner tets are in all of them, each
+  // diagonal's ring in all its flip orders): each distinct local tet is measured once.
+  OrientCache cache;
   for (const auto& o : kOcta) {
-    std::sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(nfan));
+    // `order` starts sorted and next_permutation leaves it sorted again after the last order.
     do {
       if (!flip_split(o, fan, std::span<const int>(order.data(), nfan), t)) continue;
       double q = std::numeric_limits<double>::infinity();
-      for (auto& tt : t) q = std::min(q, orient(tt, x));
+      // A candidate is dropped as soon as it cannot beat the best one.
+      for (auto& tt : t) {
+        q = std::min(q, cache.orient(tt, x));
+        if (!(q > best.min_sj + 1e-12)) break;
+      }
       if (q > best.min_sj + 1e-12) {
         best.min_sj = q;
         best.count = 8;

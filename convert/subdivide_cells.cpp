@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <tbb/parallel_for.h>
 
@@ -112,10 +113,14 @@ TetSplit plan_tet(const WorkMesh& w, const FaceAnalysis& fa, const std::vector<P
                   bool remove_centre) {
   const auto fan = tet_fans(w, fa, plan, c);
   const auto x = tet_points(w, w.cells[c]);
-  const TetSplit with = split_with_centre(fan, x);
-  if (!remove_centre) return with;
-  const TetSplit without = split_without_centre(fan, x, kCentreFreeFloor, with.min_sj);
-  return without.count ? without : with;
+  if (!remove_centre) return split_with_centre(fan, x);
+  // The best centre-free split first: at or above the floor it wins whatever the 16-tet split
+  // gives (the usual case), so that one is only built when needed.
+  const double inf = std::numeric_limits<double>::infinity();
+  const TetSplit without = split_without_centre(fan, x, -inf, -inf);
+  if (without.count && without.min_sj >= kCentreFreeFloor) return without;
+  TetSplit with = split_with_centre(fan, x);
+  return without.count && without.min_sj >= std::min(kCentreFreeFloor, with.min_sj) ? without : with;
 }
 
 // Flux of x over the bilinear patch q0..q3 (outward winding): 3 x the volume it bounds with the origin.
@@ -143,6 +148,12 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
   std::vector<Counts> counts(nc);
   std::vector<const HexTemplate*> tmpl(nc, nullptr);
   std::vector<char> tet8(nc, 0);
+  // Each tet's split, chosen once in the counting pass and written out in the second.
+  std::vector<std::int32_t> tet_slot(nc, -1);
+  std::int32_t num_tets = 0;
+  for (std::size_t c = 0; c < nc; ++c)
+    if (w.cells[c].type == ElemType::Tet4) tet_slot[c] = num_tets++;
+  std::vector<TetSplit> splits(static_cast<std::size_t>(num_tets));
 
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nc, 1024), [&](const auto& r) {
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
@@ -150,7 +161,8 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
       Counts& k = counts[c];
       switch (cell.type) {
         case ElemType::Tet4:
-          if (plan_tet(w, fa, plan, c, opt.remove_centre_nodes).count == 8) {
+          splits[static_cast<std::size_t>(tet_slot[c])] = plan_tet(w, fa, plan, c, opt.remove_centre_nodes);
+          if (splits[static_cast<std::size_t>(tet_slot[c])].count == 8) {
             tet8[c] = 1;
             k.tet = 8;
           } else {
@@ -247,7 +259,7 @@ Subdivision subdivide_cells(const WorkMesh& w, const FaceAnalysis& fa, const std
       Vec3* nxyz = m.nodes.data() + nn;
       const auto& n = cell.n;
       if (cell.type == ElemType::Tet4) {
-        const TetSplit split = plan_tet(w, fa, plan, c, opt.remove_centre_nodes);
+        const TetSplit& split = splits[static_cast<std::size_t>(tet_slot[c])];
         std::array<std::int32_t, 11> g;
         for (int a = 0; a < 4; ++a) {
           g[static_cast<std::size_t>(a)] = n[a];
