@@ -39,7 +39,7 @@ MeshStats mesh_stats(const Mesh& m) {
         for (std::size_t i = ch * kChunk, e = std::min(b.size(), i + kChunk); i < e; ++i) {
           const std::int32_t* n = b.conn.data() + i * npe;
           v += std::abs(conv::fast_volume(lt, n, m.nodes.data()));  // inside-out input elements count too
-          q = std::min(q, conv::fast_min_sj(lt, n, m.nodes.data()));
+          q = conv::min_with_fast_sj(lt, n, m.nodes.data(), q);
         }
         vol[ch] = v;
         sj[ch] = q;

@@ -15,8 +15,8 @@ namespace {
 // Per type: each corner triple as three edge indices and the sign of their triple product
 // relative to the corner's own edge vectors.
 struct CornerEdges {
-  std::array<std::uint8_t, 3> edge;
-  double sign;
+  std::array<std::uint8_t, 3> edge{};
+  double sign = 1;
 };
 struct TypeEdges {
   int num_edges = 0, num_corners = 0;
@@ -24,22 +24,21 @@ struct TypeEdges {
   std::array<CornerEdges, 8> corners{};
 };
 
-TypeEdges build(ElemType t) {
-  const ElementTable& tab = element_table(t);
+template <std::size_t NE, std::size_t NC>
+constexpr TypeEdges build(const std::array<std::uint8_t, 2> (&edges)[NE], const CornerTriple (&triples)[NC]) {
   TypeEdges r;
-  r.num_edges = static_cast<int>(tab.edges.size());
-  r.num_corners = static_cast<int>(tab.corner_triples.size());
-  for (int k = 0; k < r.num_edges; ++k) r.edges[static_cast<std::size_t>(k)] = tab.edges[static_cast<std::size_t>(k)];
-  for (int c = 0; c < r.num_corners; ++c) {
-    const CornerTriple& ct = tab.corner_triples[static_cast<std::size_t>(c)];
-    CornerEdges& ce = r.corners[static_cast<std::size_t>(c)];
-    ce.sign = 1;
-    for (int i = 0; i < 3; ++i)
-      for (int k = 0; k < r.num_edges; ++k) {
-        const auto& e = tab.edges[static_cast<std::size_t>(k)];
-        if (e[0] == ct.corner && e[1] == ct.nbr[i]) ce.edge[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(k);
+  r.num_edges = static_cast<int>(NE);
+  r.num_corners = static_cast<int>(NC);
+  for (std::size_t k = 0; k < NE; ++k) r.edges[k] = edges[k];
+  for (std::size_t c = 0; c < NC; ++c) {
+    const CornerTriple& ct = triples[c];
+    CornerEdges& ce = r.corners[c];
+    for (std::size_t i = 0; i < 3; ++i)
+      for (std::size_t k = 0; k < NE; ++k) {
+        const auto& e = edges[k];
+        if (e[0] == ct.corner && e[1] == ct.nbr[i]) ce.edge[i] = static_cast<std::uint8_t>(k);
         if (e[1] == ct.corner && e[0] == ct.nbr[i]) {
-          ce.edge[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(k);
+          ce.edge[i] = static_cast<std::uint8_t>(k);
           ce.sign = -ce.sign;
         }
       }
@@ -47,63 +46,84 @@ TypeEdges build(ElemType t) {
   return r;
 }
 
-const TypeEdges& type_edges(ElemType t) {
-  static const TypeEdges tet = build(ElemType::Tet4), pyr = build(ElemType::Pyramid5), pri = build(ElemType::Prism6),
-                         hex = build(ElemType::Hex8);
-  switch (t) {
-    case ElemType::Tet4: return tet;
-    case ElemType::Pyramid5: return pyr;
-    case ElemType::Prism6: return pri;
-    default: return hex;
+// Compile-time tables: with constant edge and corner indices the loops below unroll into
+// straight-line code (the statistics of a million output elements spend most of their time here).
+constexpr TypeEdges kTet = build(tables::kTetEdges, tables::kTetCorners);
+constexpr TypeEdges kPyramid = build(tables::kPyramidEdges, tables::kPyramidCorners);
+constexpr TypeEdges kPrism = build(tables::kPrismEdges, tables::kPrismCorners);
+constexpr TypeEdges kHex = build(tables::kHexEdges, tables::kHexCorners);
+
+// Edge vectors of the element, and the triple product (with its corner's sign) of each corner.
+template <const TypeEdges& TE>
+struct Corners {
+  std::array<Vec3, 12> e;
+  std::array<double, 8> t;
+  Corners(const std::int32_t* n, const Vec3* x) {
+    for (int k = 0; k < TE.num_edges; ++k) {
+      const auto& ed = TE.edges[static_cast<std::size_t>(k)];
+      e[static_cast<std::size_t>(k)] = x[n[ed[1]]] - x[n[ed[0]]];
+    }
+    for (int c = 0; c < TE.num_corners; ++c) {
+      const CornerEdges& ce = TE.corners[static_cast<std::size_t>(c)];
+      t[static_cast<std::size_t>(c)] = ce.sign * triple(e[ce.edge[0]], e[ce.edge[1]], e[ce.edge[2]]);
+    }
   }
+  double min_sj() const {
+    std::array<double, 12> inv;
+    for (int k = 0; k < TE.num_edges; ++k) {
+      const double l = norm(e[static_cast<std::size_t>(k)]);
+      inv[static_cast<std::size_t>(k)] = l > 0 ? 1.0 / l : 0.0;  // a zero edge gives the corner 0
+    }
+    double m = std::numeric_limits<double>::infinity();
+    for (int c = 0; c < TE.num_corners; ++c) {
+      const CornerEdges& ce = TE.corners[static_cast<std::size_t>(c)];
+      const auto a = ce.edge[0], b = ce.edge[1], d = ce.edge[2];
+      m = std::min(m, t[static_cast<std::size_t>(c)] * (inv[a] * inv[b] * inv[d]));
+    }
+    return m;
+  }
+  // True when every corner certainly exceeds `bound` (geometry.h).
+  bool all_exceed(double bound) const {
+    std::array<double, 12> l2;
+    for (int k = 0; k < TE.num_edges; ++k) l2[static_cast<std::size_t>(k)] = norm2(e[static_cast<std::size_t>(k)]);
+    bool all = true;
+    for (int c = 0; c < TE.num_corners; ++c) {
+      const CornerEdges& ce = TE.corners[static_cast<std::size_t>(c)];
+      all = all && scaled_jacobian_exceeds(t[static_cast<std::size_t>(c)], l2[ce.edge[0]], l2[ce.edge[1]], l2[ce.edge[2]], bound);
+    }
+    return all;
+  }
+};
+
+template <const TypeEdges& TE>
+double min_sj_impl(const std::int32_t* n, const Vec3* x) {
+  return Corners<TE>(n, x).min_sj();
 }
 
-// Edge and corner counts as template arguments: the loops unroll for the common types (the
-// statistics of a million output elements spend most of their time here).
-template <int NE, int NC>
-double min_sj_impl(const TypeEdges& te, const std::int32_t* n, const Vec3* x) {
-  std::array<Vec3, 12> e;
-  std::array<double, 12> inv;
-  for (int k = 0; k < NE; ++k) {
-    const auto& ed = te.edges[static_cast<std::size_t>(k)];
-    e[static_cast<std::size_t>(k)] = x[n[ed[1]]] - x[n[ed[0]]];
-    const double l = norm(e[static_cast<std::size_t>(k)]);
-    inv[static_cast<std::size_t>(k)] = l > 0 ? 1.0 / l : 0.0;  // a zero edge gives the corner 0
-  }
-  double m = std::numeric_limits<double>::infinity();
-  for (int c = 0; c < NC; ++c) {
-    const CornerEdges& ce = te.corners[static_cast<std::size_t>(c)];
-    const auto a = ce.edge[0], b = ce.edge[1], d = ce.edge[2];
-    m = std::min(m, ce.sign * triple(e[a], e[b], e[d]) * (inv[a] * inv[b] * inv[d]));
-  }
-  return m;
+template <const TypeEdges& TE>
+double min_with_impl(const std::int32_t* n, const Vec3* x, double q) {
+  const Corners<TE> k(n, x);
+  return k.all_exceed(q) ? q : std::min(q, k.min_sj());
 }
 
 }  // namespace
 
 double fast_min_sj(ElemType t, const std::int32_t* n, const Vec3* x) {
-  const TypeEdges& te = type_edges(t);
   switch (t) {
-    case ElemType::Hex8: return min_sj_impl<12, 8>(te, n, x);
-    case ElemType::Prism6: return min_sj_impl<9, 6>(te, n, x);
-    case ElemType::Tet4: return min_sj_impl<6, 4>(te, n, x);
-    default: break;
+    case ElemType::Hex8: return min_sj_impl<kHex>(n, x);
+    case ElemType::Prism6: return min_sj_impl<kPrism>(n, x);
+    case ElemType::Tet4: return min_sj_impl<kTet>(n, x);
+    default: return min_sj_impl<kPyramid>(n, x);
   }
-  std::array<Vec3, 12> e;
-  std::array<double, 12> inv;
-  for (int k = 0; k < te.num_edges; ++k) {
-    const auto& ed = te.edges[static_cast<std::size_t>(k)];
-    e[static_cast<std::size_t>(k)] = x[n[ed[1]]] - x[n[ed[0]]];
-    const double l = norm(e[static_cast<std::size_t>(k)]);
-    inv[static_cast<std::size_t>(k)] = l > 0 ? 1.0 / l : 0.0;  // a zero edge gives the corner 0
+}
+
+double min_with_fast_sj(ElemType t, const std::int32_t* n, const Vec3* x, double q) {
+  switch (t) {
+    case ElemType::Hex8: return min_with_impl<kHex>(n, x, q);
+    case ElemType::Prism6: return min_with_impl<kPrism>(n, x, q);
+    case ElemType::Tet4: return min_with_impl<kTet>(n, x, q);
+    default: return min_with_impl<kPyramid>(n, x, q);
   }
-  double m = std::numeric_limits<double>::infinity();
-  for (int c = 0; c < te.num_corners; ++c) {
-    const CornerEdges& ce = te.corners[static_cast<std::size_t>(c)];
-    const auto a = ce.edge[0], b = ce.edge[1], d = ce.edge[2];
-    m = std::min(m, ce.sign * triple(e[a], e[b], e[d]) * (inv[a] * inv[b] * inv[d]));
-  }
-  return m;
 }
 
 double fast_volume(ElemType t, const std::int32_t* n, const Vec3* x) {

@@ -150,19 +150,30 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
   };
   std::size_t count = 0;
   std::vector<std::int32_t> tmp;
+  // Minimum scaled Jacobian (at most 1) of each cell's elements as they stand, kept until a
+  // suppression changes the cell: a cell is in up to six pairs. The minimum of two cells' values
+  // is the minimum over both cells' elements.
+  std::vector<double> cell_min(nc, 0.0);
+  std::vector<char> cell_min_known(nc, 0);
+  auto current_min = [&](std::size_t cell) {
+    if (cell_min_known[cell]) return cell_min[cell];
+    double q = 1;
+    for (std::uint32_t k = begin[cell]; k < begin[cell + 1]; ++k) {
+      if (deleted[items[k]]) continue;
+      const auto [bi, i] = ref_of(items[k]);
+      const auto& blk = m.blocks[static_cast<std::size_t>(bi)];
+      q = min_scaled_jacobian_below(blk.type, blk.element(i), m.nodes, q);
+    }
+    cell_min_known[cell] = 1;
+    return cell_min[cell] = q;
+  };
   for (const auto& pair : pairs) {
     const Side& a = pair.first;
     const Side& b = pair.second;
     if (blocked(a) || blocked(b)) continue;
     // Minimum scaled Jacobian of the two cells as the templates left them.
-    double before = 1;
-    for (std::size_t cell : {a.cell, b.cell})
-      for (std::uint32_t k = begin[cell]; k < begin[cell + 1]; ++k) {
-        if (deleted[items[k]]) continue;
-        const auto [bi, i] = ref_of(items[k]);
-        const auto& blk = m.blocks[static_cast<std::size_t>(bi)];
-        before = std::min(before, min_scaled_jacobian(blk.type, blk.element(i), m.nodes));
-      }
+    const double before = std::min(current_min(a.cell), current_min(b.cell));
+    const double bar = std::min(kFloor, before);
     for (auto e : a.caps) deleted[e] = 2;  // 2: tentatively
     for (auto e : b.caps) deleted[e] = 2;
     std::vector<Vec3> saved(a.nodes.size());
@@ -171,11 +182,16 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
       saved[i] = x;
       x = (x + m.nodes[static_cast<std::size_t>(b.nodes[i].id)]) * 0.5;
     }
+    std::int32_t b_lo = b.nodes.front().id, b_hi = b_lo;
+    for (const auto& n : b.nodes) b_lo = std::min(b_lo, n.id), b_hi = std::max(b_hi, n.id);
     auto remap = [&](std::int32_t v) {
+      if (v < b_lo || v > b_hi) return v;  // most nodes: not one of b's interface nodes
       for (std::size_t i = 0; i < b.nodes.size(); ++i)
         if (b.nodes[i].id == v) return a.nodes[i].id;
       return v;
     };
+    // Valid when every element stays positive and the minimum at or above the bar: the first
+    // element below it settles the pair.
     bool valid = true;
     double after = 1;
     for (std::size_t cell : {a.cell, b.cell})
@@ -187,10 +203,9 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
         const auto el = blk.element(i);
         tmp.assign(el.begin(), el.end());
         for (auto& v : tmp) v = remap(v);
-        valid = min_corner_jacobian(blk.type, tmp, m.nodes) > 0;
-        after = std::min(after, min_scaled_jacobian(blk.type, tmp, m.nodes));
+        after = min_scaled_jacobian_below(blk.type, tmp, m.nodes, after);
+        valid = min_corner_jacobian(blk.type, tmp, m.nodes) > 0 && after >= bar;
       }
-    valid = valid && after >= std::min(kFloor, before);
     if (!valid) {
       for (std::size_t i = 0; i < a.nodes.size(); ++i) m.nodes[static_cast<std::size_t>(a.nodes[i].id)] = saved[i];
       for (auto e : a.caps) deleted[e] = 0;
@@ -205,6 +220,7 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
       const auto [bi, i] = ref_of(e);
       for (auto& v : m.blocks[static_cast<std::size_t>(bi)].element(i)) v = remap(v);
     }
+    cell_min_known[a.cell] = cell_min_known[b.cell] = 0;
     suppressed[a.cell] |= static_cast<std::uint8_t>(1u << a.face);
     suppressed[b.cell] |= static_cast<std::uint8_t>(1u << b.face);
     ++count;

@@ -50,16 +50,35 @@ double corner_scaled_jacobian(ElemType t, std::span<const std::int32_t> nodes, s
 }
 
 double min_scaled_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz) {
-  double m = std::numeric_limits<double>::infinity();
-  const auto n = static_cast<int>(element_table(t).corner_triples.size());
-  for (int c = 0; c < n; ++c) m = std::min(m, corner_scaled_jacobian(t, nodes, xyz, c));
+  return min_scaled_jacobian_below(t, nodes, xyz, std::numeric_limits<double>::infinity());
+}
+
+double min_scaled_jacobian_below(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz,
+                                 double bound) {
+  // Folding the corners into `bound` (std::min keeps the first of equal values) is the same as
+  // std::min(bound, fold from infinity): both give the first corner, in order, with the smallest
+  // value when it is below bound, else bound.
+  double m = bound;
+  const auto& triples = element_table(t).corner_triples;
+  for (const CornerTriple& ct : triples) {
+    // A corner certainly above the minimum so far cannot change it: only the others are divided
+    // out (the same value, in the same order, as evaluating every corner).
+    const Vec3& o = P(nodes, xyz, ct.corner);
+    const Vec3 a = P(nodes, xyz, ct.nbr[0]) - o, b = P(nodes, xyz, ct.nbr[1]) - o, d = P(nodes, xyz, ct.nbr[2]) - o;
+    const double tr = triple(a, b, d);
+    if (scaled_jacobian_exceeds(tr, norm2(a), norm2(b), norm2(d), m)) continue;
+    const double l = norm(a) * norm(b) * norm(d);  // as corner_scaled_jacobian()
+    m = std::min(m, l > 0 ? tr / l : 0.0);
+  }
   return m;
 }
 
 double min_corner_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz) {
   double m = std::numeric_limits<double>::infinity();
-  const auto n = static_cast<int>(element_table(t).corner_triples.size());
-  for (int c = 0; c < n; ++c) m = std::min(m, corner_jacobian(t, nodes, xyz, c));
+  for (const CornerTriple& ct : element_table(t).corner_triples) {
+    const Vec3& o = P(nodes, xyz, ct.corner);
+    m = std::min(m, triple(P(nodes, xyz, ct.nbr[0]) - o, P(nodes, xyz, ct.nbr[1]) - o, P(nodes, xyz, ct.nbr[2]) - o));
+  }
   return m;
 }
 

@@ -22,8 +22,25 @@ double corner_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::spa
 // edge has zero length.
 double corner_scaled_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz,
                               int c);
+// True only when a corner's scaled Jacobian, the triple product t of its edge vectors over the
+// product of their lengths (computed in floating point either as t / (|a| |b| |c|) or as
+// t * (1/|a|) (1/|b|) (1/|c|)), certainly exceeds `bound`; l2a.. are the squared lengths as
+// dot(a, a). Decided without square roots or division, so that loops after a minimum can skip
+// most corners and evaluate only the few that may be lower: the result stays bit-identical.
+// The 1e-9 margin dwarfs the rounding of either formula (a few ulps); bounds below 1e-3 (where
+// cancellation in t would matter) and lengths near underflow or overflow are never certified.
+inline bool scaled_jacobian_exceeds(double t, double l2a, double l2b, double l2c, double bound) {
+  const double p = l2a * l2b * l2c;
+  return t > 0 && bound >= 1e-3 && bound <= 2 && l2a >= 1e-60 && l2b >= 1e-60 && l2c >= 1e-60 && p <= 1e200 &&
+         t * t > bound * bound * p * (1 + 1e-9);
+}
+
 // Minimum over the corners where three edges meet.
 double min_scaled_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz);
+// std::min(bound, min_scaled_jacobian(t, nodes, xyz)), bit for bit, dividing out only the corners
+// not certainly above the running minimum: for loops after the minimum over many elements.
+double min_scaled_jacobian_below(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz,
+                                 double bound);
 double min_corner_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz);
 
 // The element's (multi)linear map inside, not only at its corners: a warped hex or prism can be
