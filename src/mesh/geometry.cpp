@@ -125,6 +125,30 @@ double hex_min_jacobian(std::span<const std::int32_t> n, std::span<const Vec3> x
   const Vec3 du[4] = {*p[1] - *p[0], *p[2] - *p[3], *p[5] - *p[4], *p[6] - *p[7]};  // (v,w) = 00 10 01 11
   const Vec3 dv[4] = {*p[3] - *p[0], *p[2] - *p[1], *p[7] - *p[4], *p[6] - *p[5]};  // (u,w)
   const Vec3 dw[4] = {*p[4] - *p[0], *p[5] - *p[1], *p[7] - *p[3], *p[6] - *p[2]};  // (u,v)
+  // Cheap sufficient test first. Each derivative is bilinear with these corner vectors as its
+  // control points, so every Bernstein coefficient of det J is a weighted mean of the 64 triple
+  // products du[a] . (dv[b] x dw[c]). All of them clearly positive (the margin dwarfs the
+  // rounding of the coefficients computed below): det J > 0 in the whole element, and the
+  // subdivision would find so at its first level. Most elements of a usable mesh pass, at a
+  // quarter of the cost; the value returned is then the smallest corner Jacobian (a value of
+  // det J, so at least its minimum).
+  {
+    double tmin = std::numeric_limits<double>::infinity(), su = 0, sv = 0, sw = 0;
+    for (int a = 0; a < 4; ++a) su = std::max(su, norm2(du[a])), sv = std::max(sv, norm2(dv[a])), sw = std::max(sw, norm2(dw[a]));
+    Vec3 vw[4][4];
+    for (int b = 0; b < 4; ++b)
+      for (int c = 0; c < 4; ++c) vw[b][c] = cross(dv[b], dw[c]);
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b)
+        for (int c = 0; c < 4; ++c) tmin = std::min(tmin, dot(du[a], vw[b][c]));
+    if (tmin > 0 && tmin * tmin > 1e-18 * (su * sv * sw)) {
+      double corner = std::numeric_limits<double>::infinity();
+      for (int u = 0; u < 2; ++u)
+        for (int v = 0; v < 2; ++v)
+          for (int w = 0; w < 2; ++w) corner = std::min(corner, dot(du[v + 2 * w], vw[u + 2 * w][u + 2 * v]));
+      return corner;
+    }
+  }
   auto bil = [](const Vec3* e, double a, double b) {
     return e[0] * ((1 - a) * (1 - b)) + e[1] * (a * (1 - b)) + e[2] * ((1 - a) * b) + e[3] * (a * b);
   };

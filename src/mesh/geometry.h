@@ -49,8 +49,10 @@ double min_corner_jacobian(ElemType t, std::span<const std::int32_t> nodes, std:
 // element (same scale as corner_jacobian): exact for tets and prisms (det J is linear across the
 // triangle and quadratic along the axis); for hexes det J is triquadratic, settled by its
 // Bernstein coefficients with adaptive subdivision (an element whose det J only touches zero
-// within 1/64 of its size counts as folded). When positive, the value is the smallest one found
-// (at least the true minimum). Pyramids: corners only. Quadratic types: their corner element.
+// within 1/64 of its size counts as folded), after a cheap sufficient test that settles most
+// hexes (all 64 triple products of the derivatives' control points positive). When positive,
+// the value is the smallest one found (a value of det J, so at least the true minimum).
+// Pyramids: corners only. Quadratic types: their corner element.
 double min_interior_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz);
 
 // Exact volume of the linear (corner) element: det J integrated with a rule exact for the
