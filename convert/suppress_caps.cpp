@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "convert/apply_templates.h"
 #include "convert/hex_template.h"
@@ -150,23 +151,39 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
   };
   std::size_t count = 0;
   std::vector<std::int32_t> tmp;
-  // Minimum scaled Jacobian (at most 1) of each cell's elements as they stand, kept until a
-  // suppression changes the cell: a cell is in up to six pairs. The minimum of two cells' values
-  // is the minimum over both cells' elements.
-  std::vector<double> cell_min(nc, 0.0);
-  std::vector<char> cell_min_known(nc, 0);
-  auto current_min = [&](std::size_t cell) {
-    if (cell_min_known[cell]) return cell_min[cell];
-    double q = 1;
-    for (std::uint32_t k = begin[cell]; k < begin[cell + 1]; ++k) {
-      if (deleted[items[k]]) continue;
+  // Each element's minimum scaled Jacobian as it stands, computed when first needed and kept
+  // until a suppression changes the element: a cell is in up to six pairs, and a suppression
+  // moves or renames only the nodes on the shared face. Slots for the cells with a core only
+  // (the others are in no pair); NaN: not computed yet (never a result, the fold starts at
+  // infinity and std::min skips NaN).
+  const double unknown = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::uint32_t> slot(nc + 1, 0);
+  for (std::size_t c = 0; c < nc; ++c)
+    slot[c + 1] = slot[c] + (tmpl[c] && tmpl[c]->core_axis >= 0 ? begin[c + 1] - begin[c] : 0);
+  std::vector<double> elem_sj(slot[nc], unknown);
+  auto element_sj = [&](std::size_t cell, std::uint32_t k) {
+    double& v = elem_sj[slot[cell] + (k - begin[cell])];
+    if (std::isnan(v)) {
       const auto [bi, i] = ref_of(items[k]);
       const auto& blk = m.blocks[static_cast<std::size_t>(bi)];
-      q = min_scaled_jacobian_below(blk.type, blk.element(i), m.nodes, q);
+      v = min_scaled_jacobian(blk.type, blk.element(i), m.nodes);
     }
-    cell_min_known[cell] = 1;
-    return cell_min[cell] = q;
+    return v;
   };
+  // Minimum (at most 1) over a cell's elements; the minimum of two cells' values is the minimum
+  // over both cells' elements in order.
+  auto current_min = [&](std::size_t cell) {
+    double q = 1;
+    for (std::uint32_t k = begin[cell]; k < begin[cell + 1]; ++k)
+      if (!deleted[items[k]]) q = std::min(q, element_sj(cell, k));
+    return q;
+  };
+  struct Changed {
+    std::size_t cell;
+    std::uint32_t k;
+    double sj;
+  };
+  std::vector<Changed> changed;
   for (const auto& pair : pairs) {
     const Side& a = pair.first;
     const Side& b = pair.second;
@@ -182,18 +199,31 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
       saved[i] = x;
       x = (x + m.nodes[static_cast<std::size_t>(b.nodes[i].id)]) * 0.5;
     }
-    std::int32_t b_lo = b.nodes.front().id, b_hi = b_lo;
-    for (const auto& n : b.nodes) b_lo = std::min(b_lo, n.id), b_hi = std::max(b_hi, n.id);
+    auto id_range = [](const Side& s) {
+      std::pair<std::int32_t, std::int32_t> r{s.nodes.front().id, s.nodes.front().id};
+      for (const auto& n : s.nodes) r.first = std::min(r.first, n.id), r.second = std::max(r.second, n.id);
+      return r;
+    };
+    const auto [a_lo, a_hi] = id_range(a);
+    const auto [b_lo, b_hi] = id_range(b);
     auto remap = [&](std::int32_t v) {
       if (v < b_lo || v > b_hi) return v;  // most nodes: not one of b's interface nodes
       for (std::size_t i = 0; i < b.nodes.size(); ++i)
         if (b.nodes[i].id == v) return a.nodes[i].id;
       return v;
     };
+    auto moved = [&](std::int32_t v) {  // one of a's interface nodes, now at the mean position
+      if (v < a_lo || v > a_hi) return false;
+      for (const auto& n : a.nodes)
+        if (n.id == v) return true;
+      return false;
+    };
     // Valid when every element stays positive and the minimum at or above the bar: the first
-    // element below it settles the pair.
+    // element below it settles the pair. An element on neither side's interface nodes is as it
+    // was: its kept value, and positive corners when that is positive.
     bool valid = true;
     double after = 1;
+    changed.clear();
     for (std::size_t cell : {a.cell, b.cell})
       for (std::uint32_t k = begin[cell]; k < begin[cell + 1] && valid; ++k) {
         const std::uint32_t e = items[k];
@@ -201,10 +231,23 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
         const auto [bi, i] = ref_of(e);
         const auto& blk = m.blocks[static_cast<std::size_t>(bi)];
         const auto el = blk.element(i);
+        bool touched = false;
         tmp.assign(el.begin(), el.end());
-        for (auto& v : tmp) v = remap(v);
-        after = min_scaled_jacobian_below(blk.type, tmp, m.nodes, after);
-        valid = min_corner_jacobian(blk.type, tmp, m.nodes) > 0 && after >= bar;
+        for (auto& v : tmp) {
+          const std::int32_t r = remap(v);
+          touched = touched || r != v || moved(v);
+          v = r;
+        }
+        if (touched) {
+          const double q = min_scaled_jacobian(blk.type, tmp, m.nodes);
+          changed.push_back({cell, k, q});
+          after = std::min(after, q);
+          valid = min_corner_jacobian(blk.type, tmp, m.nodes) > 0 && after >= bar;
+        } else {
+          const double q = element_sj(cell, k);
+          after = std::min(after, q);
+          valid = (q > 0 || min_corner_jacobian(blk.type, tmp, m.nodes) > 0) && after >= bar;
+        }
       }
     if (!valid) {
       for (std::size_t i = 0; i < a.nodes.size(); ++i) m.nodes[static_cast<std::size_t>(a.nodes[i].id)] = saved[i];
@@ -220,7 +263,7 @@ std::size_t suppress_caps(Mesh& m, std::vector<std::uint32_t>& parent, const Wor
       const auto [bi, i] = ref_of(e);
       for (auto& v : m.blocks[static_cast<std::size_t>(bi)].element(i)) v = remap(v);
     }
-    cell_min_known[a.cell] = cell_min_known[b.cell] = 0;
+    for (const auto& c : changed) elem_sj[slot[c.cell] + (c.k - begin[c.cell])] = c.sj;
     suppressed[a.cell] |= static_cast<std::uint8_t>(1u << a.face);
     suppressed[b.cell] |= static_cast<std::uint8_t>(1u << b.face);
     ++count;
