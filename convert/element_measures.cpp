@@ -83,13 +83,16 @@ struct Corners {
     return m;
   }
   // True when every corner certainly exceeds `bound` (geometry.h).
-  bool all_exceed(double bound) const {
+  bool all_exceed(const ScaledJacobianBound& bound) const {
     std::array<double, 12> l2;
-    for (int k = 0; k < TE.num_edges; ++k) l2[static_cast<std::size_t>(k)] = norm2(e[static_cast<std::size_t>(k)]);
-    bool all = true;
+    bool all = bound.usable();
+    for (int k = 0; k < TE.num_edges; ++k) {
+      l2[static_cast<std::size_t>(k)] = norm2(e[static_cast<std::size_t>(k)]);
+      all = all && ScaledJacobianBound::length_ok(l2[static_cast<std::size_t>(k)]);
+    }
     for (int c = 0; c < TE.num_corners; ++c) {
       const CornerEdges& ce = TE.corners[static_cast<std::size_t>(c)];
-      all = all && scaled_jacobian_exceeds(t[static_cast<std::size_t>(c)], l2[ce.edge[0]], l2[ce.edge[1]], l2[ce.edge[2]], bound);
+      all = all && bound.exceeded_by(t[static_cast<std::size_t>(c)], l2[ce.edge[0]], l2[ce.edge[1]], l2[ce.edge[2]]);
     }
     return all;
   }
@@ -103,7 +106,7 @@ double min_sj_impl(const std::int32_t* n, const Vec3* x) {
 template <const TypeEdges& TE>
 double min_with_impl(const std::int32_t* n, const Vec3* x, double q) {
   const Corners<TE> k(n, x);
-  return k.all_exceed(q) ? q : std::min(q, k.min_sj());
+  return k.all_exceed(ScaledJacobianBound(q)) ? q : std::min(q, k.min_sj());
 }
 
 }  // namespace

@@ -67,15 +67,17 @@ double corner_sj(const CornerIds& c, std::span<const Vec3> x) {
 
 double min_corner_sj(std::span<const CornerIds> corners, std::span<const Vec3> x) {
   double m = std::numeric_limits<double>::infinity();
+  ScaledJacobianBound bound(m);
   for (const auto& c : corners) {
     // Corners certainly above the minimum so far are skipped without a square root: the same
     // minimum as evaluating all (geometry.h).
     const Vec3 o = at(x, c[0]);
     const Vec3 e1 = at(x, c[1]) - o, e2 = at(x, c[2]) - o, e3 = at(x, c[3]) - o;
-    const double t = triple(e1, e2, e3);
-    if (scaled_jacobian_exceeds(t, norm2(e1), norm2(e2), norm2(e3), m)) continue;
+    const double t = triple(e1, e2, e3), l1 = norm2(e1), l2 = norm2(e2), l3 = norm2(e3);
+    if (bound.certifies(t, l1, l2, l3)) continue;
     const double l = norm(e1) * norm(e2) * norm(e3);  // as corner_sj()
     m = std::min(m, l > 0 ? t / l : 0.0);
+    bound = ScaledJacobianBound(m);
   }
   return m;
 }

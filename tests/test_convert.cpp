@@ -3,6 +3,7 @@
 // with the same volume and boundary, or be refused only where a rule truly cannot be repaired.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -13,6 +14,7 @@
 #include "check/check_mesh.h"
 #include "convert/convert_mesh.h"
 #include "convert/convert_report.h"
+#include "convert/element_measures.h"
 #include "convert/hex_template.h"
 #include "convert/smooth_interior.h"
 #include "convert/split_tet.h"
@@ -749,4 +751,33 @@ TEST(Convert, RegionsFollowTheirElementsAndQuadraticInputIsLinearised) {
   EXPECT_EQ(r.input.quadratic_elements, 1u);
   EXPECT_EQ(out.num_elements(ElemType::Hex8), 8u);
   EXPECT_EQ(out.nodes.size(), 27u);
+}
+
+// The statistics' bounded minimum skips elements certified above the running minimum: the same
+// figure, bit for bit, as folding fast_min_sj over every element (on a mixed converted mesh).
+TEST(ConvertStats, BoundedElementMinimumIsBitIdentical) {
+  gen::HexDomOptions o;
+  o.nx = o.ny = o.nz = 5;
+  o.jitter = 0.2;
+  o.pyramids = true;
+  o.seed = 3;
+  const Mesh in = gen::random_hexdom(o);
+  ConvertOptions opt;
+  opt.smooth = false;
+  const Mesh out = convert_mesh(in, opt);
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  for (const Mesh* m : {&in, &out})
+    for (const auto& b : m->blocks) {
+      const auto npe = static_cast<std::size_t>(nodes_per_element(b.type));
+      double full = 1, bounded = 1;
+      for (std::size_t i = 0; i < b.size(); ++i) {
+        const std::int32_t* n = b.conn.data() + i * npe;
+        full = std::min(full, conv::fast_min_sj(b.type, n, m->nodes.data()));
+        bounded = conv::min_with_fast_sj(b.type, n, m->nodes.data(), bounded);
+        EXPECT_EQ(bits(full), bits(bounded)) << to_string(b.type) << " " << i;
+        for (double q : {0.0, 0.2, 0.9, full})  // any bound, not only the running minimum
+          EXPECT_EQ(bits(conv::min_with_fast_sj(b.type, n, m->nodes.data(), q)),
+                    bits(std::min(q, conv::fast_min_sj(b.type, n, m->nodes.data()))));
+      }
+    }
 }

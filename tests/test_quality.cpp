@@ -1,13 +1,16 @@
 // The quality report on tiny inline meshes with hand-computed values.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
 #include <iostream>
 #include <random>
 
+#include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/mesh.h"
 #include "quality/mesh_quality.h"
@@ -344,4 +347,51 @@ TEST(InteriorJacobian, AgreesWithDenseSamplingOnRandomDistortedElements) {
   }
   std::cout << "[ interior ] prisms positive at the corners and folded: " << folded_prisms << "\n";
   EXPECT_GT(folded_prisms, 5);
+}
+
+// The minimum with a bound skips corners certified above it (no square root): it must give the
+// full minimum bit for bit, and a certified corner must never be at or below the bound.
+TEST(ScaledJacobian, BoundedMinimumIsBitIdenticalToTheFullOne) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.45, 0.45), scale(-8, 8);
+  const std::array<Vec3, 8> cube = box({0, 0, 0}, {1, 1, 1});
+  const std::array<Vec3, 6> wedge = {Vec3{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
+  const std::array<Vec3, 5> pyramid = {Vec3{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5, 0.5, 0.7}};
+  const std::array<Vec3, 4> tet = {Vec3{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  int certified_close = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const ElemType types[] = {ElemType::Tet4, ElemType::Pyramid5, ElemType::Prism6, ElemType::Hex8};
+    const ElemType t = types[trial % 4];
+    std::vector<Vec3> p;
+    if (t == ElemType::Hex8) p.assign(cube.begin(), cube.end());
+    else if (t == ElemType::Prism6) p.assign(wedge.begin(), wedge.end());
+    else if (t == ElemType::Pyramid5) p.assign(pyramid.begin(), pyramid.end());
+    else p.assign(tet.begin(), tet.end());
+    const double s = std::pow(10.0, scale(rng));  // the test must hold at any size
+    for (auto& x : p) x = (x + Vec3{jitter(rng), jitter(rng), jitter(rng)}) * s;
+    if (trial % 97 == 0) p[1] = p[0];  // a zero edge: those corners are 0
+    std::vector<std::int32_t> ids(p.size());
+    for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<std::int32_t>(i);
+    double full = std::numeric_limits<double>::infinity();
+    const int nc = static_cast<int>(element_table(t).corner_triples.size());
+    for (int c = 0; c < nc; ++c) full = std::min(full, corner_scaled_jacobian(t, ids, p, c));
+    EXPECT_EQ(bits(min_scaled_jacobian(t, ids, p)), bits(full)) << trial;
+    for (double b : {std::numeric_limits<double>::infinity(), 1.0, 0.5, 0.1, 1e-3, 0.0, -0.5, full,
+                     std::nextafter(full, 2.0), std::nextafter(full, -2.0), full * (1 + 1e-10), full * (1 - 1e-10)})
+      EXPECT_EQ(bits(min_scaled_jacobian_below(t, ids, p, b)), bits(std::min(b, full))) << trial << " " << b;
+    // Corner by corner: certified above a bound hugging its value only when truly above.
+    for (int c = 0; c < nc; ++c) {
+      const CornerTriple& ct = element_table(t).corner_triples[static_cast<std::size_t>(c)];
+      const Vec3 a = p[ct.nbr[0]] - p[ct.corner], b = p[ct.nbr[1]] - p[ct.corner], d = p[ct.nbr[2]] - p[ct.corner];
+      const double v = corner_scaled_jacobian(t, ids, p, c);
+      for (double f : {1.0, 1 - 1e-12, 1 - 1e-10, 1 - 1e-8, 1 - 1e-6}) {
+        const ScaledJacobianBound bound(v * f);
+        const bool cert = bound.certifies(triple(a, b, d), norm2(a), norm2(b), norm2(d));
+        if (cert) EXPECT_GT(v, v * f) << trial << " corner " << c;
+        certified_close += cert && f == 1 - 1e-8;
+      }
+    }
+  }
+  EXPECT_GT(certified_close, 1000);  // the test is not vacuous: 1e-8 below the value certifies
 }

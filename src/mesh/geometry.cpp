@@ -59,16 +59,17 @@ double min_scaled_jacobian_below(ElemType t, std::span<const std::int32_t> nodes
   // std::min(bound, fold from infinity): both give the first corner, in order, with the smallest
   // value when it is below bound, else bound.
   double m = bound;
-  const auto& triples = element_table(t).corner_triples;
-  for (const CornerTriple& ct : triples) {
+  ScaledJacobianBound above(m);
+  for (const CornerTriple& ct : element_table(t).corner_triples) {
     // A corner certainly above the minimum so far cannot change it: only the others are divided
     // out (the same value, in the same order, as evaluating every corner).
     const Vec3& o = P(nodes, xyz, ct.corner);
     const Vec3 a = P(nodes, xyz, ct.nbr[0]) - o, b = P(nodes, xyz, ct.nbr[1]) - o, d = P(nodes, xyz, ct.nbr[2]) - o;
-    const double tr = triple(a, b, d);
-    if (scaled_jacobian_exceeds(tr, norm2(a), norm2(b), norm2(d), m)) continue;
+    const double tr = triple(a, b, d), la = norm2(a), lb = norm2(b), ld = norm2(d);
+    if (above.certifies(tr, la, lb, ld)) continue;
     const double l = norm(a) * norm(b) * norm(d);  // as corner_scaled_jacobian()
     m = std::min(m, l > 0 ? tr / l : 0.0);
+    above = ScaledJacobianBound(m);
   }
   return m;
 }

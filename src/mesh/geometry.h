@@ -22,18 +22,30 @@ double corner_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::spa
 // edge has zero length.
 double corner_scaled_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz,
                               int c);
-// True only when a corner's scaled Jacobian, the triple product t of its edge vectors over the
-// product of their lengths (computed in floating point either as t / (|a| |b| |c|) or as
-// t * (1/|a|) (1/|b|) (1/|c|)), certainly exceeds `bound`; l2a.. are the squared lengths as
-// dot(a, a). Decided without square roots or division, so that loops after a minimum can skip
-// most corners and evaluate only the few that may be lower: the result stays bit-identical.
-// The 1e-9 margin dwarfs the rounding of either formula (a few ulps); bounds below 1e-3 (where
-// cancellation in t would matter) and lengths near underflow or overflow are never certified.
-inline bool scaled_jacobian_exceeds(double t, double l2a, double l2b, double l2c, double bound) {
-  const double p = l2a * l2b * l2c;
-  return t > 0 && bound >= 1e-3 && bound <= 2 && l2a >= 1e-60 && l2b >= 1e-60 && l2c >= 1e-60 && p <= 1e200 &&
-         t * t > bound * bound * p * (1 + 1e-9);
-}
+// Certifies corners above a bound without square roots or division, so that loops after a
+// minimum can skip most corners and evaluate only the few that may be lower: the result stays
+// bit-identical. A corner's scaled Jacobian is the triple product t of its edge vectors over the
+// product of their lengths, computed in floating point either as t / (|a| |b| |c|) or as
+// t * (1/|a|) (1/|b|) (1/|c|); l2a.. are the squared lengths as dot(a, a). The 1e-9 margin
+// dwarfs the rounding of either formula (a few ulps); bounds below 1e-3 (where cancellation in t
+// would matter) and lengths near underflow or overflow are never certified.
+class ScaledJacobianBound {
+ public:
+  explicit ScaledJacobianBound(double bound) : usable_(bound >= 1e-3 && bound <= 2), b2_(bound * bound * (1 + 1e-9)) {}
+  bool usable() const { return usable_; }
+  static bool length_ok(double l2) { return l2 >= 1e-60 && l2 <= 1e60; }
+  // True only when the corner certainly exceeds the bound; needs usable() and length_ok() of
+  // all three squared lengths.
+  bool exceeded_by(double t, double l2a, double l2b, double l2c) const { return t > 0 && t * t > b2_ * (l2a * l2b * l2c); }
+  // The same with every check, for one corner.
+  bool certifies(double t, double l2a, double l2b, double l2c) const {
+    return usable_ && length_ok(l2a) && length_ok(l2b) && length_ok(l2c) && exceeded_by(t, l2a, l2b, l2c);
+  }
+
+ private:
+  bool usable_;
+  double b2_;
+};
 
 // Minimum over the corners where three edges meet.
 double min_scaled_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz);
