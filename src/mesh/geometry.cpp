@@ -50,16 +50,36 @@ double corner_scaled_jacobian(ElemType t, std::span<const std::int32_t> nodes, s
 }
 
 double min_scaled_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz) {
-  double m = std::numeric_limits<double>::infinity();
-  const auto n = static_cast<int>(element_table(t).corner_triples.size());
-  for (int c = 0; c < n; ++c) m = std::min(m, corner_scaled_jacobian(t, nodes, xyz, c));
+  return min_scaled_jacobian_below(t, nodes, xyz, std::numeric_limits<double>::infinity());
+}
+
+double min_scaled_jacobian_below(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz,
+                                 double bound) {
+  // Folding the corners into `bound` (std::min keeps the first of equal values) is the same as
+  // std::min(bound, fold from infinity): both give the first corner, in order, with the smallest
+  // value when it is below bound, else bound.
+  double m = bound;
+  ScaledJacobianBound above(m);
+  for (const CornerTriple& ct : element_table(t).corner_triples) {
+    // A corner certainly above the minimum so far cannot change it: only the others are divided
+    // out (the same value, in the same order, as evaluating every corner).
+    const Vec3& o = P(nodes, xyz, ct.corner);
+    const Vec3 a = P(nodes, xyz, ct.nbr[0]) - o, b = P(nodes, xyz, ct.nbr[1]) - o, d = P(nodes, xyz, ct.nbr[2]) - o;
+    const double tr = triple(a, b, d), la = norm2(a), lb = norm2(b), ld = norm2(d);
+    if (above.certifies(tr, la, lb, ld)) continue;
+    const double l = norm(a) * norm(b) * norm(d);  // as corner_scaled_jacobian()
+    m = std::min(m, l > 0 ? tr / l : 0.0);
+    above = ScaledJacobianBound(m);
+  }
   return m;
 }
 
 double min_corner_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz) {
   double m = std::numeric_limits<double>::infinity();
-  const auto n = static_cast<int>(element_table(t).corner_triples.size());
-  for (int c = 0; c < n; ++c) m = std::min(m, corner_jacobian(t, nodes, xyz, c));
+  for (const CornerTriple& ct : element_table(t).corner_triples) {
+    const Vec3& o = P(nodes, xyz, ct.corner);
+    m = std::min(m, triple(P(nodes, xyz, ct.nbr[0]) - o, P(nodes, xyz, ct.nbr[1]) - o, P(nodes, xyz, ct.nbr[2]) - o));
+  }
   return m;
 }
 
@@ -106,6 +126,30 @@ double hex_min_jacobian(std::span<const std::int32_t> n, std::span<const Vec3> x
   const Vec3 du[4] = {*p[1] - *p[0], *p[2] - *p[3], *p[5] - *p[4], *p[6] - *p[7]};  // (v,w) = 00 10 01 11
   const Vec3 dv[4] = {*p[3] - *p[0], *p[2] - *p[1], *p[7] - *p[4], *p[6] - *p[5]};  // (u,w)
   const Vec3 dw[4] = {*p[4] - *p[0], *p[5] - *p[1], *p[7] - *p[3], *p[6] - *p[2]};  // (u,v)
+  // Cheap sufficient test first. Each derivative is bilinear with these corner vectors as its
+  // control points, so every Bernstein coefficient of det J is a weighted mean of the 64 triple
+  // products du[a] . (dv[b] x dw[c]). All of them clearly positive (the margin dwarfs the
+  // rounding of the coefficients computed below): det J > 0 in the whole element, and the
+  // subdivision would find so at its first level. Most elements of a usable mesh pass, at a
+  // quarter of the cost; the value returned is then the smallest corner Jacobian (a value of
+  // det J, so at least its minimum).
+  {
+    double tmin = std::numeric_limits<double>::infinity(), su = 0, sv = 0, sw = 0;
+    for (int a = 0; a < 4; ++a) su = std::max(su, norm2(du[a])), sv = std::max(sv, norm2(dv[a])), sw = std::max(sw, norm2(dw[a]));
+    Vec3 vw[4][4];
+    for (int b = 0; b < 4; ++b)
+      for (int c = 0; c < 4; ++c) vw[b][c] = cross(dv[b], dw[c]);
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b)
+        for (int c = 0; c < 4; ++c) tmin = std::min(tmin, dot(du[a], vw[b][c]));
+    if (tmin > 0 && tmin * tmin > 1e-18 * (su * sv * sw)) {
+      double corner = std::numeric_limits<double>::infinity();
+      for (int u = 0; u < 2; ++u)
+        for (int v = 0; v < 2; ++v)
+          for (int w = 0; w < 2; ++w) corner = std::min(corner, dot(du[v + 2 * w], vw[u + 2 * w][u + 2 * v]));
+      return corner;
+    }
+  }
   auto bil = [](const Vec3* e, double a, double b) {
     return e[0] * ((1 - a) * (1 - b)) + e[1] * (a * (1 - b)) + e[2] * ((1 - a) * b) + e[3] * (a * b);
   };
