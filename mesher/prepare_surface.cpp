@@ -27,6 +27,7 @@
 #include "mesh/geometry.h"
 #include "mesher/surface_distance.h"
 #include "util/error.h"
+#include "util/parallel_chunks.h"
 
 namespace hc {
 
@@ -479,17 +480,25 @@ std::vector<Point> surface_samples(const SM& m, double spacing) {
 std::vector<FD> deviating_faces(SM& m, const FaceTree& input_tree, const std::vector<Point>& input_samples, double tol) {
   auto mark = m.add_property_map<FD, bool>("f:deviates", false).first;
   FaceTree tree(faces(m).first, faces(m).second, m);
+  tree.build();  // before the parallel queries: both trees are only read by them
   tree.accelerate_distance_queries();
-  for (const Point& p : input_samples) {
-    const auto [c, f] = tree.closest_point_and_primitive(p);
-    if (CGAL::squared_distance(c, p) > tol * tol) mark[f] = true;
-  }
-  for (const Point& p : surface_samples(m, tol)) {
-    if (CGAL::squared_distance(input_tree.closest_point(p), p) <= tol * tol) continue;
-    const auto [c, f] = tree.closest_point_and_primitive(p);  // the face p lies on
-    (void)c;
-    mark[f] = true;
-  }
+  // The queries dominate the surface preparation: they run in parallel, each sample naming the
+  // face it marks (or none), and the marks are set afterwards.
+  const std::vector<Point> own = surface_samples(m, tol);
+  const std::size_t nin = input_samples.size();
+  std::vector<std::int64_t> hit(nin + own.size(), -1);
+  parallel_chunks(hit.size(), 2048, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      if (i < nin) {
+        const auto [c, f] = tree.closest_point_and_primitive(input_samples[i]);
+        if (CGAL::squared_distance(c, input_samples[i]) > tol * tol) hit[i] = static_cast<std::int64_t>(f.idx());
+      } else if (const Point& p = own[i - nin]; CGAL::squared_distance(input_tree.closest_point(p), p) > tol * tol) {
+        hit[i] = static_cast<std::int64_t>(tree.closest_point_and_primitive(p).second.idx());  // the face p lies on
+      }
+    }
+  });
+  for (const std::int64_t f : hit)
+    if (f >= 0) mark[FD(static_cast<SM::size_type>(f))] = true;
   std::vector<char> near(m.number_of_vertices(), 0);
   for (FD f : m.faces())
     if (mark[f])
@@ -533,6 +542,7 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
   r.refine_levels = 0;
   if (chord_tolerance > 0 && refine_levels > 0) {
     FaceTree input_tree(faces(original).first, faces(original).second, original);
+    input_tree.build();
     input_tree.accelerate_distance_queries();
     const std::vector<Point> input_samples = surface_samples(original, chord_tolerance);
     // The refinement remeshes a patch of the current surface: its vertices are projected onto
