@@ -61,10 +61,6 @@ SmoothStats smooth_interior(Mesh& m, const SmoothOptions& opt) {
   }
   if (els.empty()) return st;
   auto sj = [&](const El& e) { return fast_min_sj(e.type, e.n, m.nodes.data()); };
-  auto unfolded = [&](const El& e) {
-    return e.type == ElemType::Tet4 ||
-           min_interior_jacobian(e.type, {e.n, static_cast<std::size_t>(corners_per_element(e.type))}, m.nodes) > 0;
-  };
   std::vector<double> q(els.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, els.size(), 4096), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) q[i] = sj(els[i]);
@@ -160,7 +156,7 @@ SmoothStats smooth_interior(Mesh& m, const SmoothOptions& opt) {
       if (q1 <= q0 + 1e-9) return false;
       // Better corners must not fold the element between them.
       for (auto i : inc)
-        if (!unfolded(els[i])) return false;
+        if (folds_inside(els[i].type, {els[i].n, static_cast<std::size_t>(corners_per_element(els[i].type))}, m.nodes)) return false;
       for (std::size_t k = 0; k < inc.size(); ++k) q[inc[k]] = trial[k];
       return true;
     };

@@ -74,6 +74,12 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
     }
     return w;
   };
+  // Better corners must not fold an element between them.
+  const auto folds_around = [&]() {
+    for (auto i = b; i < e; ++i)
+      if (const Elem& el = els[adj[i]]; folds_inside(el.type, {el.n, static_cast<std::size_t>(el.nc)}, m.nodes)) return true;
+    return false;
+  };
   const auto commit = [&]() {
     for (auto i = b; i < e; ++i) q[adj[i]] = trial[i - b];
   };
@@ -123,13 +129,7 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
         // (a node whose worst element cannot improve may still fix its other poor ones).
         double pen = 0;
         for (double x : trial) pen += x < opt.target ? (opt.target - x) * (opt.target - x) : 0;
-        const auto unfolded = [&] {
-          for (auto i = b; i < e; ++i)
-            if (const Elem& el = els[adj[i]]; el.type != ElemType::Tet4 && !(min_interior_jacobian(el.type, {el.n, static_cast<std::size_t>(el.nc)}, m.nodes) > 0))
-              return false;
-          return true;
-        };
-        if ((w > best + 1e-9 || (w >= best && pen < penalty - 1e-12)) && unfolded()) {
+        if ((w > best + 1e-9 || (w >= best && pen < penalty - 1e-12)) && !folds_around()) {
           best = w, penalty = pen, cur = m.nodes[v], improved = true;
           commit();
           return true;

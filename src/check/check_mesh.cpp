@@ -414,12 +414,11 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
           // corner element's map exactly, a curved quadratic one at its nodes and Gauss points.
           const ElemType lt = linear_type(blk.type);
           double ratio = 1;
-          if (lt == ElemType::Hex8 || lt == ElemType::Prism6)
-            if (const double inside = min_interior_jacobian(blk.type, nodes, m.nodes); !(inside > 0)) {
-              double jmax = 0;
-              for (int c = 0; c < nct; ++c) jmax = std::max(jmax, corner_jacobian(blk.type, nodes, m.nodes, c));
-              ratio = inside / jmax;
-            }
+          if (folds_inside(blk.type, nodes, m.nodes)) {
+            double jmax = 0;
+            for (int c = 0; c < nct; ++c) jmax = std::max(jmax, corner_jacobian(blk.type, nodes, m.nodes, c));
+            ratio = min_interior_jacobian(blk.type, nodes, m.nodes) / jmax;  // again, only for the rare folded one
+          }
           if (ratio > 0 && lt != blk.type) ratio = std::min(ratio, jacobian_ratio(blk.type, nodes, m.nodes));
           if (!(ratio > 0)) {
             Raw r{id};

@@ -202,6 +202,11 @@ double min_interior_jacobian(ElemType t, std::span<const std::int32_t> nodes, st
   }
 }
 
+bool folds_inside(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz) {
+  const ElemType lt = linear_type(t);
+  return (lt == ElemType::Hex8 || lt == ElemType::Prism6) && !(min_interior_jacobian(t, nodes, xyz) > 0);
+}
+
 double tet_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   return triple(b - a, c - a, d - a) / 6.0;
 }

@@ -66,6 +66,9 @@ double min_corner_jacobian(ElemType t, std::span<const std::int32_t> nodes, std:
 // the value is the smallest one found (a value of det J, so at least the true minimum).
 // Pyramids: corners only. Quadratic types: their corner element.
 double min_interior_jacobian(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz);
+// True for a hex or prism whose map folds somewhere inside (min_interior_jacobian <= 0); false
+// for tets and pyramids, whose corners already decide. What moves of nodes must not cause.
+bool folds_inside(ElemType t, std::span<const std::int32_t> nodes, std::span<const Vec3> xyz);
 
 // Exact volume of the linear (corner) element: det J integrated with a rule exact for the
 // trilinear / bilinear-linear maps (2x2x2 Gauss for hexes; 3-point triangle x 2-point Gauss for
