@@ -259,36 +259,41 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
 
   // Take moves back around elements still below their floor: halfway, again, then wholly.
   std::vector<char> taken(nn, 0);
-  for (int round = 0;; ++round) {
-    const auto q = element_min_scaled_jacobians(m);
-    std::vector<char> bad_node(nn, 0);
-    bool any = false;
-    std::size_t g = 0;
-    for_each_element(m, [&](ElemRef, std::span<const std::int32_t> nodes, ElemType) {
-      if (q[g] < std::min(opt.floor, q_orig[g])) {
-        any = true;
-        for (auto n : nodes) bad_node[static_cast<std::size_t>(n)] = 1;
+  const auto take_back_below_floor = [&](int first_round) {
+    for (int round = first_round;; ++round) {
+      const auto q = element_min_scaled_jacobians(m);
+      std::vector<char> bad_node(nn, 0);
+      bool any = false;
+      std::size_t g = 0;
+      for_each_element(m, [&](ElemRef, std::span<const std::int32_t> nodes, ElemType) {
+        if (q[g] < std::min(opt.floor, q_orig[g])) {
+          any = true;
+          for (auto n : nodes) bad_node[static_cast<std::size_t>(n)] = 1;
+        }
+        ++g;
+      });
+      if (!any) break;
+      // Halve the moves four times, letting the nodes around adapt after each; then take back.
+      const double t = round < 4 ? 0.5 : 0.0;
+      for (std::size_t v = 0; v < nn; ++v)
+        if (bad_node[v]) {
+          m.nodes[v] = lerp(orig[v], m.nodes[v], t);
+          if (kind[v]) taken[v] = 1;
+        }
+      if (round < 4) {
+        // The nodes taken back are held; later rounds only take back, so the loop ends (at worst
+        // at the unfitted positions, which meet every floor).
+        ImproveOptions once = io;
+        once.sweeps = 1;
+        improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, once);
       }
-      ++g;
-    });
-    if (!any) break;
-    // Halve the moves four times, letting the nodes around adapt after each; then take back.
-    const double t = round < 4 ? 0.5 : 0.0;
-    for (std::size_t v = 0; v < nn; ++v)
-      if (bad_node[v]) {
-        m.nodes[v] = lerp(orig[v], m.nodes[v], t);
-        if (kind[v]) taken[v] = 1;
-      }
-    if (round < 4) {
-      // The nodes taken back are held; later rounds only take back, so the loop ends (at worst
-      // at the unfitted positions, which meet every floor).
-      ImproveOptions once = io;
-      once.sweeps = 1;
-      improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, once);
     }
-  }
+  };
+  take_back_below_floor(0);
   // The check's geometric rules (a boundary node lying in another element's face where fitted
-  // nodes crowd one flat input triangle): the moves of the elements named are taken back.
+  // nodes crowd one flat input triangle): the moves of the elements named are taken back. Mixing
+  // unfitted and fitted nodes can put an element below its floor again, so the floor is restored
+  // after each round (by taking back only).
   CheckOptions co;
   co.max_examples = 1u << 20;
   for (int round = 0; round < 6; ++round) {
@@ -308,6 +313,7 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
       if (kind[v]) taken[v] = 1;
     }
     ++r.check_rounds;
+    take_back_below_floor(4);
   }
   for (std::size_t v = 0; v < nn; ++v) {
     r.taken_back += taken[v];
