@@ -12,6 +12,7 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Side_of_triangle_mesh.h>
+#include <CGAL/boost/graph/Euler_operations.h>
 #include <CGAL/Surface_mesh.h>
 
 #include <fmt/format.h>
@@ -21,6 +22,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <numeric>
 #include <tuple>
 
@@ -43,6 +45,9 @@ using ED = SM::Edge_index;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 constexpr std::size_t kExamples = 5;  // defects listed in a message
+// Input edges shorter than this fraction of the target edge are collapsed before remeshing (the
+// surface moves by at most that much: 0.3 H at the build size 2H, within the 0.5 H fidelity bound).
+constexpr double kShortEdge = 0.15;
 
 std::string xyz(const Vec3& p) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", p.x, p.y, p.z); }
 
@@ -475,6 +480,73 @@ std::vector<Point> surface_samples(const SM& m, double spacing) {
   return pts;
 }
 
+// Collapses the input's short edges between feature vertices before remeshing. CAD tessellations
+// bunch feature corners (where fillet lines meet) a few hundredths of the target apart; the
+// remeshing keeps corners fixed and cannot collapse the edges between them, so their tiny triangles reach the tet mesh as
+// near-flat tets (conrod_linkrod2: an output tet at scaled Jacobian 0.0004). Each collapse keeps
+// the endpoint that matters more (a corner, then a feature vertex; two corners merge) where it is; a vertex carries
+// the farthest distance to the points merged into it, which never exceeds max_length, so the
+// surface moves by at most max_length. A collapse is refused when it breaks the link condition
+// or turns a remaining triangle by more than 60 degrees or flattens it.
+std::size_t collapse_short_edges(SM& m, double max_length, double feature_angle_deg) {
+  const double cos_feature = std::cos(feature_angle_deg * std::numbers::pi / 180);
+  const auto face_normal = [&](FD f) { return PMP::compute_face_normal(f, m); };
+  std::vector<int> degree(m.num_vertices(), 0);  // sharp edges at each vertex
+  for (ED e : m.edges()) {
+    const HD h = m.halfedge(e);
+    if (m.is_border(e)) continue;
+    if (CGAL::scalar_product(face_normal(m.face(h)), face_normal(m.face(m.opposite(h)))) < cos_feature) {
+      ++degree[m.source(h).idx()];
+      ++degree[m.target(h).idx()];
+    }
+  }
+  // Rank: corner 2, feature vertex 1, smooth 0.
+  const auto rank = [&](VD v) { return degree[v.idx()] == 0 ? 0 : (degree[v.idx()] == 2 ? 1 : 2); };
+  std::vector<double> reach(m.num_vertices(), 0.0);
+  std::vector<std::pair<double, ED>> edges_by_length;
+  for (ED e : m.edges()) {
+    const double l = std::sqrt(CGAL::squared_distance(m.point(m.source(m.halfedge(e))), m.point(m.target(m.halfedge(e)))));
+    if (l < max_length) edges_by_length.emplace_back(l, e);
+  }
+  std::sort(edges_by_length.begin(), edges_by_length.end());
+  std::size_t collapsed = 0;
+  for (const auto& [len0, e] : edges_by_length) {
+    if (m.is_removed(e)) continue;
+    HD h = m.halfedge(e);
+    VD keep = m.target(h), gone = m.source(h);
+    if (rank(gone) > rank(keep) || (rank(gone) == rank(keep) && reach[gone.idx()] > reach[keep.idx()])) {
+      h = m.opposite(h);
+      std::swap(keep, gone);
+    }
+    const Point target = m.point(keep);
+    const double len = std::sqrt(CGAL::squared_distance(m.point(gone), target));
+    if (rank(gone) == 0 || len + reach[gone.idx()] > max_length) continue;  // the remeshing handles the rest
+    if (!CGAL::Euler::does_satisfy_link_condition(e, m)) continue;
+    // The triangles around `gone` that stay (not on e) must keep their orientation and shape.
+    bool ok = true;
+    for (HD a : CGAL::halfedges_around_target(m.opposite(h), m)) {  // halfedges into `gone`
+      const FD f = m.face(a);
+      if (f == SM::null_face() || f == m.face(h) || f == m.face(m.opposite(h))) continue;
+      const Point p = m.point(m.source(a)), q = m.point(m.target(m.next(a)));
+      const auto n0 = CGAL::cross_product(m.point(gone) - p, q - p), n1 = CGAL::cross_product(target - p, q - p);
+      const double l0 = std::sqrt(n0.squared_length()), l1 = std::sqrt(n1.squared_length());
+      if (!(l1 > 1e-3 * l0) || CGAL::scalar_product(n0, n1) < 0.5 * l0 * l1) {
+        ok = false;
+        break;
+      }
+    }
+    if (!ok) continue;
+    const double r = std::max(reach[keep.idx()], len + reach[gone.idx()]);
+    const VD v = CGAL::Euler::collapse_edge(e, m);
+    m.point(v) = target;
+    reach[v.idx()] = r;
+    degree[v.idx()] = std::max(degree[keep.idx()], degree[v.idx()]);
+    ++collapsed;
+  }
+  m.collect_garbage();
+  return collapsed;
+}
+
 // Faces of m farther than tol from the input somewhere (either way), with their vertex
 // neighbours, so a refined patch grades into its surroundings.
 std::vector<FD> deviating_faces(SM& m, const FaceTree& input_tree, const std::vector<Point>& input_samples, double tol) {
@@ -610,6 +682,7 @@ nlohmann::json PrepareReport::to_json() const {
           {"remeshed", remeshed},
           {"features_kept", features_kept},
           {"refined_faces", refined_faces},
+          {"collapsed_edges", collapsed_edges},
           {"refine_levels", refine_levels},
           {"remesh_note", remesh_note}};
 }
@@ -658,7 +731,8 @@ Surface prepare_surface(const Surface& input, const PrepareOptions& opt, Prepare
 
   Surface out = s;
   if (opt.target_edge > 0) {
-    const SM original = to_cgal(s);
+    SM original = to_cgal(s);
+    r.collapsed_edges = collapse_short_edges(original, kShortEdge * opt.target_edge, opt.feature_angle_deg);
     // Remeshing can fold thin parts onto themselves: then retry finer, else only split the
     // input's long edges (which cannot make it intersect itself).
     // Feature constraints are what folds scanned (noisy) surfaces: each size is tried with

@@ -48,6 +48,7 @@ struct PrepareReport {
   // Approximate two-sided Hausdorff distance between the input and the prepared surface.
   double distance_input_to_output = 0, distance_output_to_input = 0;
   bool remeshed = false;
+  std::size_t collapsed_edges = 0;  // input edges below 0.15 target collapsed before remeshing
   std::size_t refined_faces = 0;  // faces remeshed finer, summed over the levels
   int refine_levels = 0;          // halvings of the edge length used
   bool features_kept = false;  // sharp edges were constrained (dropped when they fold the surface)
