@@ -67,6 +67,8 @@ nlohmann::json FitReport::to_json() const {
           {"on_feature", on_feature},
           {"taken_back", taken_back},
           {"check_rounds", check_rounds},
+          {"polish_moves", polish_moves},
+          {"polish_undone", polish_undone},
           {"max_move", max_move},
           {"max_distance_after", max_distance_after},
           {"improve_candidates", improve_candidates},
@@ -314,6 +316,22 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
     }
     ++r.check_rounds;
     take_back_below_floor(4);
+  }
+  // Polish: the nodes around the elements still below the target are optimised again, now that
+  // the floor and the check hold; every move raises the minimum around its node, so the mesh
+  // minimum never drops. A polish that breaks the check is undone as a whole.
+  if (opt.polish_sweeps > 0) {
+    const std::vector<Vec3> before = m.nodes;
+    ImproveOptions po;
+    po.sweeps = opt.polish_sweeps;
+    po.target = opt.polish_target;
+    const ImproveStats ps =
+        improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, po);
+    r.polish_moves = ps.moves;
+    if (!check_mesh(m, co).passed()) {
+      m.nodes = before;
+      r.polish_undone = true;
+    }
   }
   for (std::size_t v = 0; v < nn; ++v) {
     r.taken_back += taken[v];

@@ -25,6 +25,11 @@ struct FitOptions {
   // Nodes around elements below this scaled Jacobian are optimised after the fit.
   double improve_target = 0.2;
   int improve_sweeps = 4;
+  // After the take-backs, nodes around elements below polish_target are optimised again (on the
+  // samples 8 sweeps at 0.25 raised pillow_block's worst hex/prism 0.151/0.160 -> 0.166/0.186 and
+  // femur's 0.132/0.164 -> 0.195/0.185; 0 sweeps: no polish).
+  double polish_target = 0.25;
+  int polish_sweeps = 8;
   // Rings of interior nodes the boundary displacement is spread over (0: none).
   int spread_rings = 6;
 };
@@ -33,7 +38,9 @@ struct FitReport {
   std::size_t boundary_nodes = 0, feature_nodes = 0, corner_nodes = 0;
   std::size_t on_feature = 0;          // feature nodes put on an input feature edge
   std::size_t taken_back = 0;          // boundary nodes whose move was partly or wholly undone
-  int check_rounds = 0;                // rounds of taking back what the mesh check named
+  int check_rounds = 0;
+  std::size_t polish_moves = 0;
+  bool polish_undone = false;          // the polish broke the check and was undone                // rounds of taking back what the mesh check named
   double max_move = 0;                 // largest distance a boundary node moved to reach the input
   double max_distance_after = 0;       // largest distance of a boundary node from the input after
   std::size_t improve_candidates = 0, improve_moves = 0;

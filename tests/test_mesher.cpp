@@ -203,6 +203,38 @@ TEST(PrepareSurface, RemeshingKeepsTheCubeAndItsEdges) {
   EXPECT_LT(r.mean_edge, 0.13);
 }
 
+// A unit cube whose corner (1,1,1) is cut by a tiny chamfer of leg d: three corners d apart, as
+// CAD tessellations bunch them where fillet lines meet.
+Surface chamfered_cube(double d) {
+  Surface s = unit_cube();
+  s.vertices.resize(7);  // drop (1,1,1)
+  const std::int32_t A = 7, B = 8, C = 9;
+  s.vertices.push_back({1 - d, 1, 1});
+  s.vertices.push_back({1, 1 - d, 1});
+  s.vertices.push_back({1, 1, 1 - d});
+  s.triangles = {{0, 2, 3}, {0, 3, 1}, {0, 1, 5}, {0, 5, 4}, {0, 4, 6}, {0, 6, 2},  // faces without it
+                 {4, 5, B}, {4, B, A}, {4, A, 6},                                   // z = 1
+                 {2, 6, A}, {2, A, C}, {2, C, 3},                                   // y = 1
+                 {1, 3, C}, {1, C, B}, {1, B, 5},                                   // x = 1
+                 {A, B, C}};                                                        // the chamfer
+  return s;
+}
+
+TEST(PrepareSurface, BunchedCornersAreMergedBeforeRemeshing) {
+  const double d = 0.01;
+  const Surface in = chamfered_cube(d);
+  ASSERT_NEAR(enclosed_volume(in), 1 - d * d * d / 6, 1e-12);
+  PrepareOptions o;
+  o.target_edge = 0.1;  // edges below 0.015 are collapsed: the chamfer's three
+  PrepareReport r;
+  const Surface s = prepare_surface(in, o, &r);
+  EXPECT_EQ(r.collapsed_edges, 2u);  // the third goes with the chamfer triangle
+  EXPECT_GT(r.min_edge, 0.05);       // without the merge the chamfer's 0.01 edges stay
+  EXPECT_LE(r.distance_input_to_output, d * std::sqrt(2.0) + 1e-9);
+  EXPECT_LE(r.distance_output_to_input, d + 1e-9);
+  EXPECT_NEAR(r.volume, 1.0, d);  // the faces at the merged corner tilt by up to d
+}
+
 // ---- TetGen wrapper ------------------------------------------------------------------------
 
 TEST(Tetrahedralize, CubeWithoutRefinementUsesOnlyItsCorners) {
@@ -277,6 +309,38 @@ TEST(FitBoundary, NodesOffTheSurfaceGoBackOntoItAndNothingInverts) {
   EXPECT_NEAR(mesh_volume(m), 1.0, 1e-9);
   EXPECT_TRUE(check_mesh(m).passed());
   EXPECT_GT(r.min_sj_after, 0.5);
+}
+
+TEST(FitBoundary, PolishNeverLowersTheMinimum) {
+  // Interior nodes jittered (seeded), face nodes pushed inward: the polish starts from poor hexes.
+  std::uint64_t seed = 12345;
+  const auto rnd = [&] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(seed >> 11) / 9007199254740992.0 - 0.5;
+  };
+  Mesh m = cube_of_hexes();
+  for (Vec3& p : m.nodes) {
+    int on = 0;
+    for (int d = 0; d < 3; ++d) on += p[d] == 0 || p[d] == 1;
+    if (on == 0)
+      for (int d = 0; d < 3; ++d) p[d] += 0.15 * rnd();
+    else if (on == 1)
+      for (int d = 0; d < 3; ++d)
+        if (p[d] == 0 || p[d] == 1) p[d] += p[d] == 0 ? 0.03 : -0.03;
+  }
+  FitOptions plain, polished;
+  plain.polish_sweeps = 0;
+  Mesh a = m, b = m;
+  FitReport ra, rb;
+  fit_boundary(a, unit_cube(), plain, &ra);
+  fit_boundary(b, unit_cube(), polished, &rb);
+  EXPECT_EQ(ra.polish_moves, 0u);
+  EXPECT_GT(rb.polish_moves, 0u);
+  EXPECT_FALSE(rb.polish_undone);
+  EXPECT_LT(ra.min_sj_after, polished.polish_target);  // there was something to polish
+  EXPECT_GE(rb.min_sj_after, ra.min_sj_after);
+  EXPECT_TRUE(check_mesh(b).passed());
+  EXPECT_NEAR(mesh_volume(b), 1.0, 1e-9);  // boundary nodes slid on the cube, corners and edges held
 }
 
 TEST(PeelSlivers, AFlatTetOnTwoSurfaceTrianglesIsRemoved) {
