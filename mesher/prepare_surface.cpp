@@ -444,6 +444,57 @@ void edge_stats(const Surface& s, PrepareReport& r) {
 
 using FaceTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<SM>>>;
 
+// Whether a face of m lies within sqrt(r2) of q (the distance from q to its triangle).
+bool face_within(const SM& m, FD f, const Point& q, double r2) {
+  const HD h = m.halfedge(f);
+  const Point &a = m.point(m.source(h)), &b = m.point(m.target(h)), &c = m.point(m.target(m.next(h)));
+  // Most faces a traversal reaches are rejected by their plane, far cheaper than the projection.
+  const K::Vector_3 n = CGAL::cross_product(b - a, c - a);
+  const double s = CGAL::scalar_product(q - a, n);
+  if (s * s > r2 * n.squared_length() * (1 + 1e-9)) return false;
+  return CGAL::squared_distance(K().construct_projected_point_3_object()(K::Triangle_3(a, b, c), q), q) <= r2;
+}
+
+// Traversal traits for "does some face of the tree's mesh come within sqrt(r2) of the point?":
+// it stops at the first such face and never opens a box farther than that. A closest-point
+// query instead starts from a hint that can be far away (on long thin CAD triangles it is a
+// far vertex) and opens every box nearer than the best point found so far, which made these
+// tests most of the surface preparation.
+class WithinDistance {
+ public:
+  WithinDistance(const SM& m, const Point& q, double r2) : m_(m), q_(q), r2_(r2) {}
+  bool go_further() const { return found_ == FD(); }
+  void intersection(const Point&, const FaceTree::Primitive& p) {
+    if (found_ == FD() && face_within(m_, p.id(), q_, r2_)) found_ = p.id();
+  }
+  bool do_intersect(const Point&, const CGAL::AABB_node<FaceTree::AABB_traits>& node) const {
+    const CGAL::Bbox_3& b = node.bbox();
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double x = q_[k], d = std::max({b.min(k) - x, x - b.max(k), 0.0});
+      d2 += d * d;
+    }
+    return d2 <= r2_ * (1 + 1e-9);  // the slack only opens a box more: never misses a face
+  }
+  FD found() const { return found_; }
+
+ private:
+  const SM& m_;
+  Point q_;
+  double r2_;
+  FD found_;
+};
+
+// Whether some face of the tree's mesh m lies within sqrt(r2) of q. Neighbouring queries are
+// mostly near the same face: `last` (the face found before, per caller) is tried first.
+bool within(const FaceTree& tree, const SM& m, const Point& q, double r2, FD& last) {
+  if (last != FD() && face_within(m, last, q, r2)) return true;
+  WithinDistance w(m, q, r2);
+  tree.traversal(q, w);
+  if (w.found() != FD()) last = w.found();
+  return w.found() != FD();
+}
+
 // Points on every triangle of m about `spacing` apart: rows parallel to the shortest edge, each
 // split to the spacing, so a long thin CAD triangle costs points in proportion to its area and
 // perimeter rather than to its longest edge squared.
@@ -477,7 +528,8 @@ std::vector<Point> surface_samples(const SM& m, double spacing) {
 
 // Faces of m farther than tol from the input somewhere (either way), with their vertex
 // neighbours, so a refined patch grades into its surroundings.
-std::vector<FD> deviating_faces(SM& m, const FaceTree& input_tree, const std::vector<Point>& input_samples, double tol) {
+std::vector<FD> deviating_faces(SM& m, const SM& input, const FaceTree& input_tree, const std::vector<Point>& input_samples,
+                                double tol) {
   auto mark = m.add_property_map<FD, bool>("f:deviates", false).first;
   FaceTree tree(faces(m).first, faces(m).second, m);
   tree.build();  // before the parallel queries: both trees are only read by them
@@ -488,11 +540,12 @@ std::vector<FD> deviating_faces(SM& m, const FaceTree& input_tree, const std::ve
   const std::size_t nin = input_samples.size();
   std::vector<std::int64_t> hit(nin + own.size(), -1);
   parallel_chunks(hit.size(), 2048, [&](std::size_t, std::size_t b, std::size_t e) {
+    FD last_m, last_input;
     for (std::size_t i = b; i < e; ++i) {
       if (i < nin) {
-        const auto [c, f] = tree.closest_point_and_primitive(input_samples[i]);
-        if (CGAL::squared_distance(c, input_samples[i]) > tol * tol) hit[i] = static_cast<std::int64_t>(f.idx());
-      } else if (const Point& p = own[i - nin]; CGAL::squared_distance(input_tree.closest_point(p), p) > tol * tol) {
+        if (!within(tree, m, input_samples[i], tol * tol, last_m))
+          hit[i] = static_cast<std::int64_t>(tree.closest_point_and_primitive(input_samples[i]).second.idx());
+      } else if (const Point& p = own[i - nin]; !within(input_tree, input, p, tol * tol, last_input)) {
         hit[i] = static_cast<std::int64_t>(tree.closest_point_and_primitive(p).second.idx());  // the face p lies on
       }
     }
@@ -558,7 +611,7 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
     double t = target;
     for (int level = 1; level <= refine_levels; ++level) {
       m.collect_garbage();
-      const std::vector<FD> sel = deviating_faces(m, input_tree, input_samples, chord_tolerance);
+      const std::vector<FD> sel = deviating_faces(m, original, input_tree, input_samples, chord_tolerance);
       if (sel.empty()) break;
       t *= 0.5;
       SM before = m;
