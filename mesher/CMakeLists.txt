@@ -6,6 +6,7 @@ find_package(CGAL REQUIRED)
 add_library(hexconform_mesher STATIC
   prepare_surface.cpp
   surface_distance.cpp
+  triangle_search.cpp
   mesh_size.cpp
   place_points.cpp
   lattice_frame.cpp

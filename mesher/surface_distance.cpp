@@ -4,11 +4,16 @@
 #include <CGAL/Polygon_mesh_processing/distance.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/spatial_sort.h>
 
 #include <algorithm>
+#include <cmath>
+#include <vector>
 
 #include "mesh/topology.h"
+#include "mesher/triangle_search.h"
 #include "util/error.h"
+#include "util/parallel_chunks.h"
 
 namespace hc {
 
@@ -34,11 +39,28 @@ SM to_cgal(const Surface& s) {
   return m;
 }
 
-double one_sided(const SM& from, const SM& to, double spacing) {
+// Random samples on `from` as CGAL's approximate_Hausdorff_distance takes them, each measured
+// to `to` with a TriangleSearch (CGAL's own tree is slow on CAD inputs' long thin triangles),
+// on every core.
+double one_sided(const SM& from, const Surface& to, double spacing) {
   const double area = PMP::area(from);
   const auto n = static_cast<std::size_t>(std::clamp(area / (spacing * spacing), 1000.0, 300000.0));
-  return PMP::approximate_Hausdorff_distance<CGAL::Sequential_tag>(
-      from, to, CGAL::parameters::number_of_points_on_faces(n).random_seed(1));
+  std::vector<K::Point_3> pts;
+  PMP::sample_triangle_mesh(from, std::back_inserter(pts), CGAL::parameters::number_of_points_on_faces(n).random_seed(1));
+  CGAL::spatial_sort(pts.begin(), pts.end());  // each query starts from the answer before
+  const TriangleSearch search(to, 4 * spacing);
+  constexpr std::size_t kChunk = 4096;
+  std::vector<double> worst(num_chunks(pts.size(), kChunk), 0);
+  parallel_chunks(pts.size(), kChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+    std::int64_t hint = -1;
+    for (std::size_t i = b; i < e; ++i) {
+      const Vec3 p{pts[i].x(), pts[i].y(), pts[i].z()};
+      const TriangleSearch::Hit h = search.closest(p, hint);
+      hint = h.triangle;
+      worst[c] = std::max(worst[c], dot(h.point - p, h.point - p));
+    }
+  });
+  return std::sqrt(*std::max_element(worst.begin(), worst.end()));
 }
 
 }  // namespace
@@ -64,8 +86,7 @@ Surface boundary_surface(const Mesh& m) {
 SurfaceDistance hausdorff_distance(const Surface& a, const Surface& b, double spacing) {
   if (a.triangles.empty() || b.triangles.empty())
     throw Error(ErrorKind::Internal, "hausdorff_distance needs two non-empty surfaces");
-  const SM ma = to_cgal(a), mb = to_cgal(b);
-  return {one_sided(ma, mb, spacing), one_sided(mb, ma, spacing)};
+  return {one_sided(to_cgal(a), b, spacing), one_sided(to_cgal(b), a, spacing)};
 }
 
 }  // namespace hc
