@@ -35,15 +35,23 @@ std::vector<ElementFace> element_faces(const Mesh& m) {
   return out;
 }
 
-FaceGroups group_faces(const Mesh& m) {
-  // Keys and a compact source (block, element, local face) first, the ElementFaces only once
-  // in sorted order: on a million elements memory traffic, not comparisons, is the cost.
+namespace {
+
+// A face's key and where it comes from: block << 56 | element << 8 | local face, which grows
+// with the position in element order.
+struct FaceRec {
+  FaceKey key;
+  std::uint64_t src;
+};
+
+// Every element face, sorted by (key, position). On a million elements memory traffic, not
+// comparisons, is the cost: a stable counting sort on the smallest node moves whole records, so
+// each bucket's few faces lie together when they are sorted by the rest of the key.
+std::vector<FaceRec> sorted_faces(const Mesh& m) {
   std::size_t n = 0;
   for (const auto& b : m.blocks) n += b.size() * element_table(b.type).faces.size();
-  std::vector<FaceKey> keys;
-  std::vector<std::uint64_t> src;  // block << 56 | element << 8 | local
-  keys.reserve(n);
-  src.reserve(n);
+  std::vector<FaceRec> recs;
+  recs.reserve(n);
   std::int32_t max_node = -1;
   for_each_element(m, [&](ElemRef r, std::span<const std::int32_t> nodes, ElemType t) {
     const auto& faces = element_table(t).faces;
@@ -52,71 +60,97 @@ FaceGroups group_faces(const Mesh& m) {
       ef.size = faces[f].size;
       ef.nodes = {-1, -1, -1, -1};
       for (int i = 0; i < ef.size; ++i) ef.nodes[i] = nodes[faces[f].v[i]];
-      keys.push_back(face_key(ef));
-      if (keys.back()[0] < 0) throw Error(ErrorKind::Internal, "group_faces: negative node id");
-      max_node = std::max(max_node, keys.back()[0]);
-      src.push_back(std::uint64_t{r.block} << 56 | std::uint64_t{r.index} << 8 | f);
+      recs.push_back({face_key(ef), std::uint64_t{r.block} << 56 | std::uint64_t{r.index} << 8 | f});
+      if (recs.back().key[0] < 0) throw Error(ErrorKind::Internal, "group_faces: negative node id");
+      max_node = std::max(max_node, recs.back().key[0]);
     }
   });
-  // Lexicographic order of (key, position) in linear time: a stable counting sort on the
-  // smallest node key[0], then the few faces of each bucket sorted by their whole key.
   std::vector<std::uint32_t> start(static_cast<std::size_t>(max_node) + 2, 0);
-  for (const auto& k : keys) ++start[static_cast<std::size_t>(k[0]) + 1];
+  for (const auto& r : recs) ++start[static_cast<std::size_t>(r.key[0]) + 1];
   for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
-  std::vector<std::uint32_t> order(n);
+  std::vector<FaceRec> sorted(n);
   {
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) order[fill[static_cast<std::size_t>(keys[i][0])]++] = static_cast<std::uint32_t>(i);
+    for (const auto& r : recs) sorted[fill[static_cast<std::size_t>(r.key[0])]++] = r;
   }
-  auto same = [&](std::uint32_t a, std::uint32_t c) {
-    return keys[a][1] == keys[c][1] && keys[a][2] == keys[c][2] && keys[a][3] == keys[c][3];
-  };
   for (std::size_t b = 0; b + 1 < start.size(); ++b)
-    std::sort(order.begin() + start[b], order.begin() + start[b + 1], [&](std::uint32_t a, std::uint32_t c) {
-      const FaceKey &x = keys[a], &y = keys[c];  // x[0] == y[0] inside a bucket
-      if (x[1] != y[1]) return x[1] < y[1];
-      if (x[2] != y[2]) return x[2] < y[2];
-      if (x[3] != y[3]) return x[3] < y[3];
-      return a < c;
+    std::sort(sorted.begin() + start[b], sorted.begin() + start[b + 1], [](const FaceRec& x, const FaceRec& y) {
+      // x.key[0] == y.key[0] inside a bucket
+      if (x.key[1] != y.key[1]) return x.key[1] < y.key[1];
+      if (x.key[2] != y.key[2]) return x.key[2] < y.key[2];
+      if (x.key[3] != y.key[3]) return x.key[3] < y.key[3];
+      return x.src < y.src;
     });
+  return sorted;
+}
+
+ElementFace face_of(const Mesh& m, std::uint64_t s) {
+  ElementFace ef;
+  ef.elem = ElemRef{static_cast<std::uint32_t>(s >> 56), static_cast<std::uint32_t>((s >> 8) & 0xFFFFFFFFFFFFull)};
+  ef.local = static_cast<std::uint8_t>(s & 0xFF);
+  const LocalFace& lf = element_table(m.type(ef.elem)).faces[ef.local];
+  const auto nodes = m.element(ef.elem);
+  ef.size = lf.size;
+  ef.nodes = {-1, -1, -1, -1};
+  for (int k = 0; k < ef.size; ++k) ef.nodes[k] = nodes[lf.v[k]];
+  return ef;
+}
+
+}  // namespace
+
+FaceGroups group_faces(const Mesh& m) {
+  const std::vector<FaceRec> recs = sorted_faces(m);
   FaceGroups g;
-  g.faces.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t s = src[order[i]];
-    ElementFace ef;
-    ef.elem = ElemRef{static_cast<std::uint32_t>(s >> 56), static_cast<std::uint32_t>((s >> 8) & 0xFFFFFFFFFFFFull)};
-    ef.local = static_cast<std::uint8_t>(s & 0xFF);
-    const LocalFace& lf = element_table(m.type(ef.elem)).faces[ef.local];
-    const auto nodes = m.element(ef.elem);
-    ef.size = lf.size;
-    ef.nodes = {-1, -1, -1, -1};
-    for (int k = 0; k < ef.size; ++k) ef.nodes[k] = nodes[lf.v[k]];
-    g.faces.push_back(ef);
-    if (i == 0 || keys[order[i]][0] != keys[order[i - 1]][0] || !same(order[i], order[i - 1])) g.group_begin.push_back(static_cast<std::uint32_t>(i));
+  g.faces.reserve(recs.size());
+  for (std::size_t i = 0; i < recs.size(); ++i) {
+    g.faces.push_back(face_of(m, recs[i].src));
+    if (i == 0 || recs[i].key != recs[i - 1].key) g.group_begin.push_back(static_cast<std::uint32_t>(i));
   }
-  g.group_begin.push_back(static_cast<std::uint32_t>(n));
+  g.group_begin.push_back(static_cast<std::uint32_t>(recs.size()));
   return g;
 }
 
 std::vector<ElementFace> boundary_faces(const Mesh& m) {
-  const FaceGroups g = group_faces(m);
+  const std::vector<FaceRec> recs = sorted_faces(m);
   std::vector<ElementFace> out;
-  for (std::size_t i = 0; i < g.num_groups(); ++i)
-    if (g.group_begin[i + 1] - g.group_begin[i] == 1) out.push_back(g.faces[g.group_begin[i]]);
+  for (std::size_t i = 0; i < recs.size(); ++i)
+    if ((i == 0 || recs[i].key != recs[i - 1].key) && (i + 1 == recs.size() || recs[i].key != recs[i + 1].key))
+      out.push_back(face_of(m, recs[i].src));
   return out;
 }
 
 std::vector<std::array<std::int32_t, 2>> unique_edges(const Mesh& m) {
-  std::vector<std::array<std::int32_t, 2>> edges;
+  // Bucketed by the smaller end (a counting sort), then each bucket's other ends sorted and
+  // deduplicated: the same order as sorting all pairs, without sorting them all.
+  std::size_t n = 0;
+  for (const auto& b : m.blocks) n += b.size() * element_table(b.type).edges.size();
+  std::vector<std::array<std::int32_t, 2>> all;
+  all.reserve(n);
+  std::int32_t max_node = -1;
   for_each_element(m, [&](ElemRef, std::span<const std::int32_t> nodes, ElemType t) {
     for (const auto& e : element_table(t).edges) {
       std::int32_t a = nodes[e[0]], b = nodes[e[1]];
       if (a > b) std::swap(a, b);
-      edges.push_back({a, b});
+      all.push_back({a, b});
+      max_node = std::max(max_node, b);
     }
   });
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<std::uint32_t> start(static_cast<std::size_t>(max_node) + 2, 0);
+  for (const auto& e : all) ++start[static_cast<std::size_t>(e[0]) + 1];
+  for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+  std::vector<std::int32_t> other(all.size());
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (const auto& e : all) other[fill[static_cast<std::size_t>(e[0])]++] = e[1];
+  }
+  std::vector<std::array<std::int32_t, 2>> edges;
+  edges.reserve(all.size() / 2);
+  for (std::size_t a = 0; a + 1 < start.size(); ++a) {
+    const auto b = other.begin() + start[a], e = other.begin() + start[a + 1];
+    std::sort(b, e);
+    for (auto it = b; it != e; ++it)
+      if (it == b || *it != *(it - 1)) edges.push_back({static_cast<std::int32_t>(a), *it});
+  }
   return edges;
 }
 
