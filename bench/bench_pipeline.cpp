@@ -2,14 +2,16 @@
 //   hexconform mesh             (this project: tets -> recombination -> conformal conversion)
 //   gmsh -3, SubdivisionAlgorithm 2 (Gmsh's conformal pyramid-free route: every tet into 4 hexes)
 //   tetgen -pq1.4a<V>           (plain quality tets)
-// Each tool runs as a child process; wall time and peak memory (ru_maxrss) come from wait4().
-// Prints per-stage times, peak memory, element counts, minimum scaled Jacobian and time ratios.
+// Each tool runs as a child process; wall time, CPU time (user + system, all threads) and peak
+// memory (ru_maxrss) come from wait4(). Prints per-stage times, peak memory, element counts,
+// minimum scaled Jacobian and time ratios.
 //   build/bench_pipeline [--exe build/hexconform] [--size H] [STL ...]   (default: two samples)
 // Not a Google Benchmark: each figure is one run of a whole mesher.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -36,7 +38,7 @@ namespace {
 
 struct ChildRun {
   int rc = -1;
-  double seconds = 0;
+  double seconds = 0, cpu_seconds = 0;
   double peak_mb = 0;
   std::string log;
 };
@@ -65,6 +67,8 @@ ChildRun run(const std::vector<std::string>& argv, const fs::path& log) {
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.peak_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
+  const auto secs = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  r.cpu_seconds = secs(ru.ru_utime) + secs(ru.ru_stime);
   std::ifstream f(log);
   std::stringstream ss;
   ss << f.rdbuf();
@@ -76,7 +80,7 @@ struct Result {
   std::string tool;
   bool ok = false;
   std::string note;
-  double seconds = 0, peak_mb = 0;
+  double seconds = 0, cpu_seconds = 0, peak_mb = 0;
   std::vector<std::pair<std::string, double>> stages;
   std::size_t nodes = 0, hexes = 0, prisms = 0, tets = 0, pyramids = 0;
   double min_sj = 0;
@@ -97,12 +101,13 @@ void measure(const fs::path& mesh, Result& r) {
 }
 
 Result ours(const std::string& exe, const fs::path& stl, double size, const fs::path& dir) {
-  Result r{"hexconform"};
+  Result r;
+  r.tool = "hexconform";
   const fs::path out = dir / "hexconform.msh", rep = dir / "hexconform.json";
   std::vector<std::string> argv{exe, "mesh", stl.string(), "-o", out.string(), "--report", rep.string(), "--quiet"};
   if (size > 0) argv.insert(argv.end(), {"--size", fmt::format("{:g}", size)});
   const ChildRun c = run(argv, dir / "hexconform.log");
-  r.seconds = c.seconds, r.peak_mb = c.peak_mb;
+  r.seconds = c.seconds, r.cpu_seconds = c.cpu_seconds, r.peak_mb = c.peak_mb;
   if (c.rc != 0) {
     r.note = fmt::format("exit {}: {}", c.rc, c.log.substr(0, 300));
     return r;
@@ -122,7 +127,8 @@ void gmsh_stages(const std::string& log, Result& r) {
 }
 
 Result gmsh(const fs::path& stl, double clmax, const fs::path& dir) {
-  Result r{"gmsh subdivision"};
+  Result r;
+  r.tool = "gmsh subdivision";
   const fs::path geo = dir / "gmsh.geo", out = dir / "gmsh.msh";
   {
     std::ofstream g(geo);
@@ -135,7 +141,7 @@ Result gmsh(const fs::path& stl, double clmax, const fs::path& dir) {
   const ChildRun c = run({"gmsh", "-3", geo.string(), "-setnumber", "Mesh.SubdivisionAlgorithm", "2", "-clmax",
                           fmt::format("{:g}", clmax), "-format", "msh41", "-o", out.string()},
                          dir / "gmsh.log");
-  r.seconds = c.seconds, r.peak_mb = c.peak_mb;
+  r.seconds = c.seconds, r.cpu_seconds = c.cpu_seconds, r.peak_mb = c.peak_mb;
   if (c.rc != 0 || c.log.find("Error") != std::string::npos || !fs::exists(out)) {
     r.note = "gmsh failed: " + c.log.substr(c.log.find("Error") == std::string::npos ? 0 : c.log.find("Error"), 300);
     return r;
@@ -147,11 +153,12 @@ Result gmsh(const fs::path& stl, double clmax, const fs::path& dir) {
 }
 
 Result tetgen(const fs::path& stl, double max_volume, const fs::path& dir) {
-  Result r{"tetgen"};
+  Result r;
+  r.tool = "tetgen";
   const fs::path copy = dir / "tetgen.stl";
   hc::write_stl(copy, hc::read_stl(stl), true);  // TetGen 1.5 reads ASCII STL only
   const ChildRun c = run({"tetgen", fmt::format("-pq1.4a{:g}", max_volume), "-gQ", copy.string()}, dir / "tetgen.log");
-  r.seconds = c.seconds, r.peak_mb = c.peak_mb;
+  r.seconds = c.seconds, r.cpu_seconds = c.cpu_seconds, r.peak_mb = c.peak_mb;
   const fs::path out = dir / "tetgen.1.mesh";
   if (c.rc != 0 || !fs::exists(out)) {
     r.note = fmt::format("tetgen failed (exit {})", c.rc);
@@ -164,15 +171,15 @@ Result tetgen(const fs::path& stl, double max_volume, const fs::path& dir) {
 }
 
 void print(const std::vector<Result>& rs) {
-  fmt::print("  {:<18} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>5} {:>8}  {}\n", "tool", "time s", "peak MB",
-             "nodes", "hexes", "prisms", "tets", "pyr", "min SJ", "notes");
+  fmt::print("  {:<18} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>5} {:>8}  {}\n", "tool", "time s", "CPU s",
+             "peak MB", "nodes", "hexes", "prisms", "tets", "pyr", "min SJ", "notes");
   for (const auto& r : rs) {
     if (!r.ok) {
-      fmt::print("  {:<18} {:>9.2f} {:>9.0f}  FAILED: {}\n", r.tool, r.seconds, r.peak_mb, r.note);
+      fmt::print("  {:<18} {:>9.2f} {:>9.2f} {:>9.0f}  FAILED: {}\n", r.tool, r.seconds, r.cpu_seconds, r.peak_mb, r.note);
       continue;
     }
-    fmt::print("  {:<18} {:>9.2f} {:>9.0f} {:>9} {:>8} {:>8} {:>8} {:>5} {:>8.3f}  {}\n", r.tool, r.seconds, r.peak_mb,
-               r.nodes, r.hexes, r.prisms, r.tets, r.pyramids, r.min_sj, r.note);
+    fmt::print("  {:<18} {:>9.2f} {:>9.2f} {:>9.0f} {:>9} {:>8} {:>8} {:>8} {:>5} {:>8.3f}  {}\n", r.tool, r.seconds,
+               r.cpu_seconds, r.peak_mb, r.nodes, r.hexes, r.prisms, r.tets, r.pyramids, r.min_sj, r.note);
     std::string st;
     for (const auto& [n, s] : r.stages) st += fmt::format("{} {:.2f}s; ", n, s);
     if (!st.empty()) fmt::print("  {:<18} stages: {}\n", "", st);
@@ -180,7 +187,8 @@ void print(const std::vector<Result>& rs) {
   if (rs.size() >= 3 && rs[0].ok) {
     for (std::size_t i = 1; i < rs.size(); ++i)
       if (rs[i].ok && rs[i].seconds > 0)
-        fmt::print("  time ratio hexconform / {}: {:.2f} (node ratio {:.2f})\n", rs[i].tool, rs[0].seconds / rs[i].seconds,
+        fmt::print("  time ratio hexconform / {}: {:.2f}, CPU time ratio {:.2f} (node ratio {:.2f})\n", rs[i].tool,
+                   rs[0].seconds / rs[i].seconds, rs[0].cpu_seconds / std::max(rs[i].cpu_seconds, 1e-9),
                    static_cast<double>(rs[0].nodes) / static_cast<double>(std::max<std::size_t>(rs[i].nodes, 1)));
   }
 }
@@ -205,13 +213,15 @@ int main(int argc, char** argv) {
     stls = {samples / "pillow_block_prt2.stl", samples / "coupling.stl"};
   }
   for (const auto& stl : stls) {
-    const fs::path dir = fs::temp_directory_path() / ("bench_pipeline_" + stl.stem().string());
+    // Per process: benches run side by side must not share their files.
+    const fs::path dir = fs::temp_directory_path() / fmt::format("bench_pipeline_{}_{}", stl.stem().string(), getpid());
     fs::create_directories(dir);
     fmt::print("== {}\n", stl.string());
     std::vector<Result> rs;
     rs.push_back(ours(exe, stl, size, dir));
     if (!rs[0].ok) {
       print(rs);
+      fs::remove_all(dir);
       continue;
     }
     const auto target = static_cast<double>(rs[0].nodes);
@@ -223,10 +233,11 @@ int main(int argc, char** argv) {
       if (H == 0) H = j["size"].get<double>();
     }
     // Gmsh: a tet mesh of V nodes becomes about 26 V nodes once every tet is split into 4 hexes,
-    // so start at 3H and correct the size once from the first node count.
+    // so start at 3H and correct the size from the node count (its surface nodes do not follow
+    // the cube root law, so one correction can leave it 30% off) until within 5%.
     double cl = 3 * H;
     Result g = gmsh(stl, cl, dir);
-    if (g.ok && g.nodes > 0) {
+    for (int k = 0; k < 4 && g.ok && g.nodes > 0 && std::abs(static_cast<double>(g.nodes) / target - 1) > 0.05; ++k) {
       cl *= std::cbrt(static_cast<double>(g.nodes) / target);
       g = gmsh(stl, cl, dir);
     }
@@ -240,6 +251,7 @@ int main(int argc, char** argv) {
     }
     rs.push_back(t);
     print(rs);
+    fs::remove_all(dir);
   }
   return 0;
 }
