@@ -1,4 +1,7 @@
 // hexconform: STL to conformal hex-dominant mesh. This file only dispatches to subcommands.
+#include <malloc.h>
+
+#include <climits>
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -24,6 +27,12 @@ extern "C" void on_signal(int sig) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The stages allocate and free large arrays over and over. By default glibc hands each back
+  // to the system and faults fresh zeroed pages in for the next; kept for reuse instead (up to
+  // glibc's 32 MB limit for this setting), the mesh command on pillow_block_prt2 takes 0.1 s of
+  // system time instead of 0.3 s and less user time too, at the same peak memory.
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, INT_MAX);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   CLI::App app{"hexconform: closed STL surface to a conformal hex-dominant mesh of hexes, prisms and tets "
