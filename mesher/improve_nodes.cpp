@@ -5,6 +5,7 @@
 #include <span>
 
 #include "mesh/geometry.h"
+#include "util/parallel_chunks.h"
 
 namespace hc {
 
@@ -26,15 +27,20 @@ std::vector<Elem> flatten(const Mesh& m) {
   return els;
 }
 
-}  // namespace
-
-std::vector<double> element_min_scaled_jacobians(const Mesh& m) {
-  const std::vector<Elem> els = flatten(m);
+// Each element's minimum scaled Jacobian, on every core (each value is computed alone, so the
+// result does not depend on the thread count).
+std::vector<double> min_scaled_jacobians(const std::vector<Elem>& els, const std::vector<Vec3>& nodes) {
   std::vector<double> q(els.size());
-  for (std::size_t i = 0; i < els.size(); ++i)
-    q[i] = min_scaled_jacobian(els[i].type, std::span<const std::int32_t>(els[i].n, static_cast<std::size_t>(els[i].nc)), m.nodes);
+  parallel_chunks(els.size(), 8192, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i)
+      q[i] = min_scaled_jacobian(els[i].type, std::span<const std::int32_t>(els[i].n, static_cast<std::size_t>(els[i].nc)), nodes);
+  });
   return q;
 }
+
+}  // namespace
+
+std::vector<double> element_min_scaled_jacobians(const Mesh& m) { return min_scaled_jacobians(flatten(m), m.nodes); }
 
 ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const NodeConstraint& constrain,
                            const ImproveOptions& opt) {
@@ -43,8 +49,7 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
   const auto sj = [&](const Elem& e) {
     return min_scaled_jacobian(e.type, std::span<const std::int32_t>(e.n, static_cast<std::size_t>(e.nc)), m.nodes);
   };
-  std::vector<double> q(els.size());
-  for (std::size_t i = 0; i < els.size(); ++i) q[i] = sj(els[i]);
+  std::vector<double> q = min_scaled_jacobians(els, m.nodes);
   st.min_before = st.min_after = els.empty() ? 0 : *std::min_element(q.begin(), q.end());
   if (els.empty()) return st;
 
