@@ -3,7 +3,6 @@
 #include <CGAL/AABB_segment_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
@@ -18,6 +17,7 @@
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
 #include "mesher/improve_nodes.h"
+#include "mesher/triangle_search.h"
 
 namespace hc {
 
@@ -25,7 +25,6 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Triangle = K::Triangle_3;
 using Segment = K::Segment_3;
-using TriTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, std::vector<Triangle>::const_iterator>>>;
 using SegTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_segment_primitive<K, std::vector<Segment>::const_iterator>>>;
 
 K::Point_3 kp(const Vec3& p) { return {p.x, p.y, p.z}; }
@@ -83,8 +82,6 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
   for (const auto& t : surface.triangles)
     tris.emplace_back(kp(surface.vertices[static_cast<std::size_t>(t[0])]), kp(surface.vertices[static_cast<std::size_t>(t[1])]),
                       kp(surface.vertices[static_cast<std::size_t>(t[2])]));
-  TriTree tree(tris.begin(), tris.end());
-  tree.accelerate_distance_queries();
   const std::vector<Segment> segs = feature_segments(surface, opt.feature_angle_deg);
   SegTree seg_tree(segs.begin(), segs.end());
   if (!segs.empty()) seg_tree.accelerate_distance_queries();
@@ -121,13 +118,26 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
       ++feature_degree[key >> 32];
       ++feature_degree[key & 0xffffffffu];
     }
+  double mean_len = 0;
+  std::size_t nb = 0;
   for (std::size_t v = 0; v < nn; ++v)
-    if (nlen[v]) len[v] /= nlen[v];
+    if (nlen[v]) len[v] /= nlen[v], mean_len += len[v], ++nb;
+  mean_len = nb ? mean_len / static_cast<double>(nb) : bounding_box(surface.vertices).diagonal();
+  // Pieces a few boundary edges long: the nodes' queries are an edge apart (on
+  // pillow_block_prt2 pieces one edge long cost more to build than they save).
+  const TriangleSearch search(surface, 4 * mean_len);
 
   // Where each boundary node goes. kind: 0 interior, 1 surface, 2 feature curve, 3 fixed corner.
   std::vector<char> kind(nn, 0);
   std::vector<Vec3> target = m.nodes;
-  const auto closest_surface = [&](const Vec3& p) { return vp(tree.closest_point(kp(p))); };
+  // The input triangle closest to each node's target: later searches near it start there.
+  std::vector<std::int64_t> tri_hint(nn, -1);
+  std::int64_t last = -1;  // that of the boundary node before
+  const auto closest_surface = [&](const Vec3& p, std::int64_t& hint) {
+    const TriangleSearch::Hit h = search.closest(p, hint);
+    hint = h.triangle;
+    return h.point;
+  };
   const auto closest_feature = [&](const Vec3& p) { return vp(seg_tree.closest_point(kp(p))); };
   for (std::size_t v = 0; v < nn; ++v) {
     if (!on_boundary[v]) continue;
@@ -135,11 +145,13 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
     const int deg = feature_degree[v];
     if (deg == 0) {
       kind[v] = 1;
-      target[v] = closest_surface(m.nodes[v]);
+      target[v] = closest_surface(m.nodes[v], last);
+      tri_hint[v] = last;
     } else if (deg == 2) {
       ++r.feature_nodes;
       kind[v] = 1;
-      target[v] = closest_surface(m.nodes[v]);
+      target[v] = closest_surface(m.nodes[v], last);
+      tri_hint[v] = last;
       if (!segs.empty()) {
         // The mesh's sharp edge follows an input feature when one is near; else it is an
         // artefact of the coarse surface and the node just goes onto the surface.
@@ -210,7 +222,7 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
   std::vector<std::uint32_t> local;
   {
     std::vector<std::vector<std::uint32_t>> near(nn);
-    std::vector<TriTree::Primitive_id> hits;
+    std::vector<std::uint32_t> hits;
     std::vector<SegTree::Primitive_id> shits;
     for (std::size_t v = 0; v < nn; ++v) {
       if (kind[v] != 1 && kind[v] != 2) continue;
@@ -218,9 +230,9 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
       const Vec3& t = target[v];
       const CGAL::Bbox_3 box(t.x - rad, t.y - rad, t.z - rad, t.x + rad, t.y + rad, t.z + rad);
       if (kind[v] == 1) {
-        hits.clear();
-        tree.all_intersected_primitives(box, std::back_inserter(hits));
-        for (auto h : hits) near[v].push_back(static_cast<std::uint32_t>(h - tris.cbegin()));
+        search.near(t - Vec3{rad, rad, rad}, t + Vec3{rad, rad, rad}, hits);
+        for (auto h : hits)
+          if (CGAL::do_intersect(box, tris[h])) near[v].push_back(h);
       } else {
         shits.clear();
         seg_tree.all_intersected_primitives(box, std::back_inserter(shits));
@@ -232,7 +244,10 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
     for (auto& l : near) local.insert(local.end(), l.begin(), l.end());
   }
   const auto project_local = [&](std::size_t v, const Vec3& p) -> Vec3 {
-    if (lstart[v] == lstart[v + 1]) return kind[v] == 2 ? closest_feature(p) : closest_surface(p);
+    if (lstart[v] == lstart[v + 1]) {
+      std::int64_t h = tri_hint[v];
+      return kind[v] == 2 ? closest_feature(p) : closest_surface(p, h);
+    }
     const K::Point_3 x = kp(p);
     K::Point_3 best = x;
     double bd = std::numeric_limits<double>::infinity();
@@ -311,7 +326,7 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
   }
   for (std::size_t v = 0; v < nn; ++v) {
     r.taken_back += taken[v];
-    if (kind[v]) r.max_distance_after = std::max(r.max_distance_after, norm(closest_surface(m.nodes[v]) - m.nodes[v]));
+    if (kind[v]) r.max_distance_after = std::max(r.max_distance_after, norm(closest_surface(m.nodes[v], tri_hint[v]) - m.nodes[v]));
   }
   const auto q = element_min_scaled_jacobians(m);
   r.min_sj_after = q.empty() ? 0 : *std::min_element(q.begin(), q.end());
