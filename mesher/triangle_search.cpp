@@ -123,6 +123,21 @@ TriangleSearch::TriangleSearch(const Surface& s, double piece_length) : impl_(st
   double extent = 0;
   for (const Vec3& p : s.vertices) extent = std::max({extent, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
   m.eps = 1e-12 * (extent + piece_length);
+  // About 4 A / len^2 + 2 L / len pieces for triangles of area A and longest edge L: the length
+  // is raised where that would pass a few hundred thousand (a tiny length asked for a large
+  // surface), which only makes the queries slower.
+  {
+    double area = 0, longest = 0;
+    for (const auto& t : s.triangles) {
+      const Vec3 &a = s.vertices[static_cast<std::size_t>(t[0])], &b = s.vertices[static_cast<std::size_t>(t[1])],
+                 &c = s.vertices[static_cast<std::size_t>(t[2])];
+      area += 0.5 * norm(cross(b - a, c - a));
+      longest += std::max({norm(b - a), norm(c - b), norm(a - c)});
+    }
+    constexpr double kMaxPieces = 3e5;
+    const double estimate = 4 * area / (piece_length * piece_length) + 2 * longest / piece_length;
+    if (estimate > kMaxPieces) piece_length *= std::sqrt(estimate / kMaxPieces);
+  }
   m.tris.reserve(s.triangles.size());
   for (const auto& t : s.triangles) {
     const Point a = kp(s.vertices[static_cast<std::size_t>(t[0])]), b = kp(s.vertices[static_cast<std::size_t>(t[1])]),

@@ -126,4 +126,8 @@ TEST(TriangleSearch, OneTriangle) {
   EXPECT_NEAR(h.point.y, 0.25, 1e-12);
   EXPECT_NEAR(h.point.z, 0, 1e-12);
   EXPECT_THROW(TriangleSearch(Surface{}, 1), Error);
+  // A length far below the triangle's size is raised: a few hundred thousand pieces, not 10^18.
+  const TriangleSearch fine(s, 1e-9);
+  EXPECT_LT(fine.pieces(), 1'500'000u);
+  EXPECT_NEAR(fine.closest({50, 0.25, 3}).point.y, 0.25, 1e-12);
 }
