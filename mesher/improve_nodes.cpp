@@ -90,6 +90,10 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
   };
 
   std::vector<char> cand(nn, 0);
+  // A node is tried again only when something around it changed since its last try (it or a
+  // node of one of its elements moved): the tries are deterministic, so one that failed would
+  // fail again. The result is the same as retrying every candidate, in a fraction of the time.
+  std::vector<char> dirty(nn, 1), next_dirty(nn, 0);
   for (int s = 0; s < opt.sweeps; ++s) {
     std::fill(cand.begin(), cand.end(), 0);
     std::size_t ncand = 0;
@@ -102,7 +106,7 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
     if (s == 0) st.candidates = ncand;
     std::size_t moved = 0;
     for (v = 0; v < nn; ++v) {
-      if (!cand[v]) continue;
+      if (!cand[v] || !dirty[v]) continue;
       b = start[v], e = start[v + 1];
       double best = 2;
       double len = 0;  // mean length of the edges from v to the other corners of its elements
@@ -178,10 +182,19 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
         if (!step_ok) break;
       }
       m.nodes[v] = cur;
-      if (improved) ++moved;
+      if (improved) {
+        ++moved;
+        for (auto i = b; i < e; ++i)
+          for (int k = 0; k < els[adj[i]].nc; ++k) {
+            const auto n = static_cast<std::size_t>(els[adj[i]].n[k]);
+            dirty[n] = next_dirty[n] = 1;  // later in this sweep, earlier ones in the next
+          }
+      }
     }
     st.moves += moved;
     if (moved == 0) break;
+    dirty.swap(next_dirty);
+    std::fill(next_dirty.begin(), next_dirty.end(), 0);
   }
   st.min_after = *std::min_element(q.begin(), q.end());
   return st;
