@@ -340,6 +340,7 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
     ImproveOptions po;
     po.sweeps = opt.polish_sweeps;
     po.target = opt.polish_target;
+    po.ascent_steps = 1;  // as good as 3 on the samples (femur better), in 3/4 of the time
     const ImproveStats ps =
         improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, po);
     r.polish_moves = ps.moves;

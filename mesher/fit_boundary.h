@@ -26,8 +26,8 @@ struct FitOptions {
   double improve_target = 0.2;
   int improve_sweeps = 4;
   // After the take-backs, nodes around elements below polish_target are optimised again (on the
-  // samples 8 sweeps at 0.25 raised pillow_block's worst hex/prism 0.151/0.160 -> 0.166/0.186 and
-  // femur's 0.132/0.164 -> 0.195/0.185; 0 sweeps: no polish).
+  // samples 8 sweeps at 0.25 raised pillow_block's worst hex/prism 0.151/0.160 -> 0.165/0.188 and
+  // femur's 0.132/0.164 -> 0.201/0.194, for 0.7-0.8 s more on each; 0 sweeps: no polish).
   double polish_target = 0.25;
   int polish_sweeps = 8;
   // Rings of interior nodes the boundary displacement is spread over (0: none).
