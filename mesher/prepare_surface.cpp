@@ -547,37 +547,97 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
     const std::vector<Point> input_samples = surface_samples(original, chord_tolerance);
     // The refinement remeshes a patch of the current surface: its vertices are projected onto
     // the original, not onto the patch (the default would flatten what the first pass cut).
-    // On thin parts the closest input point can lie on the opposite sheet, which folds the
-    // surface: a vertex whose closest point faces the other way stays where it is.
-    const auto project = [&](VD v) {
-      const auto [c, f] = input_tree.closest_point_and_primitive(m.point(v));
-      if (CGAL::scalar_product(PMP::compute_vertex_normal(v, m), PMP::compute_face_normal(f, original)) < 0.3)
-        return m.point(v);
-      return c;
-    };
+    // On thin parts and in narrow grooves the closest input point can lie on the opposite
+    // sheet, which folds the surface: then the vertex goes to the closest input point within two
+    // edge lengths on a triangle facing its way (search) or, should that still fold, stays put.
     double t = target;
+    bool search = true;
+    std::vector<FaceTree::Primitive_id> near;
+    const auto project = [&](VD v) {
+      const Point& p = m.point(v);
+      const auto [c, f] = input_tree.closest_point_and_primitive(p);
+      const auto n = PMP::compute_vertex_normal(v, m);
+      if (CGAL::scalar_product(n, PMP::compute_face_normal(f, original)) >= 0.3) return c;
+      if (!search) return p;
+      const double rad = 2 * t;
+      near.clear();
+      input_tree.all_intersected_primitives(
+          CGAL::Bbox_3(p.x() - rad, p.y() - rad, p.z() - rad, p.x() + rad, p.y() + rad, p.z() + rad), std::back_inserter(near));
+      Point best = p;
+      double best_d = rad * rad;
+      for (FD g : near) {
+        if (CGAL::scalar_product(n, PMP::compute_face_normal(g, original)) < 0.3) continue;
+        const HD h = original.halfedge(g);
+        const K::Triangle_3 tri(original.point(original.source(h)), original.point(original.target(h)),
+                                original.point(original.target(original.next(h))));
+        const Point q = K().construct_projected_point_3_object()(tri, p);
+        if (const double d = CGAL::squared_distance(p, q); d < best_d) best_d = d, best = q;
+      }
+      return best;
+    };
     for (int level = 1; level <= refine_levels; ++level) {
       m.collect_garbage();
       const std::vector<FD> sel = deviating_faces(m, input_tree, input_samples, chord_tolerance);
       if (sel.empty()) break;
       t *= 0.5;
-      SM before = m;
-      PMP::isotropic_remeshing(sel, t, m,
-                               CGAL::parameters::number_of_iterations(3)
-                                   .edge_is_constrained_map(ecm)
-                                   .vertex_is_constrained_map(vcm)
-                                   .protect_constraints(false)
-                                   .relax_constraints(false)
-                                   .projection_functor(project));
-      if (progress) progress(0.6 + 0.2 * level / refine_levels);
-      if (PMP::does_self_intersect(m)) {  // a refined thin part folded: keep the level before
+      bool folded = true;
+      for (const bool s : {true, false}) {
+        search = s;
+        SM before = m;
+        PMP::isotropic_remeshing(sel, t, m,
+                                 CGAL::parameters::number_of_iterations(3)
+                                     .edge_is_constrained_map(ecm)
+                                     .vertex_is_constrained_map(vcm)
+                                     .protect_constraints(false)
+                                     .relax_constraints(false)
+                                     .projection_functor(project));
+        if (!PMP::does_self_intersect(m)) {
+          folded = false;
+          break;
+        }
         m = std::move(before);
+        // The assignment replaced the property arrays the maps point into.
+        ecm = m.property_map<ED, bool>("e:feature").first;
+        vcm = m.property_map<VD, bool>("v:corner").first;
+      }
+      if (progress) progress(0.6 + 0.2 * level / refine_levels);
+      if (folded) {  // a refined thin part folded either way: keep the level before
         r.remesh_note += fmt::format("refining to {:.4g} made the surface intersect itself, so it stopped at {:.4g}; ", t, 2 * t);
         break;
       }
       r.refined_faces += sel.size();
       r.refine_levels = level;
     }
+    // Where a refined patch meets the coarser surface, CGAL splits the patch border's edges at
+    // their midpoints and does not project them (nor vertices whose projection was refused):
+    // those lie on chords, off the input by up to half the coarse edge's sagitta or more. They
+    // go onto it now, except around the spots where that folds the surface.
+    m.collect_garbage();
+    search = true;
+    std::vector<std::pair<VD, Point>> moves;
+    for (VD v : m.vertices()) {
+      const Point p = m.point(v);
+      if (vcm[v] || CGAL::squared_distance(input_tree.closest_point(p), p) < 1e-6 * t * t) continue;
+      if (const Point q = project(v); q != p) moves.emplace_back(v, q);
+    }
+    for (auto& [v, p] : moves) std::swap(m.point(v), p);  // p: where it was
+    for (int round = 0; round < 4 && !moves.empty(); ++round) {
+      std::vector<std::pair<FD, FD>> pairs;
+      PMP::self_intersections(m, std::back_inserter(pairs));
+      if (pairs.empty()) break;
+      std::vector<char> undo(m.number_of_vertices(), 0);
+      for (const auto& [f, g] : pairs)
+        for (FD x : {f, g})
+          for (VD v : CGAL::vertices_around_face(m.halfedge(x), m))
+            for (VD w : CGAL::vertices_around_target(m.halfedge(v), m)) undo[w.idx()] = 1, undo[v.idx()] = 1;
+      const bool last = round == 3;
+      std::erase_if(moves, [&](std::pair<VD, Point>& mv) {
+        if (!undo[mv.first.idx()] && !last) return false;
+        m.point(mv.first) = mv.second;
+        return true;
+      });
+    }
+    r.projected_vertices = moves.size();
   }
   m.collect_garbage();
   return m;
@@ -611,6 +671,7 @@ nlohmann::json PrepareReport::to_json() const {
           {"features_kept", features_kept},
           {"refined_faces", refined_faces},
           {"refine_levels", refine_levels},
+          {"projected_vertices", projected_vertices},
           {"remesh_note", remesh_note}};
 }
 
