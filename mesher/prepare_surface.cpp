@@ -20,7 +20,6 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <tuple>
@@ -476,11 +475,6 @@ std::vector<Point> surface_samples(const SM& m, double spacing) {
   return pts;
 }
 
-Point face_centroid(FD f, const SM& m) {
-  const HD h = m.halfedge(f);
-  return CGAL::centroid(m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h))));
-}
-
 // Faces of m farther than tol from the input somewhere (either way), with their vertex
 // neighbours, so a refined patch grades into its surroundings.
 std::vector<FD> deviating_faces(SM& m, const FaceTree& input_tree, const std::vector<Point>& input_samples, double tol) {
@@ -535,7 +529,6 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
   r.corners = 0;
   for (VD v : m.vertices())
     if (vdeg[v] != 0 && vdeg[v] != 2) vcm[v] = true, ++r.corners;
-  const SM start = chord_tolerance > 0 && refine_levels > 0 ? m : SM();  // with the feature maps
   // CGAL projects onto the surface it was given: one call per iteration would project onto the
   // previous iterate and drift, so all iterations run in one call.
   PMP::isotropic_remeshing(faces(m), target, m,
@@ -582,73 +575,7 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
       }
       return best;
     };
-    // Features smaller than the target (holes, ends of thin walls, narrow grooves) are cut off
-    // or bridged by the first pass, and a finer patch remeshed from there cannot bring them
-    // back. So where the first pass deviates, the surface is remeshed again from the input:
-    // those neighbourhoods at half the target, the rest at the target, the border between them
-    // kept by both (CGAL's patch map).
-    int first_level = 1;
-    m.collect_garbage();  // deviating_faces indexes by vertex id
-    if (std::vector<FD> sel = deviating_faces(m, input_tree, input_samples, chord_tolerance); !sel.empty()) {
-      const double R = target;
-      const auto cell = [&](const Point& p) {
-        return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(p.x() / R)),
-                                           static_cast<std::int64_t>(std::floor(p.y() / R)),
-                                           static_cast<std::int64_t>(std::floor(p.z() / R))};
-      };
-      std::map<std::array<std::int64_t, 3>, std::vector<Point>> grid;
-      for (FD f : sel) {
-        const Point c = face_centroid(f, m);
-        grid[cell(c)].push_back(c);
-      }
-      SM fresh = start;
-      auto patch = fresh.add_property_map<FD, std::size_t>("f:patch", 0).first;
-      std::vector<FD> coarse;
-      std::size_t nfine = 0;
-      for (FD f : fresh.faces()) {
-        const Point c = face_centroid(f, fresh);
-        const auto k = cell(c);
-        bool near_dev = false;
-        for (std::int64_t i = -1; i <= 1 && !near_dev; ++i)
-          for (std::int64_t j = -1; j <= 1 && !near_dev; ++j)
-            for (std::int64_t l = -1; l <= 1 && !near_dev; ++l)
-              if (const auto it = grid.find({k[0] + i, k[1] + j, k[2] + l}); it != grid.end())
-                for (const Point& q : it->second) near_dev = near_dev || CGAL::squared_distance(c, q) < R * R;
-        if (near_dev)
-          patch[f] = 1, ++nfine;
-        else
-          coarse.push_back(f);
-      }
-      auto fecm = fresh.property_map<ED, bool>("e:feature").first;
-      auto fvcm = fresh.property_map<VD, bool>("v:corner").first;
-      const auto params = [&] {
-        return CGAL::parameters::number_of_iterations(static_cast<unsigned>(iterations))
-            .edge_is_constrained_map(fecm)
-            .vertex_is_constrained_map(fvcm)
-            .protect_constraints(false)
-            .relax_constraints(false)
-            .face_patch_map(patch);
-      };
-      PMP::isotropic_remeshing(coarse, target, fresh, params());
-      std::vector<FD> fine;
-      for (FD f : fresh.faces())
-        if (patch[f] == 1) fine.push_back(f);
-      PMP::isotropic_remeshing(fine, 0.5 * target, fresh, params());
-      if (!PMP::does_self_intersect(fresh)) {
-        fresh.remove_property_map(patch);
-        m = std::move(fresh);
-        ecm = m.property_map<ED, bool>("e:feature").first;
-        vcm = m.property_map<VD, bool>("v:corner").first;
-        t = 0.5 * target;
-        first_level = 2;
-        r.refine_levels = 1;
-        r.refined_faces = nfine;
-      } else {
-        r.remesh_note += fmt::format("remeshing the deviating parts again from the input at {:.4g} made the surface "
-                                     "intersect itself, so they were refined from the first pass; ", 0.5 * target);
-      }
-    }
-    for (int level = first_level; level <= refine_levels; ++level) {
+    for (int level = 1; level <= refine_levels; ++level) {
       m.collect_garbage();
       const std::vector<FD> sel = deviating_faces(m, input_tree, input_samples, chord_tolerance);
       if (sel.empty()) break;
