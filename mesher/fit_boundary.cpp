@@ -66,6 +66,7 @@ nlohmann::json FitReport::to_json() const {
           {"corner_nodes", corner_nodes},
           {"on_feature", on_feature},
           {"taken_back", taken_back},
+          {"readvanced", readvanced},
           {"check_rounds", check_rounds},
           {"max_move", max_move},
           {"max_distance_after", max_distance_after},
@@ -286,6 +287,52 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
       once.sweeps = 1;
       improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, once);
     }
+  }
+  // Taking back works on whole elements: every node of an element below its floor gave up part
+  // of its move, also those that did not cause it. So each boundary node taken back tries again
+  // alone, twice over: from where it stands towards the input, the whole way or 3/4, 1/2, 1/4 of
+  // it, as far as every element around it stays at or above its floor without folding.
+  {
+    const auto n2e = node_to_elements(m);
+    std::vector<ElemRef> refs(q_orig.size());
+    for (std::size_t e = 0; e < refs.size(); ++e) refs[e] = m.ref(e);
+    // Each element around the node must also stay at or above min(what it was before this
+    // step, improve_target), so no type's minimum below that target gets worse.
+    std::vector<double> q_now;
+    const auto sj = [&](std::uint32_t e) {
+      const ElemRef er = refs[e];
+      return min_scaled_jacobian(m.type(er), m.element(er), m.nodes);
+    };
+    const auto fine_around = [&](std::size_t v) {
+      for (std::size_t i = 0; i < n2e[v].size(); ++i) {
+        const std::uint32_t e = n2e[v][i];
+        const ElemRef er = refs[e];
+        const double q = sj(e);
+        if (q < std::min(opt.floor, q_orig[e]) || q < std::min(q_now[i], opt.improve_target) ||
+            folds_inside(m.type(er), m.element(er), m.nodes))
+          return false;
+      }
+      return true;
+    };
+    for (int pass = 0; pass < 2; ++pass)
+      for (std::size_t v = 0; v < nn; ++v) {
+        if (!taken[v] || (kind[v] != 1 && kind[v] != 2)) continue;
+        const Vec3 here = m.nodes[v];
+        const Vec3 goal = project_local(v, here);
+        if (norm(goal - here) < 1e-3 * len[v]) continue;
+        q_now.clear();
+        for (const std::uint32_t e : n2e[v]) q_now.push_back(sj(e));
+        for (const double f : {1.0, 0.75, 0.5, 0.25}) {
+          // Part of the way is not on the input, but closer to it.
+          m.nodes[v] = lerp(here, goal, f);
+          if (fine_around(v)) {
+            ++r.readvanced;
+            if (f == 1.0) taken[v] = 0;  // on the input after all
+            break;
+          }
+          m.nodes[v] = here;
+        }
+      }
   }
   // The check's geometric rules (a boundary node lying in another element's face where fitted
   // nodes crowd one flat input triangle): the moves of the elements named are taken back.

@@ -33,6 +33,7 @@ struct FitReport {
   std::size_t boundary_nodes = 0, feature_nodes = 0, corner_nodes = 0;
   std::size_t on_feature = 0;          // feature nodes put on an input feature edge
   std::size_t taken_back = 0;          // boundary nodes whose move was partly or wholly undone
+  std::size_t readvanced = 0;          // moves of taken-back nodes towards the input made again alone
   int check_rounds = 0;                // rounds of taking back what the mesh check named
   double max_move = 0;                 // largest distance a boundary node moved to reach the input
   double max_distance_after = 0;       // largest distance of a boundary node from the input after
