@@ -611,13 +611,16 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
     // Where a refined patch meets the coarser surface, CGAL splits the patch border's edges at
     // their midpoints and does not project them (nor vertices whose projection was refused):
     // those lie on chords, off the input by up to half the coarse edge's sagitta or more. They
-    // go onto it now, except around the spots where that folds the surface.
+    // go onto it now, except around the spots where that folds the surface. Only those farther
+    // than half the chord tolerance move: the others are close enough and moving them would
+    // change the mesh for nothing.
     m.collect_garbage();
     search = true;
     std::vector<std::pair<VD, Point>> moves;
     for (VD v : m.vertices()) {
       const Point p = m.point(v);
-      if (vcm[v] || CGAL::squared_distance(input_tree.closest_point(p), p) < 1e-6 * t * t) continue;
+      if (vcm[v] || CGAL::squared_distance(input_tree.closest_point(p), p) < 0.25 * chord_tolerance * chord_tolerance)
+        continue;
       if (const Point q = project(v); q != p) moves.emplace_back(v, q);
     }
     for (auto& [v, p] : moves) std::swap(m.point(v), p);  // p: where it was
