@@ -38,9 +38,10 @@ struct FitReport {
   std::size_t boundary_nodes = 0, feature_nodes = 0, corner_nodes = 0;
   std::size_t on_feature = 0;          // feature nodes put on an input feature edge
   std::size_t taken_back = 0;          // boundary nodes whose move was partly or wholly undone
-  int check_rounds = 0;
-  std::size_t polish_moves = 0;
-  bool polish_undone = false;          // the polish broke the check and was undone                // rounds of taking back what the mesh check named
+  std::size_t readvanced = 0;          // moves of taken-back nodes towards the input made again alone
+  int check_rounds = 0;                // rounds of taking back what the mesh check named
+  std::size_t polish_moves = 0;        // moves of the polish (see FitOptions::polish_sweeps)
+  bool polish_undone = false;          // the polish broke the check and was undone
   double max_move = 0;                 // largest distance a boundary node moved to reach the input
   double max_distance_after = 0;       // largest distance of a boundary node from the input after
   std::size_t improve_candidates = 0, improve_moves = 0;
