@@ -9,6 +9,7 @@
 
 #include "io/mesh_io.h"
 #include "mesh/geometry.h"
+#include "mesh/surface_projector.h"
 #include "mesher/triangle_search.h"
 #include "util/error.h"
 
@@ -17,31 +18,10 @@ using namespace hc;
 
 namespace {
 
-// Closest point of triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Vec3 bp = p - b;
-  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
-  const Vec3 cp = p - c;
-  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-  const double denom = 1 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
-
 double brute_distance(const Surface& s, const Vec3& p) {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& t : s.triangles) {
-    const Vec3 c = closest_on_triangle(p, s.vertices[static_cast<std::size_t>(t[0])], s.vertices[static_cast<std::size_t>(t[1])],
+    const Vec3 c = closest_point_on_triangle(p, s.vertices[static_cast<std::size_t>(t[0])], s.vertices[static_cast<std::size_t>(t[1])],
                                        s.vertices[static_cast<std::size_t>(t[2])]);
     best = std::min(best, norm(c - p));
   }
@@ -50,7 +30,7 @@ double brute_distance(const Surface& s, const Vec3& p) {
 
 double triangle_distance(const Surface& s, std::uint32_t t, const Vec3& p) {
   const auto& tr = s.triangles[t];
-  return norm(closest_on_triangle(p, s.vertices[static_cast<std::size_t>(tr[0])], s.vertices[static_cast<std::size_t>(tr[1])],
+  return norm(closest_point_on_triangle(p, s.vertices[static_cast<std::size_t>(tr[0])], s.vertices[static_cast<std::size_t>(tr[1])],
                                   s.vertices[static_cast<std::size_t>(tr[2])]) -
               p);
 }
@@ -105,7 +85,7 @@ TEST(TriangleSearch, NearHoldsEveryTriangleMeetingTheBox) {
     // A triangle whose closest point to c is inside the box meets it: it must be listed.
     for (std::uint32_t t = 0; t < s.triangles.size(); ++t) {
       const auto& tr = s.triangles[t];
-      const Vec3 q = closest_on_triangle(c, s.vertices[static_cast<std::size_t>(tr[0])], s.vertices[static_cast<std::size_t>(tr[1])],
+      const Vec3 q = closest_point_on_triangle(c, s.vertices[static_cast<std::size_t>(tr[0])], s.vertices[static_cast<std::size_t>(tr[1])],
                                          s.vertices[static_cast<std::size_t>(tr[2])]);
       if (std::abs(q.x - c.x) < r && std::abs(q.y - c.y) < r && std::abs(q.z - c.z) < r) {
         ASSERT_TRUE(std::binary_search(got.begin(), got.end(), t)) << "triangle " << t << " query " << i;
