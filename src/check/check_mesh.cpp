@@ -490,17 +490,7 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
       fe[fill[static_cast<std::size_t>(k[0])]++] = {k[1], k[2], k[3], src};
     });
   }
-  auto face_of = [&](std::uint32_t src) {
-    ElementFace f;
-    f.elem = m.ref(static_cast<std::size_t>(elem_of(src)));
-    f.local = local_of(src);
-    const LocalFace& lf = element_table(m.type(f.elem)).faces[f.local];
-    const auto nodes = m.element(f.elem);
-    f.size = lf.size;
-    f.nodes = {-1, -1, -1, -1};
-    for (int k = 0; k < f.size; ++k) f.nodes[k] = nodes[lf.v[k]];
-    return f;
-  };
+  auto face_of = [&](std::uint32_t src) { return element_face(m, m.ref(static_cast<std::size_t>(elem_of(src))), local_of(src)); };
 
   // Node triples: a triangle face equal to three corners of a quad face, or two quads with three
   // corners in common. A triple is filed under its smallest node with (other two nodes, triangle

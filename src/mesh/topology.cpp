@@ -15,22 +15,25 @@ FaceKey face_key(const ElementFace& f) {
   return k;
 }
 
+ElementFace element_face(const Mesh& m, ElemRef e, std::uint8_t local) {
+  const LocalFace& lf = element_table(m.type(e)).faces[local];
+  const auto nodes = m.element(e);
+  ElementFace ef;
+  ef.elem = e;
+  ef.local = local;
+  ef.size = lf.size;
+  ef.nodes = {-1, -1, -1, -1};
+  for (int k = 0; k < ef.size; ++k) ef.nodes[static_cast<std::size_t>(k)] = nodes[lf.v[static_cast<std::size_t>(k)]];
+  return ef;
+}
+
 std::vector<ElementFace> element_faces(const Mesh& m) {
   std::vector<ElementFace> out;
   std::size_t total = 0;
   for (const auto& b : m.blocks) total += b.size() * element_table(b.type).faces.size();
   out.reserve(total);
-  for_each_element(m, [&](ElemRef r, std::span<const std::int32_t> nodes, ElemType t) {
-    const auto& faces = element_table(t).faces;
-    for (std::size_t f = 0; f < faces.size(); ++f) {
-      ElementFace ef;
-      ef.elem = r;
-      ef.local = static_cast<std::uint8_t>(f);
-      ef.size = faces[f].size;
-      ef.nodes = {-1, -1, -1, -1};
-      for (int i = 0; i < ef.size; ++i) ef.nodes[i] = nodes[faces[f].v[i]];
-      out.push_back(ef);
-    }
+  for_each_element(m, [&](ElemRef r, std::span<const std::int32_t>, ElemType t) {
+    for (std::size_t f = 0; f < element_table(t).faces.size(); ++f) out.push_back(element_face(m, r, static_cast<std::uint8_t>(f)));
   });
   return out;
 }
@@ -85,15 +88,8 @@ std::vector<FaceRec> sorted_faces(const Mesh& m) {
 }
 
 ElementFace face_of(const Mesh& m, std::uint64_t s) {
-  ElementFace ef;
-  ef.elem = ElemRef{static_cast<std::uint32_t>(s >> 56), static_cast<std::uint32_t>((s >> 8) & 0xFFFFFFFFFFFFull)};
-  ef.local = static_cast<std::uint8_t>(s & 0xFF);
-  const LocalFace& lf = element_table(m.type(ef.elem)).faces[ef.local];
-  const auto nodes = m.element(ef.elem);
-  ef.size = lf.size;
-  ef.nodes = {-1, -1, -1, -1};
-  for (int k = 0; k < ef.size; ++k) ef.nodes[k] = nodes[lf.v[k]];
-  return ef;
+  return element_face(m, ElemRef{static_cast<std::uint32_t>(s >> 56), static_cast<std::uint32_t>((s >> 8) & 0xFFFFFFFFFFFFull)},
+                      static_cast<std::uint8_t>(s & 0xFF));
 }
 
 }  // namespace

@@ -23,6 +23,8 @@ struct ElementFace {
 using FaceKey = std::array<std::int32_t, 4>;
 FaceKey face_key(const ElementFace& f);
 
+// Local face `local` of element e.
+ElementFace element_face(const Mesh& m, ElemRef e, std::uint8_t local);
 // Every local face of every element.
 std::vector<ElementFace> element_faces(const Mesh& m);
 
