@@ -15,6 +15,7 @@ add_library(hexconform_mesher STATIC
   fit_boundary.cpp
   improve_nodes.cpp
   peel_slivers.cpp
+  pillow_boundary.cpp
   mesh_pipeline.cpp
   tet_adjacency.cpp
   recombine.cpp

@@ -14,6 +14,7 @@
 #include "io/mesh_io.h"
 #include "mesh/geometry.h"
 #include "mesher/fit_boundary.h"
+#include "mesher/pillow_boundary.h"
 #include "mesher/mesh_size.h"
 #include "mesher/peel_slivers.h"
 #include "mesher/place_points.h"
@@ -231,7 +232,8 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   });
 
   Mesh mesh;
-  std::optional<Mesh> unfitted;  // the converted mesh before fit boundary, in case the fit breaks it
+  std::optional<Mesh> unfitted;   // the converted mesh before fit boundary, in case the fit breaks it
+  std::optional<Mesh> unlayered;  // the fitted mesh before the boundary layer, in case the layer breaks it
   run.stage("tetrahedralize", [&](StageRecord& rec) {
     TetgenReport tr;
     mesh = tetrahedralize(surface, points, voids, opt.tetgen, &tr);
@@ -309,6 +311,27 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           return fmt::format("{} boundary nodes on the input surface ({} moves taken back), min scaled Jacobian {:.3g}",
                              thousands(fr.boundary_nodes - fr.taken_back), thousands(fr.taken_back), fr.min_sj_after);
         });
+        if (opt.pillow_thickness > 0) {
+          run.stage("pillow boundary", [&](StageRecord& rec) {
+            PillowOptions po;
+            po.thickness = opt.pillow_thickness;
+            PillowReport pr;
+            unlayered = mesh;
+            try {
+              pillow_boundary(mesh, po, &pr);
+            } catch (const Error& e) {
+              // pillow_boundary leaves the mesh as it was: the mesh without the layer goes on.
+              unlayered.reset();
+              rec.stats["dropped"] = e.what();
+              run.note(std::string("no boundary layer: ") + e.what());
+              return std::string("no layer");
+            }
+            rec.stats = pr.to_json();
+            rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+            return fmt::format("{} hexes and {} prisms along the boundary ({} elements left out), min scaled Jacobian {:.3g}",
+                               thousands(pr.hexes), thousands(pr.prisms), thousands(pr.left_out), pr.min_sj_after);
+          });
+        }
         run.keep("conformal.vtu", mesh);
         break;
       } catch (const Error& e) {
@@ -323,6 +346,14 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   // non-conformal by design: it must only be free of inverted elements and pyramids.
   run.stage("check", [&](StageRecord& rec) {
     CheckReport cr = check_mesh(mesh);
+    if (!cr.passed() && unlayered && check_mesh(*unlayered).passed()) {
+      // The boundary layer made the mesh fail (e.g. an inner copy of a node now lies in another
+      // element's face): the mesh without it is valid, so it is the one written.
+      mesh = std::move(*unlayered);
+      report["pillow_boundary_dropped"] = format_check_report(cr);
+      run.note("the boundary layer broke the mesh; the mesh without it is used");
+      cr = check_mesh(mesh);
+    }
     if (!cr.passed() && unfitted && check_mesh(*unfitted).passed()) {
       // Moving boundary nodes onto the input made the mesh fail (e.g. a node now lies in a
       // neighbour's face): the unfitted mesh is valid, so it is the one written.
@@ -371,7 +402,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
 int stage_count(const PipelineOptions& opt, bool read, bool write) {
   int n = 4 + (read ? 1 : 0) + (write ? 1 : 0);  // prepare, points, tets, check
   if (opt.stop_after != StopAfter::Tets) ++n;
-  if (opt.stop_after == StopAfter::Conformal) n += 2;  // convert, fit boundary
+  if (opt.stop_after == StopAfter::Conformal) n += opt.pillow_thickness > 0 ? 3 : 2;  // convert, fit, pillow
   return n;
 }
 

@@ -38,6 +38,9 @@ struct PipelineOptions {
   int boundary_layers = 0;  // offset layers under the surface (place_points.h: none by default)
   // Hexes and prisms worse than this are left as tets by the recombination.
   double hex_min_scaled_jacobian = 0.3;
+  // A layer of hexes and prisms along the boundary of the converted mesh (pillow_boundary.h);
+  // 0: none, else its thickness as a fraction of the local boundary edge length.
+  double pillow_thickness = 0.3;
   TetgenOptions tetgen;
 };
 

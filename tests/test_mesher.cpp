@@ -3,7 +3,9 @@
 // every sample (output checked, volume, boundary distance, outside readers).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -20,6 +22,7 @@
 #include "mesher/fit_boundary.h"
 #include "mesher/mesh_size.h"
 #include "mesher/peel_slivers.h"
+#include "mesher/pillow_boundary.h"
 #include "mesher/place_points.h"
 #include "mesher/prepare_surface.h"
 #include "mesher/surface_distance.h"
@@ -369,6 +372,83 @@ TEST(PeelSlivers, AFlatTetOnTwoSurfaceTrianglesIsRemoved) {
   EXPECT_EQ(r.peeled, 0u);
 }
 
+// ---- pillowing the boundary -----------------------------------------------------------------
+
+std::vector<double> sorted_boundary_coordinates(const Mesh& m) {
+  std::vector<double> c;
+  for (const ElementFace& f : boundary_faces(m))
+    for (int k = 0; k < f.size; ++k)
+      for (int d = 0; d < 3; ++d) c.push_back(m.nodes[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(k)])][d]);
+  std::sort(c.begin(), c.end());
+  return c;
+}
+
+TEST(PillowBoundary, CubeOfHexesGetsAHexOnEveryBoundaryQuad) {
+  Mesh m = cube_of_hexes();
+  const std::vector<double> surface_before = sorted_boundary_coordinates(m);
+  PillowReport r;
+  pillow_boundary(m, {}, &r);
+  EXPECT_EQ(r.boundary_faces, 96u);
+  EXPECT_EQ(r.layer_faces, 96u);
+  EXPECT_EQ(r.hexes, 96u);
+  EXPECT_EQ(r.prisms, 0u);
+  EXPECT_EQ(r.new_nodes, 98u);
+  EXPECT_EQ(r.left_out, 0u);
+  EXPECT_EQ(r.shortened, 0u);
+  EXPECT_EQ(m.nodes.size(), 125u + 98u);
+  EXPECT_EQ(m.num_elements(ElemType::Hex8), 64u + 96u);
+  EXPECT_NEAR(mesh_volume(m), 1.0, 1e-12);
+  const CheckReport cr = check_mesh(m);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+  // The surface is where it was, and only the layer touches it.
+  EXPECT_EQ(sorted_boundary_coordinates(m), surface_before);
+  for (const ElementFace& f : boundary_faces(m)) EXPECT_GE(f.elem.index, 64u);
+  // The old corner node went in by 0.3 of an edge (0.25) over each face: the old hexes are
+  // boxes again, the layer's corner hexes have the cube corner's 1/sqrt(3).
+  EXPECT_NEAR(norm(m.nodes[0] - Vec3{0.075, 0.075, 0.075}), 0.0, 1e-12);
+  EXPECT_NEAR(r.min_sj_after, 1 / std::sqrt(3.0), 1e-9);
+}
+
+TEST(PillowBoundary, MixedElementsStayConformalAndKeepTheirRegions) {
+  // A hex, a prism on its x = 1 face, a tet on the prism's top triangle; regions 1, 2, 3.
+  Mesh m;
+  m.nodes = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1},
+             {1.5, 0.5, 0}, {1.5, 0.5, 1}, {1.2, 0.5, 1.6}};
+  m.block(ElemType::Hex8).add({0, 1, 2, 3, 4, 5, 6, 7}, 1);
+  m.block(ElemType::Prism6).add({1, 8, 2, 5, 9, 6}, 2);
+  m.block(ElemType::Tet4).add({5, 9, 6, 10}, 3);
+  ASSERT_TRUE(check_mesh(m).passed()) << format_check_report(check_mesh(m));
+  const double volume = mesh_volume(m);
+  const std::vector<double> surface_before = sorted_boundary_coordinates(m);
+  PillowReport r;
+  pillow_boundary(m, {}, &r);
+  EXPECT_EQ(r.left_out, 0u);
+  EXPECT_EQ(r.hexes, 5u + 2u);   // the hex's free quads, the prism's
+  EXPECT_EQ(r.prisms, 1u + 3u);  // the prism's bottom triangle, the tet's free ones
+  EXPECT_EQ(m.nodes.size(), 22u);
+  EXPECT_NEAR(mesh_volume(m), volume, 1e-12);
+  const CheckReport cr = check_mesh(m);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+  EXPECT_EQ(sorted_boundary_coordinates(m), surface_before);
+  EXPECT_GT(r.min_sj_after, 0);
+  // Each layer element is in the region of the element it stands on: the one sharing its
+  // inner face (the old node ids).
+  const auto region_of = [&](ElemRef e) { return m.blocks[e.block].region[e.index]; };
+  const auto groups = group_faces(m);
+  std::size_t checked = 0;
+  for (std::size_t g = 0; g < groups.num_groups(); ++g) {
+    if (groups.group_begin[g + 1] - groups.group_begin[g] != 2) continue;
+    const ElementFace &a = groups.faces[groups.group_begin[g]], &b = groups.faces[groups.group_begin[g] + 1];
+    const bool a_layer = a.elem.index > 0, b_layer = b.elem.index > 0;  // old elements are first in their blocks
+    if (a_layer == b_layer) continue;
+    const bool inner_face = std::all_of(a.nodes.begin(), a.nodes.begin() + a.size, [](std::int32_t v) { return v < 11; });
+    if (!inner_face) continue;
+    EXPECT_EQ(region_of(a.elem), region_of(b.elem));
+    ++checked;
+  }
+  EXPECT_EQ(checked, 11u);
+}
+
 // ---- points and tets on samples ------------------------------------------------------------
 
 struct StageCase {
@@ -492,6 +572,8 @@ TEST(MeshCommand, UsageErrorsExitTwo) {
   run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --stop-after nothing", &rc);
   EXPECT_EQ(rc, 2);
   run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --size -1", &rc);
+  EXPECT_EQ(rc, 2);
+  run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --pillow 1.5", &rc);
   EXPECT_EQ(rc, 2);
   run_capture(std::string(HC_EXE) + " mesh " + tmp("does_not_exist.stl").string() + " -o " + tmp("x.inp").string(), &rc);
   EXPECT_EQ(rc, 2);

@@ -47,7 +47,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
   struct Args {
     std::string input, stop_after = "conformal", keep, report;
     std::vector<std::string> outputs;
-    double size = 0, feature_angle = 60, hex_min_sj = 0.3;
+    double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3;
     bool quiet = false, repair = false, view = false;
     int threads = 0;
     std::size_t max_elements = 0;
@@ -76,6 +76,11 @@ hc::cli::Command register_mesh(CLI::App& app) {
                   "hexes and prisms with a lower scaled Jacobian are left as tets by the recombination")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  sub->add_option("--pillow", a->pillow,
+                  "thickness of the layer of hexes and prisms laid along the boundary, as a fraction of the local element "
+                  "size (0: no layer)")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
   sub->add_option("--threads", a->threads, "threads for the conversion (0 = all cores)")->check(CLI::NonNegativeNumber);
   a->deck.add_to(*sub, "--patch-angle");  // --feature-angle is the surface preparation's
   sub->add_flag("--view", a->view, "open the result in the viewer when meshing ends");
@@ -102,6 +107,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.feature_angle_deg = a->feature_angle;
             o.threads = a->threads;
             o.hex_min_scaled_jacobian = a->hex_min_sj;
+            o.pillow_thickness = a->pillow;
             const std::vector<std::filesystem::path> outputs(a->outputs.begin(), a->outputs.end());
             // .inp outputs of the final mesh become full decks (sets, surfaces, order, analysis),
             // written once, below: the pipeline writes the other outputs. Were it to write them
