@@ -182,7 +182,7 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
     for (std::size_t v = 0; v < nn; ++v)
       if (nlen[v])
         for (const std::uint32_t e : n2e_out[v]) pending[e] = 1;
-    for (int step = 0; step < 8; ++step) {
+    for (int step = 0; step < opt.max_halvings; ++step) {
       for (std::size_t v = 0; v < nn; ++v)
         if (nlen[v]) out.nodes[v] = m.nodes[v] + scale[v] * move[v];
       std::fill(halve.begin(), halve.end(), 0);
@@ -223,7 +223,14 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
     ImproveOptions io;
     io.sweeps = opt.improve_sweeps;
     io.target = opt.improve_target;
-    improve_nodes(out, movable, [](std::size_t, const Vec3& p) { return p; }, io);
+    // An inner node keeps at least half its move's depth below its copy: the scaled Jacobian
+    // does not mind thinness, so the optimisation would flatten layer elements.
+    const auto keep_depth = [&](std::size_t v, const Vec3& p) {
+      if (v >= nn || !nlen[v]) return p;
+      const double want = 0.5 * scale[v] * norm(move[v]), depth = dot(p - m.nodes[v], normalized(move[v]));
+      return depth < want ? p + (want - depth) * normalized(move[v]) : p;
+    };
+    improve_nodes(out, movable, keep_depth, io);
 
     // Still folded: leave out the elements around the inner nodes of what folds. A layer element
     // worse than the element it stands on was (on a sliver of a boundary face): leave that one

@@ -21,9 +21,11 @@ namespace hc {
 struct PillowOptions {
   // Layer thickness as a fraction of the mean length of the boundary edges at each node.
   double thickness = 0.3;
-  // A node's inward move is halved (at most 8 times) until every element around it keeps at
-  // least min(this, its scaled Jacobian before).
+  // A node's inward move is halved (at most max_halvings times) until every element around it
+  // keeps at least min(floor, its scaled Jacobian before); the optimisation then keeps each inner
+  // node at least half that deep (a thinner layer would have worse aspect ratios).
   double floor = 0.2;
+  int max_halvings = 3;
   // Where no direction is inside all of a node's faces by at least this cosine (a fold of the
   // boundary), the elements around the node are left out of the layer.
   double min_inward_cosine = 0.2;
