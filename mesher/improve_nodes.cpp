@@ -1,9 +1,12 @@
 #include "mesher/improve_nodes.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <span>
 
+#include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "util/parallel_chunks.h"
 
@@ -42,13 +45,36 @@ std::vector<double> min_scaled_jacobians(const std::vector<Elem>& els, const std
 
 std::vector<double> element_min_scaled_jacobians(const Mesh& m) { return min_scaled_jacobians(flatten(m), m.nodes); }
 
+namespace {
+
+// One corner folded into a running minimum exactly as min_scaled_jacobian_below does it, so
+// that a minimum assembled from parts of an element is bit for bit its min_scaled_jacobian.
+void fold_corner(const CornerTriple& ct, const std::int32_t* n, const std::vector<Vec3>& x, double& m) {
+  const Vec3& o = x[static_cast<std::size_t>(n[ct.corner])];
+  const Vec3 a = x[static_cast<std::size_t>(n[ct.nbr[0]])] - o, b = x[static_cast<std::size_t>(n[ct.nbr[1]])] - o,
+             d = x[static_cast<std::size_t>(n[ct.nbr[2]])] - o;
+  const double tr = triple(a, b, d);
+  if (ScaledJacobianBound(m).certifies(tr, norm2(a), norm2(b), norm2(d))) return;
+  const double l = norm(a) * norm(b) * norm(d);
+  m = std::min(m, l > 0 ? tr / l : 0.0);
+}
+
+// An element around the node being optimised: the minimum over its corners that do not involve
+// the node (fixed while only that node moves) and the corners that do, so each trial position
+// re-evaluates only those.
+struct Around {
+  std::uint32_t el;
+  double fixed;
+  std::uint8_t nmoving;
+  std::array<std::uint8_t, 8> moving;
+};
+
+}  // namespace
+
 ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const NodeConstraint& constrain,
                            const ImproveOptions& opt) {
   ImproveStats st;
   const std::vector<Elem> els = flatten(m);
-  const auto sj = [&](const Elem& e) {
-    return min_scaled_jacobian(e.type, std::span<const std::int32_t>(e.n, static_cast<std::size_t>(e.nc)), m.nodes);
-  };
   std::vector<double> q = min_scaled_jacobians(els, m.nodes);
   st.min_before = st.min_after = els.empty() ? 0 : *std::min_element(q.begin(), q.end());
   if (els.empty()) return st;
@@ -66,27 +92,22 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
       for (int k = 0; k < els[i].nc; ++k) adj[fill[static_cast<std::size_t>(els[i].n[k])]++] = static_cast<std::uint32_t>(i);
   }
 
+  std::vector<Around> ar;           // the elements around v, in adj order
+  std::vector<std::uint32_t> order;  // positions in ar, worst element first
   std::vector<double> trial;
-  std::vector<std::uint32_t> active;
-  std::size_t v = 0, b = 0, e = 0;
-  // Minimum around v at its current position; the per-element values land in `trial`.
-  const auto around = [&]() {
-    trial.clear();
-    double w = 2;
-    for (auto i = b; i < e; ++i) {
-      trial.push_back(sj(els[adj[i]]));
-      w = std::min(w, trial.back());
-    }
+  std::size_t v = 0;
+  // The scaled Jacobian of ar[j]'s element at v's current position.
+  const auto sj = [&](const Around& a) {
+    const Elem& el = els[a.el];
+    const auto corners = element_table(el.type).corner_triples;
+    double w = a.fixed;
+    for (int k = 0; k < a.nmoving; ++k) fold_corner(corners[a.moving[static_cast<std::size_t>(k)]], el.n, m.nodes, w);
     return w;
   };
-  // Better corners must not fold an element between them.
   const auto folds_around = [&]() {
-    for (auto i = b; i < e; ++i)
-      if (const Elem& el = els[adj[i]]; folds_inside(el.type, {el.n, static_cast<std::size_t>(el.nc)}, m.nodes)) return true;
+    for (const Around& a : ar)
+      if (const Elem& el = els[a.el]; folds_inside(el.type, {el.n, static_cast<std::size_t>(el.nc)}, m.nodes)) return true;
     return false;
-  };
-  const auto commit = [&]() {
-    for (auto i = b; i < e; ++i) q[adj[i]] = trial[i - b];
   };
 
   std::vector<char> cand(nn, 0);
@@ -107,7 +128,7 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
     std::size_t moved = 0;
     for (v = 0; v < nn; ++v) {
       if (!cand[v] || !dirty[v]) continue;
-      b = start[v], e = start[v + 1];
+      const std::size_t b = start[v], e = start[v + 1];
       double best = 2;
       double len = 0;  // mean length of the edges from v to the other corners of its elements
       Vec3 centroid{};
@@ -128,20 +149,46 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
       centroid /= static_cast<double>(e - b);
       len /= std::max(nlen, 1);
       if (!(len > 0) || best >= opt.target) continue;  // neighbours' moves may have fixed it
+      ar.clear();
+      order.clear();
+      for (auto i = b; i < e; ++i) {
+        const Elem& el = els[adj[i]];
+        const auto corners = element_table(el.type).corner_triples;
+        Around a{adj[i], std::numeric_limits<double>::infinity(), 0, {}};
+        for (std::size_t c = 0; c < corners.size(); ++c) {
+          const CornerTriple& ct = corners[c];
+          const auto is_v = [&](std::uint8_t k) { return static_cast<std::size_t>(el.n[k]) == v; };
+          if (is_v(ct.corner) || is_v(ct.nbr[0]) || is_v(ct.nbr[1]) || is_v(ct.nbr[2])) a.moving[a.nmoving++] = static_cast<std::uint8_t>(c);
+          else fold_corner(ct, el.n, m.nodes, a.fixed);
+        }
+        order.push_back(static_cast<std::uint32_t>(ar.size()));
+        ar.push_back(a);
+      }
+      // The element most likely to fall below the minimum first: a trial is rejected at the first.
+      std::stable_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return q[ar[x].el] < q[ar[y].el]; });
+      trial.resize(ar.size());
       const Vec3 start_pos = m.nodes[v];
       Vec3 cur = start_pos;
       bool improved = false;
       const auto try_pos = [&](const Vec3& p) {
         m.nodes[v] = constrain(v, p);
-        const double w = around();
         // Better when the minimum rises, or stays while the elements below the target improve
-        // (a node whose worst element cannot improve may still fix its other poor ones).
-        double pen = 0;
-        for (double x : trial) pen += x < opt.target ? (opt.target - x) * (opt.target - x) : 0;
-        if ((w > best + 1e-9 || (w >= best && pen < penalty - 1e-12)) && !folds_around()) {
-          best = w, penalty = pen, cur = m.nodes[v], improved = true;
-          commit();
-          return true;
+        // (a node whose worst element cannot improve may still fix its other poor ones): never
+        // when an element falls below the minimum, so the first such ends the trial.
+        bool below = false;
+        for (const std::uint32_t j : order)
+          if ((trial[j] = sj(ar[j])) < best) {
+            below = true;
+            break;
+          }
+        if (!below) {
+          double w = 2, pen = 0;
+          for (double x : trial) w = std::min(w, x), pen += x < opt.target ? (opt.target - x) * (opt.target - x) : 0;
+          if ((w > best + 1e-9 || (w >= best && pen < penalty - 1e-12)) && !folds_around()) {
+            best = w, penalty = pen, cur = m.nodes[v], improved = true;
+            for (std::size_t j = 0; j < ar.size(); ++j) q[ar[j].el] = trial[j];
+            return true;
+          }
         }
         m.nodes[v] = cur;
         return false;
@@ -154,20 +201,19 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
       const double h = 1e-4 * len;
       constexpr double kBeta = 40;
       for (int it = 0; it < opt.ascent_steps; ++it) {
-        active.clear();
-        for (auto i = b; i < e; ++i)
-          if (q[adj[i]] < best + 0.1) active.push_back(adj[i]);
         Vec3 g{};
-        for (auto i : active) {
-          const double w = std::exp(-kBeta * (q[i] - best));
+        for (const Around& a : ar) {
+          const double qa = q[a.el];
+          if (!(qa < best + 0.1)) continue;
+          const double w = std::exp(-kBeta * (qa - best));
           for (int d = 0; d < 3; ++d) {
             Vec3 p = cur;
             p[d] += h;
             m.nodes[v] = p;
-            const double fp = sj(els[i]);
+            const double fp = sj(a);
             p[d] -= 2 * h;
             m.nodes[v] = p;
-            g[d] += w * (fp - sj(els[i])) / (2 * h);
+            g[d] += w * (fp - sj(a)) / (2 * h);
           }
         }
         m.nodes[v] = cur;
