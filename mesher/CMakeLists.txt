@@ -2,6 +2,7 @@
 # recombined non-conformal hex-dominant mesh, and the pipeline that runs these stages and the
 # conversion. CGAL is used only inside the .cpp files that need it (it is slow to compile).
 find_package(CGAL REQUIRED)
+find_package(TBB REQUIRED)
 
 add_library(hexconform_mesher STATIC
   prepare_surface.cpp
@@ -30,4 +31,4 @@ add_library(hexconform_mesher STATIC
 )
 target_include_directories(hexconform_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(hexconform_mesher PUBLIC hexconform_core hexconform_convert
-  PRIVATE CGAL::CGAL tetgen::tetgen)
+  PRIVATE CGAL::CGAL tetgen::tetgen TBB::tbb)

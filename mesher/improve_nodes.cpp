@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <span>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for_each.h>
 
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
@@ -92,11 +96,7 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
       for (int k = 0; k < els[i].nc; ++k) adj[fill[static_cast<std::size_t>(els[i].n[k])]++] = static_cast<std::uint32_t>(i);
   }
 
-  std::vector<Around> ar;           // the elements around v, in adj order
-  std::vector<std::uint32_t> order;  // positions in ar, worst element first
-  std::vector<double> trial;
-  std::size_t v = 0;
-  // The scaled Jacobian of ar[j]'s element at v's current position.
+  // The scaled Jacobian of a's element at its node's current position.
   const auto sj = [&](const Around& a) {
     const Elem& el = els[a.el];
     const auto corners = element_table(el.type).corner_triples;
@@ -104,17 +104,150 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
     for (int k = 0; k < a.nmoving; ++k) fold_corner(corners[a.moving[static_cast<std::size_t>(k)]], el.n, m.nodes, w);
     return w;
   };
-  const auto folds_around = [&]() {
-    for (const Around& a : ar)
-      if (const Elem& el = els[a.el]; folds_inside(el.type, {el.n, static_cast<std::size_t>(el.nc)}, m.nodes)) return true;
-    return false;
-  };
 
-  std::vector<char> cand(nn, 0);
   // A node is tried again only when something around it changed since its last try (it or a
   // node of one of its elements moved): the tries are deterministic, so one that failed would
   // fail again. The result is the same as retrying every candidate, in a fraction of the time.
+  // Set from several threads (always to 1), hence atomic_ref.
   std::vector<char> dirty(nn, 1), next_dirty(nn, 0);
+  const auto mark = [](char& c) { std::atomic_ref<char>(c).store(1, std::memory_order_relaxed); };
+
+  struct Scratch {
+    std::vector<Around> ar;            // the elements around v, in adj order
+    std::vector<std::uint32_t> order;  // positions in ar, worst element first
+    std::vector<double> trial;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  // One try of node v (what the sequential sweep does at v); true when v moved. It reads and
+  // writes only v, the elements around v and their nodes' dirty flags.
+  const auto visit = [&](std::size_t v, Scratch& sc) {
+    if (!std::atomic_ref<char>(dirty[v]).load(std::memory_order_relaxed)) return false;
+    const std::size_t b = start[v], e = start[v + 1];
+    double best = 2;
+    double len = 0;  // mean length of the edges from v to the other corners of its elements
+    Vec3 centroid{};
+    int nlen = 0;
+    double penalty = 0;
+    for (auto i = b; i < e; ++i) {
+      best = std::min(best, q[adj[i]]);
+      if (q[adj[i]] < opt.target) penalty += (opt.target - q[adj[i]]) * (opt.target - q[adj[i]]);
+      const Elem& el = els[adj[i]];
+      Vec3 c{};
+      for (int k = 0; k < el.nc; ++k) {
+        const Vec3& p = m.nodes[static_cast<std::size_t>(el.n[k])];
+        c += p;
+        if (static_cast<std::size_t>(el.n[k]) != v) len += norm(p - m.nodes[v]), ++nlen;
+      }
+      centroid += c / el.nc;
+    }
+    centroid /= static_cast<double>(e - b);
+    len /= std::max(nlen, 1);
+    if (!(len > 0) || best >= opt.target) return false;  // neighbours' moves may have fixed it
+    auto& ar = sc.ar;
+    auto& order = sc.order;
+    auto& trial = sc.trial;
+    ar.clear();
+    order.clear();
+    for (auto i = b; i < e; ++i) {
+      const Elem& el = els[adj[i]];
+      const auto corners = element_table(el.type).corner_triples;
+      Around a{adj[i], std::numeric_limits<double>::infinity(), 0, {}};
+      for (std::size_t c = 0; c < corners.size(); ++c) {
+        const CornerTriple& ct = corners[c];
+        const auto is_v = [&](std::uint8_t k) { return static_cast<std::size_t>(el.n[k]) == v; };
+        if (is_v(ct.corner) || is_v(ct.nbr[0]) || is_v(ct.nbr[1]) || is_v(ct.nbr[2])) a.moving[a.nmoving++] = static_cast<std::uint8_t>(c);
+        else fold_corner(ct, el.n, m.nodes, a.fixed);
+      }
+      order.push_back(static_cast<std::uint32_t>(ar.size()));
+      ar.push_back(a);
+    }
+    // The element most likely to fall below the minimum first: a trial is rejected at the first.
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return q[ar[x].el] < q[ar[y].el]; });
+    trial.resize(ar.size());
+    const auto folds_around = [&]() {
+      for (const Around& a : ar)
+        if (const Elem& el = els[a.el]; folds_inside(el.type, {el.n, static_cast<std::size_t>(el.nc)}, m.nodes)) return true;
+      return false;
+    };
+    const Vec3 start_pos = m.nodes[v];
+    Vec3 cur = start_pos;
+    bool improved = false;
+    const auto try_pos = [&](const Vec3& p) {
+      m.nodes[v] = constrain(v, p);
+      // Better when the minimum rises, or stays while the elements below the target improve
+      // (a node whose worst element cannot improve may still fix its other poor ones): never
+      // when an element falls below the minimum, so the first such ends the trial.
+      bool below = false;
+      for (const std::uint32_t j : order)
+        if ((trial[j] = sj(ar[j])) < best) {
+          below = true;
+          break;
+        }
+      if (!below) {
+        double w = 2, pen = 0;
+        for (double x : trial) w = std::min(w, x), pen += x < opt.target ? (opt.target - x) * (opt.target - x) : 0;
+        if ((w > best + 1e-9 || (w >= best && pen < penalty - 1e-12)) && !folds_around()) {
+          best = w, penalty = pen, cur = m.nodes[v], improved = true;
+          for (std::size_t j = 0; j < ar.size(); ++j) q[ar[j].el] = trial[j];
+          return true;
+        }
+      }
+      m.nodes[v] = cur;
+      return false;
+    };
+    for (double t : {1.0, 0.5, 0.25})
+      if (try_pos(lerp(start_pos, centroid, t))) break;
+    // Steepest ascent of the (non-smooth) minimum. Its gradient alone stalls where elements
+    // tie for the minimum, so the direction is that of a soft minimum of the elements near it
+    // (central differences), each weighted by exp(-beta (q - min)); backtracking on the hard one.
+    const double h = 1e-4 * len;
+    constexpr double kBeta = 40;
+    for (int it = 0; it < opt.ascent_steps; ++it) {
+      Vec3 g{};
+      for (const Around& a : ar) {
+        const double qa = q[a.el];
+        if (!(qa < best + 0.1)) continue;
+        const double w = std::exp(-kBeta * (qa - best));
+        for (int d = 0; d < 3; ++d) {
+          Vec3 p = cur;
+          p[d] += h;
+          m.nodes[v] = p;
+          const double fp = sj(a);
+          p[d] -= 2 * h;
+          m.nodes[v] = p;
+          g[d] += w * (fp - sj(a)) / (2 * h);
+        }
+      }
+      m.nodes[v] = cur;
+      const double gn = norm(g);
+      if (!(gn > 0) || !std::isfinite(gn)) break;
+      bool step_ok = false;
+      for (double step = 0.2 * len; step > 1e-3 * len; step *= 0.5)
+        if (try_pos(cur + g * (step / gn))) {
+          step_ok = true;
+          break;
+        }
+      if (!step_ok) break;
+    }
+    m.nodes[v] = cur;
+    if (improved)
+      for (auto i = b; i < e; ++i)
+        for (int k = 0; k < els[adj[i]].nc; ++k) {
+          const auto n = static_cast<std::size_t>(els[adj[i]].n[k]);
+          mark(dirty[n]), mark(next_dirty[n]);  // later in this sweep, earlier ones in the next
+        }
+    return improved;
+  };
+
+  // A sweep tries the candidates in ascending order, each seeing the moves of those before it.
+  // Two candidates depend on each other only when they share an element (a try reads and writes
+  // nothing else), so each element queues its candidates in ascending order and a candidate runs
+  // once it heads the queues of all its elements; the others run alongside. The moves are those
+  // of one thread in that order, whatever the thread count.
+  std::vector<char> cand(nn, 0);
+  std::vector<std::uint32_t> cands, chain_start(els.size() + 1, 0), chain, turn(els.size(), 0), need;
+  std::vector<std::int64_t> pos(nn, -1);
+  std::vector<std::atomic<std::uint32_t>> heads;
   for (int s = 0; s < opt.sweeps; ++s) {
     std::fill(cand.begin(), cand.end(), 0);
     std::size_t ncand = 0;
@@ -125,120 +258,57 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
           if (movable[n] && !cand[n]) cand[n] = 1, ++ncand;
         }
     if (s == 0) st.candidates = ncand;
-    std::size_t moved = 0;
-    for (v = 0; v < nn; ++v) {
-      if (!cand[v] || !dirty[v]) continue;
-      const std::size_t b = start[v], e = start[v + 1];
-      double best = 2;
-      double len = 0;  // mean length of the edges from v to the other corners of its elements
-      Vec3 centroid{};
-      int nlen = 0;
-      double penalty = 0;
-      for (auto i = b; i < e; ++i) {
-        best = std::min(best, q[adj[i]]);
-        if (q[adj[i]] < opt.target) penalty += (opt.target - q[adj[i]]) * (opt.target - q[adj[i]]);
-        const Elem& el = els[adj[i]];
-        Vec3 c{};
-        for (int k = 0; k < el.nc; ++k) {
-          const Vec3& p = m.nodes[static_cast<std::size_t>(el.n[k])];
-          c += p;
-          if (static_cast<std::size_t>(el.n[k]) != v) len += norm(p - m.nodes[v]), ++nlen;
+    cands.clear();
+    for (std::size_t v = 0; v < nn; ++v)
+      if (cand[v]) pos[v] = static_cast<std::int64_t>(cands.size()), cands.push_back(static_cast<std::uint32_t>(v));
+    // Each element's queue: its distinct candidates, ascending.
+    need.assign(cands.size(), 0);
+    chain.clear();
+    for (std::size_t i = 0; i < els.size(); ++i) {
+      const auto first = chain.size();
+      for (int k = 0; k < els[i].nc; ++k)
+        if (const auto n = static_cast<std::size_t>(els[i].n[k]); cand[n]) {
+          const auto c = static_cast<std::uint32_t>(pos[n]);
+          if (std::find(chain.begin() + static_cast<std::ptrdiff_t>(first), chain.end(), c) == chain.end()) chain.push_back(c), ++need[c];
         }
-        centroid += c / el.nc;
-      }
-      centroid /= static_cast<double>(e - b);
-      len /= std::max(nlen, 1);
-      if (!(len > 0) || best >= opt.target) continue;  // neighbours' moves may have fixed it
-      ar.clear();
-      order.clear();
-      for (auto i = b; i < e; ++i) {
-        const Elem& el = els[adj[i]];
-        const auto corners = element_table(el.type).corner_triples;
-        Around a{adj[i], std::numeric_limits<double>::infinity(), 0, {}};
-        for (std::size_t c = 0; c < corners.size(); ++c) {
-          const CornerTriple& ct = corners[c];
-          const auto is_v = [&](std::uint8_t k) { return static_cast<std::size_t>(el.n[k]) == v; };
-          if (is_v(ct.corner) || is_v(ct.nbr[0]) || is_v(ct.nbr[1]) || is_v(ct.nbr[2])) a.moving[a.nmoving++] = static_cast<std::uint8_t>(c);
-          else fold_corner(ct, el.n, m.nodes, a.fixed);
-        }
-        order.push_back(static_cast<std::uint32_t>(ar.size()));
-        ar.push_back(a);
-      }
-      // The element most likely to fall below the minimum first: a trial is rejected at the first.
-      std::stable_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return q[ar[x].el] < q[ar[y].el]; });
-      trial.resize(ar.size());
-      const Vec3 start_pos = m.nodes[v];
-      Vec3 cur = start_pos;
-      bool improved = false;
-      const auto try_pos = [&](const Vec3& p) {
-        m.nodes[v] = constrain(v, p);
-        // Better when the minimum rises, or stays while the elements below the target improve
-        // (a node whose worst element cannot improve may still fix its other poor ones): never
-        // when an element falls below the minimum, so the first such ends the trial.
-        bool below = false;
-        for (const std::uint32_t j : order)
-          if ((trial[j] = sj(ar[j])) < best) {
-            below = true;
-            break;
-          }
-        if (!below) {
-          double w = 2, pen = 0;
-          for (double x : trial) w = std::min(w, x), pen += x < opt.target ? (opt.target - x) * (opt.target - x) : 0;
-          if ((w > best + 1e-9 || (w >= best && pen < penalty - 1e-12)) && !folds_around()) {
-            best = w, penalty = pen, cur = m.nodes[v], improved = true;
-            for (std::size_t j = 0; j < ar.size(); ++j) q[ar[j].el] = trial[j];
-            return true;
-          }
-        }
-        m.nodes[v] = cur;
-        return false;
-      };
-      for (double t : {1.0, 0.5, 0.25})
-        if (try_pos(lerp(start_pos, centroid, t))) break;
-      // Steepest ascent of the (non-smooth) minimum. Its gradient alone stalls where elements
-      // tie for the minimum, so the direction is that of a soft minimum of the elements near it
-      // (central differences), each weighted by exp(-beta (q - min)); backtracking on the hard one.
-      const double h = 1e-4 * len;
-      constexpr double kBeta = 40;
-      for (int it = 0; it < opt.ascent_steps; ++it) {
-        Vec3 g{};
-        for (const Around& a : ar) {
-          const double qa = q[a.el];
-          if (!(qa < best + 0.1)) continue;
-          const double w = std::exp(-kBeta * (qa - best));
-          for (int d = 0; d < 3; ++d) {
-            Vec3 p = cur;
-            p[d] += h;
-            m.nodes[v] = p;
-            const double fp = sj(a);
-            p[d] -= 2 * h;
-            m.nodes[v] = p;
-            g[d] += w * (fp - sj(a)) / (2 * h);
-          }
-        }
-        m.nodes[v] = cur;
-        const double gn = norm(g);
-        if (!(gn > 0) || !std::isfinite(gn)) break;
-        bool step_ok = false;
-        for (double step = 0.2 * len; step > 1e-3 * len; step *= 0.5)
-          if (try_pos(cur + g * (step / gn))) {
-            step_ok = true;
-            break;
-          }
-        if (!step_ok) break;
-      }
-      m.nodes[v] = cur;
-      if (improved) {
-        ++moved;
-        for (auto i = b; i < e; ++i)
-          for (int k = 0; k < els[adj[i]].nc; ++k) {
-            const auto n = static_cast<std::size_t>(els[adj[i]].n[k]);
-            dirty[n] = next_dirty[n] = 1;  // later in this sweep, earlier ones in the next
-          }
-      }
+      std::sort(chain.begin() + static_cast<std::ptrdiff_t>(first), chain.end());
+      chain_start[i + 1] = static_cast<std::uint32_t>(chain.size());
+      turn[i] = chain_start[i];
     }
-    st.moves += moved;
-    if (moved == 0) break;
+    heads = std::vector<std::atomic<std::uint32_t>>(cands.size());
+    for (std::size_t i = 0; i < els.size(); ++i)
+      if (chain_start[i] < chain_start[i + 1]) heads[chain[chain_start[i]]].fetch_add(1, std::memory_order_relaxed);
+    std::vector<std::uint32_t> ready;
+    for (std::size_t c = 0; c < cands.size(); ++c)
+      if (heads[c].load(std::memory_order_relaxed) == need[c]) ready.push_back(static_cast<std::uint32_t>(c));
+    std::atomic<std::size_t> moved{0};
+    const auto run = [&](std::uint32_t c, Scratch& sc, auto&& more) {
+      for (;;) {
+        const std::size_t v = cands[c];
+        if (visit(v, sc)) moved.fetch_add(1, std::memory_order_relaxed);
+        // Hand each of v's elements on to its next candidate; those now heading all their
+        // queues may run (one here, the others as new tasks).
+        std::int64_t next = -1;
+        for (auto i = start[v]; i < start[v + 1]; ++i) {
+          const std::uint32_t el = adj[i];
+          if (i > start[v] && adj[i - 1] == el) continue;  // v twice in it (its entries are adjacent)
+          if (++turn[el] == chain_start[el + 1]) continue;
+          const std::uint32_t u = chain[turn[el]];
+          if (heads[u].fetch_add(1, std::memory_order_acq_rel) + 1 == need[u]) {
+            if (next < 0) next = u;
+            else more(u);
+          }
+        }
+        if (next < 0) return;
+        c = static_cast<std::uint32_t>(next);
+      }
+    };
+    tbb::parallel_for_each(ready.begin(), ready.end(), [&](std::uint32_t c, tbb::feeder<std::uint32_t>& feeder) {
+      run(c, scratch.local(), [&](std::uint32_t u) { feeder.add(u); });
+    });
+    for (const std::uint32_t v : cands) pos[v] = -1;
+    st.moves += moved.load();
+    if (moved.load() == 0) break;
     dirty.swap(next_dirty);
     std::fill(next_dirty.begin(), next_dirty.end(), 0);
   }

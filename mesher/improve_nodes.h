@@ -26,10 +26,12 @@ struct ImproveStats {
 };
 
 // Maps a trial position of node v onto where v may be (its surface, its feature curve, or v's
-// current position for a fixed node); the identity for free interior nodes.
+// current position for a fixed node); the identity for free interior nodes. Called from several
+// threads at once (for nodes that share no element), so it must not write shared state.
 using NodeConstraint = std::function<Vec3(std::size_t v, const Vec3& p)>;
 
 // movable[v]: whether v may move at all. Linear elements only (corner nodes are all nodes).
+// Runs on every core; the moves are those of one thread sweeping the nodes in ascending order.
 ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const NodeConstraint& constrain,
                            const ImproveOptions& opt = {});
 
