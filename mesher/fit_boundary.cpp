@@ -18,6 +18,7 @@
 #include "mesh/topology.h"
 #include "mesher/improve_nodes.h"
 #include "mesher/triangle_search.h"
+#include "util/parallel_chunks.h"
 
 namespace hc {
 
@@ -224,24 +225,27 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
   std::vector<std::uint32_t> lstart(nn + 1, 0);
   std::vector<std::uint32_t> local;
   {
+    // Each node's list alone, on every core.
     std::vector<std::vector<std::uint32_t>> near(nn);
-    std::vector<std::uint32_t> hits;
-    std::vector<SegTree::Primitive_id> shits;
-    for (std::size_t v = 0; v < nn; ++v) {
-      if (kind[v] != 1 && kind[v] != 2) continue;
-      const double rad = 1.5 * len[v];
-      const Vec3& t = target[v];
-      const CGAL::Bbox_3 box(t.x - rad, t.y - rad, t.z - rad, t.x + rad, t.y + rad, t.z + rad);
-      if (kind[v] == 1) {
-        search.near(t - Vec3{rad, rad, rad}, t + Vec3{rad, rad, rad}, hits);
-        for (auto h : hits)
-          if (CGAL::do_intersect(box, tris[h])) near[v].push_back(h);
-      } else {
-        shits.clear();
-        seg_tree.all_intersected_primitives(box, std::back_inserter(shits));
-        for (auto h : shits) near[v].push_back(static_cast<std::uint32_t>(h - segs.cbegin()));
+    parallel_chunks(nn, 2048, [&](std::size_t, std::size_t lo, std::size_t hi) {
+      std::vector<std::uint32_t> hits;
+      std::vector<SegTree::Primitive_id> shits;
+      for (std::size_t v = lo; v < hi; ++v) {
+        if (kind[v] != 1 && kind[v] != 2) continue;
+        const double rad = 1.5 * len[v];
+        const Vec3& t = target[v];
+        const CGAL::Bbox_3 box(t.x - rad, t.y - rad, t.z - rad, t.x + rad, t.y + rad, t.z + rad);
+        if (kind[v] == 1) {
+          search.near(t - Vec3{rad, rad, rad}, t + Vec3{rad, rad, rad}, hits);
+          for (auto h : hits)
+            if (CGAL::do_intersect(box, tris[h])) near[v].push_back(h);
+        } else {
+          shits.clear();
+          seg_tree.all_intersected_primitives(box, std::back_inserter(shits));
+          for (auto h : shits) near[v].push_back(static_cast<std::uint32_t>(h - segs.cbegin()));
+        }
       }
-    }
+    });
     for (std::size_t v = 0; v < nn; ++v) lstart[v + 1] = lstart[v] + static_cast<std::uint32_t>(near[v].size());
     local.reserve(lstart.back());
     for (auto& l : near) local.insert(local.end(), l.begin(), l.end());

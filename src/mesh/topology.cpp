@@ -4,6 +4,7 @@
 
 #include "mesh/element_tables.h"
 #include "util/error.h"
+#include "util/parallel_chunks.h"
 
 namespace hc {
 
@@ -51,23 +52,32 @@ struct FaceRec {
 // comparisons, is the cost: a stable counting sort on the smallest node moves whole records, so
 // each bucket's few faces lie together when they are sorted by the rest of the key.
 std::vector<FaceRec> sorted_faces(const Mesh& m) {
-  std::size_t n = 0;
-  for (const auto& b : m.blocks) n += b.size() * element_table(b.type).faces.size();
-  std::vector<FaceRec> recs;
-  recs.reserve(n);
+  // The records on every core, each element's faces written at their place in element order.
+  std::vector<std::size_t> first(m.blocks.size() + 1, 0);
+  for (std::size_t b = 0; b < m.blocks.size(); ++b) first[b + 1] = first[b] + m.blocks[b].size() * element_table(m.blocks[b].type).faces.size();
+  const std::size_t n = first.back();
+  std::vector<FaceRec> recs(n);
+  for (std::uint32_t b = 0; b < m.blocks.size(); ++b) {
+    const auto& blk = m.blocks[b];
+    const auto& faces = element_table(blk.type).faces;
+    parallel_chunks(blk.size(), 8192, [&](std::size_t, std::size_t lo, std::size_t hi) {
+      for (std::size_t i = lo; i < hi; ++i) {
+        const auto nodes = blk.element(i);
+        for (std::size_t f = 0; f < faces.size(); ++f) {
+          ElementFace ef;
+          ef.size = faces[f].size;
+          ef.nodes = {-1, -1, -1, -1};
+          for (int k = 0; k < ef.size; ++k) ef.nodes[k] = nodes[faces[f].v[k]];
+          recs[first[b] + i * faces.size() + f] = {face_key(ef), std::uint64_t{b} << 56 | std::uint64_t{i} << 8 | f};
+        }
+      }
+    });
+  }
   std::int32_t max_node = -1;
-  for_each_element(m, [&](ElemRef r, std::span<const std::int32_t> nodes, ElemType t) {
-    const auto& faces = element_table(t).faces;
-    for (std::size_t f = 0; f < faces.size(); ++f) {
-      ElementFace ef;
-      ef.size = faces[f].size;
-      ef.nodes = {-1, -1, -1, -1};
-      for (int i = 0; i < ef.size; ++i) ef.nodes[i] = nodes[faces[f].v[i]];
-      recs.push_back({face_key(ef), std::uint64_t{r.block} << 56 | std::uint64_t{r.index} << 8 | f});
-      if (recs.back().key[0] < 0) throw Error(ErrorKind::Internal, "group_faces: negative node id");
-      max_node = std::max(max_node, recs.back().key[0]);
-    }
-  });
+  for (const auto& r : recs) {
+    if (r.key[0] < 0) throw Error(ErrorKind::Internal, "group_faces: negative node id");
+    max_node = std::max(max_node, r.key[0]);
+  }
   std::vector<std::uint32_t> start(static_cast<std::size_t>(max_node) + 2, 0);
   for (const auto& r : recs) ++start[static_cast<std::size_t>(r.key[0]) + 1];
   for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
@@ -76,14 +86,17 @@ std::vector<FaceRec> sorted_faces(const Mesh& m) {
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
     for (const auto& r : recs) sorted[fill[static_cast<std::size_t>(r.key[0])]++] = r;
   }
-  for (std::size_t b = 0; b + 1 < start.size(); ++b)
-    std::sort(sorted.begin() + start[b], sorted.begin() + start[b + 1], [](const FaceRec& x, const FaceRec& y) {
-      // x.key[0] == y.key[0] inside a bucket
-      if (x.key[1] != y.key[1]) return x.key[1] < y.key[1];
-      if (x.key[2] != y.key[2]) return x.key[2] < y.key[2];
-      if (x.key[3] != y.key[3]) return x.key[3] < y.key[3];
-      return x.src < y.src;
-    });
+  // Each bucket alone (on every core: the order within a bucket is total).
+  parallel_chunks(start.size() - 1, 4096, [&](std::size_t, std::size_t lo, std::size_t hi) {
+    for (std::size_t b = lo; b < hi; ++b)
+      std::sort(sorted.begin() + start[b], sorted.begin() + start[b + 1], [](const FaceRec& x, const FaceRec& y) {
+        // x.key[0] == y.key[0] inside a bucket
+        if (x.key[1] != y.key[1]) return x.key[1] < y.key[1];
+        if (x.key[2] != y.key[2]) return x.key[2] < y.key[2];
+        if (x.key[3] != y.key[3]) return x.key[3] < y.key[3];
+        return x.src < y.src;
+      });
+  });
   return sorted;
 }
 
@@ -97,11 +110,12 @@ ElementFace face_of(const Mesh& m, std::uint64_t s) {
 FaceGroups group_faces(const Mesh& m) {
   const std::vector<FaceRec> recs = sorted_faces(m);
   FaceGroups g;
-  g.faces.reserve(recs.size());
-  for (std::size_t i = 0; i < recs.size(); ++i) {
-    g.faces.push_back(face_of(m, recs[i].src));
+  g.faces.resize(recs.size());
+  parallel_chunks(recs.size(), 16384, [&](std::size_t, std::size_t lo, std::size_t hi) {
+    for (std::size_t i = lo; i < hi; ++i) g.faces[i] = face_of(m, recs[i].src);
+  });
+  for (std::size_t i = 0; i < recs.size(); ++i)
     if (i == 0 || recs[i].key != recs[i - 1].key) g.group_begin.push_back(static_cast<std::uint32_t>(i));
-  }
   g.group_begin.push_back(static_cast<std::uint32_t>(recs.size()));
   return g;
 }
