@@ -214,10 +214,10 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
   for (std::size_t v = 0; v < nn; ++v) m.nodes[v] += disp[v];
   for (std::size_t v = 0; v < nn; ++v)
     if (kind[v] == 1 || kind[v] == 2) m.nodes[v] = target[v];  // exactly, not up to rounding
-  {
-    const auto q = element_min_scaled_jacobians(m);
-    r.min_sj_fitted = q.empty() ? 0 : *std::min_element(q.begin(), q.end());
-  }
+  // The elements' scaled Jacobians as the mesh stands, kept by improve_nodes; empty once nodes
+  // move otherwise (then computed again where needed).
+  std::vector<double> q_cur = element_min_scaled_jacobians(m);
+  r.min_sj_fitted = q_cur.empty() ? 0 : *std::min_element(q_cur.begin(), q_cur.end());
 
   // Node moves stay local: each boundary node is projected onto the input triangles (or feature
   // edges) near its target only, which is much faster than the whole tree and cannot jump to a
@@ -275,7 +275,7 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
   ImproveOptions io;
   io.sweeps = opt.improve_sweeps;
   io.target = opt.improve_target;
-  const ImproveStats is = improve_nodes(m, movable, constrain, io);
+  const ImproveStats is = improve_nodes(m, movable, constrain, io, &q_cur);
   r.improve_candidates = is.candidates;
   r.improve_moves = is.moves;
 
@@ -283,7 +283,8 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
   std::vector<char> taken(nn, 0);
   const auto take_back_below_floor = [&](int first_round) {
     for (int round = first_round;; ++round) {
-      const auto q = element_min_scaled_jacobians(m);
+      if (q_cur.empty()) q_cur = element_min_scaled_jacobians(m);
+      const auto& q = q_cur;
       std::vector<char> bad_node(nn, 0);
       bool any = false;
       std::size_t g = 0;
@@ -302,12 +303,14 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
           m.nodes[v] = lerp(orig[v], m.nodes[v], t);
           if (kind[v]) taken[v] = 1;
         }
+      q_cur.clear();
       if (round < 4) {
         // The nodes taken back are held; later rounds only take back, so the loop ends (at worst
         // at the unfitted positions, which meet every floor).
         ImproveOptions once = io;
         once.sweeps = 1;
-        improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, once);
+        improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, once,
+                      &q_cur);
       }
     }
   };
@@ -317,6 +320,7 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
   // alone, twice over: from where it stands towards the input, the whole way or 3/4, 1/2, 1/4 of
   // it, as far as every element around it stays at or above its floor without folding.
   {
+    const std::size_t readvanced_before = r.readvanced;
     const auto n2e = node_to_elements(m);
     std::vector<ElemRef> refs(q_orig.size());
     for (std::size_t e = 0; e < refs.size(); ++e) refs[e] = m.ref(e);
@@ -357,6 +361,7 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
           m.nodes[v] = here;
         }
       }
+    if (r.readvanced != readvanced_before) q_cur.clear();
   }
   // The check's geometric rules (a boundary node lying in another element's face where fitted
   // nodes crowd one flat input triangle): the moves of the elements named are taken back. Mixing
@@ -380,6 +385,7 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
       m.nodes[v] = orig[v];
       if (kind[v]) taken[v] = 1;
     }
+    q_cur.clear();
     ++r.check_rounds;
     take_back_below_floor(4);
   }
@@ -393,19 +399,20 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
     po.target = opt.polish_target;
     po.ascent_steps = 1;  // as good as 3 on the samples (femur better), in 3/4 of the time
     const ImproveStats ps =
-        improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, po);
+        improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, po, &q_cur);
     r.polish_moves = ps.moves;
     if (!check_mesh(m, co).passed()) {
       m.nodes = before;
       r.polish_undone = true;
+      q_cur.clear();
     }
   }
   for (std::size_t v = 0; v < nn; ++v) {
     r.taken_back += taken[v];
     if (kind[v]) r.max_distance_after = std::max(r.max_distance_after, norm(closest_surface(m.nodes[v], tri_hint[v]) - m.nodes[v]));
   }
-  const auto q = element_min_scaled_jacobians(m);
-  r.min_sj_after = q.empty() ? 0 : *std::min_element(q.begin(), q.end());
+  if (q_cur.empty()) q_cur = element_min_scaled_jacobians(m);
+  r.min_sj_after = q_cur.empty() ? 0 : *std::min_element(q_cur.begin(), q_cur.end());
   if (report) *report = r;
 }
 

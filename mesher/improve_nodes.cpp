@@ -76,12 +76,17 @@ struct Around {
 }  // namespace
 
 ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const NodeConstraint& constrain,
-                           const ImproveOptions& opt) {
+                           const ImproveOptions& opt, std::vector<double>* q_io) {
   ImproveStats st;
   const std::vector<Elem> els = flatten(m);
-  std::vector<double> q = min_scaled_jacobians(els, m.nodes);
+  std::vector<double> q;
+  if (q_io && q_io->size() == els.size()) q.swap(*q_io);
+  else q = min_scaled_jacobians(els, m.nodes);
   st.min_before = st.min_after = els.empty() ? 0 : *std::min_element(q.begin(), q.end());
-  if (els.empty()) return st;
+  if (els.empty()) {
+    if (q_io) q_io->swap(q);
+    return st;
+  }
 
   // Node -> elements (CSR).
   const std::size_t nn = m.nodes.size();
@@ -313,6 +318,7 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
     std::fill(next_dirty.begin(), next_dirty.end(), 0);
   }
   st.min_after = *std::min_element(q.begin(), q.end());
+  if (q_io) q_io->swap(q);
   return st;
 }
 

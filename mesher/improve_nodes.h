@@ -32,8 +32,11 @@ using NodeConstraint = std::function<Vec3(std::size_t v, const Vec3& p)>;
 
 // movable[v]: whether v may move at all. Linear elements only (corner nodes are all nodes).
 // Runs on every core; the moves are those of one thread sweeping the nodes in ascending order.
+// q: when given and of one value per element, the elements' minimum scaled Jacobians as they
+// stand (element_min_scaled_jacobians(m), saving that pass), else they are computed; on return,
+// those after the moves, bit for bit what element_min_scaled_jacobians would give.
 ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const NodeConstraint& constrain,
-                           const ImproveOptions& opt = {});
+                           const ImproveOptions& opt = {}, std::vector<double>* q = nullptr);
 
 // Minimum scaled Jacobian of each element (global id order).
 std::vector<double> element_min_scaled_jacobians(const Mesh& m);

@@ -192,8 +192,9 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
         pending[e] = 0;
         const std::int64_t o = old_id(refs[e]);
         if (o < 0) continue;
-        const double q0 = q_before[static_cast<std::size_t>(o)];
-        if (min_scaled_jacobian(out.type(refs[e]), out.element(refs[e]), out.nodes) >= std::min(opt.floor, 0.999 * q0)) continue;
+        // At or above the bar: min(bar, its minimum) is the bar (computed mostly without roots).
+        const double bar = std::min(opt.floor, 0.999 * q_before[static_cast<std::size_t>(o)]);
+        if (min_scaled_jacobian_below(out.type(refs[e]), out.element(refs[e]), out.nodes, bar) >= bar) continue;
         for (const std::int32_t u : out.element(refs[e]))
           if (static_cast<std::size_t>(u) < nn && nlen[static_cast<std::size_t>(u)]) halve[static_cast<std::size_t>(u)] = 1, any = true;
       }
@@ -230,12 +231,12 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
       const double want = 0.5 * scale[v] * norm(move[v]), depth = dot(p - m.nodes[v], normalized(move[v]));
       return depth < want ? p + (want - depth) * normalized(move[v]) : p;
     };
-    improve_nodes(out, movable, keep_depth, io);
+    std::vector<double> q_after;  // kept by the optimisation
+    improve_nodes(out, movable, keep_depth, io, &q_after);
 
     // Still folded: leave out the elements around the inner nodes of what folds. A layer element
     // worse than the element it stands on was (on a sliver of a boundary face): leave that one
     // out. Then lay the layer again (once: this part costs the optimisation).
-    const std::vector<double> q_after = element_min_scaled_jacobians(out);
     for (std::size_t e = 0; e < q_after.size(); ++e) {
       if (q_after[e] <= 0) {
         for (const std::int32_t u : out.element(refs[e]))
