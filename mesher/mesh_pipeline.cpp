@@ -246,7 +246,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       rec.stats["peeled_slivers"] = pr.peeled;
       rec.stats["peeled_volume"] = pr.volume_removed;
     }
-    rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+    rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
     return count_line(mesh);
   });
   run.keep("tets.vtu", mesh);
@@ -284,7 +284,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         mesh = recombine(tets, ro, &rr);
         rec.stats = recombine_json(rr);
         rec.stats["min_scaled_jacobian"] = at.min_sj;
-        rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+        rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
         return count_line(mesh);
       });
       run.keep("hexdom.vtu", mesh);
@@ -297,7 +297,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           ConvertReport cr;
           mesh = convert_mesh(mesh, co, &cr);
           rec.stats = cr.to_json();
-          rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+          rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
           return count_line(mesh);
         });
         unfitted = mesh;
@@ -307,7 +307,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           FitReport fr;
           fit_boundary(mesh, input, fo, &fr);
           rec.stats = fr.to_json();
-          rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+          rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
           return fmt::format("{} boundary nodes on the input surface ({} moves taken back), min scaled Jacobian {:.3g}",
                              thousands(fr.boundary_nodes - fr.taken_back), thousands(fr.taken_back), fr.min_sj_after);
         });
@@ -327,7 +327,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
               return std::string("no layer");
             }
             rec.stats = pr.to_json();
-            rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh));
+            rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
             return fmt::format("{} hexes and {} prisms along the boundary ({} elements left out), min scaled Jacobian {:.3g}",
                                thousands(pr.hexes), thousands(pr.prisms), thousands(pr.left_out), pr.min_sj_after);
           });

@@ -128,7 +128,8 @@ struct Task {
 
 }  // namespace
 
-QualityReport measure_quality(const Mesh& m) {
+QualityReport measure_quality(const Mesh& m, QualityScope scope) {
+  const bool full = scope == QualityScope::Full;
   validate_references(m);
   constexpr std::size_t kChunk = 8192;
   std::vector<Task> tasks;
@@ -159,6 +160,7 @@ QualityReport measure_quality(const Mesh& m) {
       fa.sj_sum += sj;
       if (sj < fa.sj_min) fa.sj_min = sj, fa.sj_elem = id;
       ++fa.hist[jacobian_bin(sj)];
+      if (!full) continue;
       const double asp = edge_aspect_ratio(t, nodes, xyz);
       fa.asp_sum += asp;
       if (asp > fa.asp_max) fa.asp_max = asp, fa.asp_elem = id;
@@ -199,6 +201,8 @@ QualityReport measure_quality(const Mesh& m) {
       q.min_scaled_jacobian = a.sj_min;
       q.mean_scaled_jacobian = a.sj_sum / static_cast<double>(a.count);
       q.worst_jacobian_element = a.sj_elem;
+    }
+    if (a.count > 0 && full) {
       q.max_aspect_ratio = a.asp_max;
       q.mean_aspect_ratio = a.asp_sum / static_cast<double>(a.count);
       q.worst_aspect_element = a.asp_elem;

@@ -75,7 +75,11 @@ struct QualityReport {
 
 // Measures every element. Parallel over fixed chunks, so the result is identical on any
 // number of threads. Throws Error(BadInput) on a missing or non-finite node (validate_references).
-QualityReport measure_quality(const Mesh& m);
+// Summary: counts, volumes and scaled Jacobians only (the same values as Full; edge aspect
+// ratio, tet radius ratio and quad warp left at their "none measured" defaults), at a fraction
+// of the cost, for progress statistics.
+enum class QualityScope : std::uint8_t { Full, Summary };
+QualityReport measure_quality(const Mesh& m, QualityScope scope = QualityScope::Full);
 
 // Per-element figures, exposed for tests and for other stages that rank elements.
 double tet_radius_ratio(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);
