@@ -98,7 +98,8 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
   // Boundary nodes, the boundary's sharp edges (feature degree per node) and a local length.
   const std::vector<ElementFace> bf = boundary_faces(m);
   std::vector<char> on_boundary(nn, 0);
-  std::map<std::uint64_t, std::vector<Vec3>> normals_of_edge;
+  std::vector<std::pair<std::uint64_t, Vec3>> edge_normals;  // per boundary edge use, in face order
+  edge_normals.reserve(4 * bf.size());
   std::vector<double> len(nn, 0);
   std::vector<int> nlen(nn, 0);
   for (const ElementFace& f : bf) {
@@ -109,7 +110,7 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
     for (int k = 0; k < f.size; ++k) {
       const std::int32_t u = f.nodes[static_cast<std::size_t>(k)], w = f.nodes[static_cast<std::size_t>((k + 1) % f.size)];
       on_boundary[static_cast<std::size_t>(u)] = 1;
-      normals_of_edge[edge_key(u, w)].push_back(n);
+      edge_normals.emplace_back(edge_key(u, w), n);
       const double l = norm(m.nodes[static_cast<std::size_t>(u)] - m.nodes[static_cast<std::size_t>(w)]);
       len[static_cast<std::size_t>(u)] += l, ++nlen[static_cast<std::size_t>(u)];
       len[static_cast<std::size_t>(w)] += l, ++nlen[static_cast<std::size_t>(w)];
@@ -117,11 +118,16 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
   }
   const double cos_limit = std::cos(opt.feature_angle_deg * std::numbers::pi / 180);
   std::vector<int> feature_degree(nn, 0);
-  for (const auto& [key, ns] : normals_of_edge)
-    if (ns.size() == 2 && dot(ns[0], ns[1]) < cos_limit) {
+  // Grouped by edge, each edge's normals still in face order.
+  std::stable_sort(edge_normals.begin(), edge_normals.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t i = 0, j = 0; i < edge_normals.size(); i = j) {
+    while (j < edge_normals.size() && edge_normals[j].first == edge_normals[i].first) ++j;
+    const std::uint64_t key = edge_normals[i].first;
+    if (j - i == 2 && dot(edge_normals[i].second, edge_normals[i + 1].second) < cos_limit) {
       ++feature_degree[key >> 32];
       ++feature_degree[key & 0xffffffffu];
     }
+  }
   double mean_len = 0;
   std::size_t nb = 0;
   for (std::size_t v = 0; v < nn; ++v)

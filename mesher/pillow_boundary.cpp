@@ -11,6 +11,7 @@
 #include "mesh/topology.h"
 #include "mesher/improve_nodes.h"
 #include "util/error.h"
+#include "util/parallel_chunks.h"
 
 namespace hc {
 
@@ -118,9 +119,14 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
     // Where each layer node's inner copy goes: inwards, far enough that the layer is about
     // `thickness` thick over each of its faces (so further at sharp edges).
     std::vector<Vec3> move(nn, Vec3{0, 0, 0});
+    std::vector<std::pair<Vec3, double>> inward(nn);  // each node's alone, on every core
+    parallel_chunks(nn, 2048, [&](std::size_t, std::size_t lo, std::size_t hi) {
+      for (std::size_t v = lo; v < hi; ++v)
+        if (nlen[v]) inward[v] = inward_direction(normals[v], -1.0 * normalized(area_sum[v]));
+    });
     for (std::size_t v = 0; v < nn; ++v) {
       if (!nlen[v]) continue;
-      const auto [d, worst] = inward_direction(normals[v], -1.0 * normalized(area_sum[v]));
+      const auto [d, worst] = inward[v];
       if (worst < opt.min_inward_cosine) changed |= leave_out_around(v);
       move[v] = (opt.thickness * len[v] / nlen[v] / std::max(worst, 0.5)) * d;
     }

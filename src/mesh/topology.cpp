@@ -183,6 +183,14 @@ std::vector<std::vector<std::int64_t>> face_neighbours(const Mesh& m) {
 
 std::vector<std::vector<std::uint32_t>> node_to_elements(const Mesh& m) {
   std::vector<std::vector<std::uint32_t>> out(m.nodes.size());
+  {
+    // Each list allocated once at its size instead of grown.
+    std::vector<std::uint32_t> count(m.nodes.size(), 0);
+    for_each_element(m, [&](ElemRef, std::span<const std::int32_t> nodes, ElemType t) {
+      for (int i = 0, nc = corners_per_element(t); i < nc; ++i) ++count[static_cast<std::size_t>(nodes[i])];
+    });
+    for (std::size_t v = 0; v < out.size(); ++v) out[v].reserve(count[v]);
+  }
   std::uint32_t gid = 0;
   for_each_element(m, [&](ElemRef, std::span<const std::int32_t> nodes, ElemType t) {
     const int nc = corners_per_element(t);
