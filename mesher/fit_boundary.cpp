@@ -413,9 +413,16 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
       q_cur.clear();
     }
   }
-  for (std::size_t v = 0; v < nn; ++v) {
-    r.taken_back += taken[v];
-    if (kind[v]) r.max_distance_after = std::max(r.max_distance_after, norm(closest_surface(m.nodes[v], tri_hint[v]) - m.nodes[v]));
+  for (std::size_t v = 0; v < nn; ++v) r.taken_back += taken[v];
+  {
+    // Each node's distance alone, on every core; the largest of the chunks' largest.
+    constexpr std::size_t kChunk = 4096;
+    std::vector<double> far(num_chunks(nn, kChunk), 0.0);
+    parallel_chunks(nn, kChunk, [&](std::size_t c, std::size_t lo, std::size_t hi) {
+      for (std::size_t v = lo; v < hi; ++v)
+        if (kind[v]) far[c] = std::max(far[c], norm(search.closest(m.nodes[v], tri_hint[v]).point - m.nodes[v]));
+    });
+    for (const double f : far) r.max_distance_after = std::max(r.max_distance_after, f);
   }
   if (q_cur.empty()) q_cur = element_min_scaled_jacobians(m);
   r.min_sj_after = q_cur.empty() ? 0 : *std::min_element(q_cur.begin(), q_cur.end());

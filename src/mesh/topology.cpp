@@ -153,11 +153,13 @@ std::vector<std::array<std::int32_t, 2>> unique_edges(const Mesh& m) {
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
     for (const auto& e : all) other[fill[static_cast<std::size_t>(e[0])]++] = e[1];
   }
+  parallel_chunks(start.size() - 1, 4096, [&](std::size_t, std::size_t lo, std::size_t hi) {
+    for (std::size_t a = lo; a < hi; ++a) std::sort(other.begin() + start[a], other.begin() + start[a + 1]);
+  });
   std::vector<std::array<std::int32_t, 2>> edges;
   edges.reserve(all.size() / 2);
   for (std::size_t a = 0; a + 1 < start.size(); ++a) {
     const auto b = other.begin() + start[a], e = other.begin() + start[a + 1];
-    std::sort(b, e);
     for (auto it = b; it != e; ++it)
       if (it == b || *it != *(it - 1)) edges.push_back({static_cast<std::int32_t>(a), *it});
   }
