@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <utility>
 #include <vector>
@@ -92,12 +91,15 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
       if (n_kept == 1) faces.push_back(*kept);
     }
     // The layer needs a manifold surface: each of its edges in exactly two of its faces.
-    std::map<std::uint64_t, int> edge_use;
+    std::vector<std::uint64_t> edge_use;  // each edge once per face using it, sorted
     for (const ElementFace& f : faces)
-      for (int k = 0; k < f.size; ++k) ++edge_use[edge_key(f.nodes[k], f.nodes[(k + 1) % f.size])];
+      for (int k = 0; k < f.size; ++k) edge_use.push_back(edge_key(f.nodes[k], f.nodes[(k + 1) % f.size]));
+    std::sort(edge_use.begin(), edge_use.end());
     bool changed = false;
-    for (const auto& [key, n] : edge_use)
-      if (n != 2) changed |= leave_out_around(key >> 32) | leave_out_around(key & 0xffffffffu);
+    for (std::size_t i = 0, j = 0; i < edge_use.size(); i = j) {
+      while (j < edge_use.size() && edge_use[j] == edge_use[i]) ++j;
+      if (j - i != 2) changed |= leave_out_around(edge_use[i] >> 32) | leave_out_around(edge_use[i] & 0xffffffffu);
+    }
     if (changed) continue;
 
     // Per layer node: its faces' unit normals (outward from the kept elements), area sum, length.
