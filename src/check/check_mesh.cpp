@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -457,11 +458,19 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
     return hi(x) != hi(y) ? hi(x) < hi(y) : lo(x) < lo(y);
   };
   // Visits every local face as (key sorted ascending, source); the winding code only when asked.
+  // On every core, in element chunks: the callers only count and file faces into buckets, and
+  // every bucket is sorted (by a total order) before it is read, so the visiting order is free.
+  std::vector<Task> face_tasks;
+  for (std::uint32_t b = 0; b < m.blocks.size(); ++b)
+    for (std::size_t s = 0, n = m.blocks[b].size(); s < n; s += 16384)
+      face_tasks.push_back({b, s, std::min(n, s + 16384), block_offset[b] + s});
   auto for_each_face = [&](bool with_code, auto&& f) {
-    std::uint32_t gid = 0;
-    for (const auto& blk : m.blocks) {
+    parallel_chunks(face_tasks.size(), 1, [&](std::size_t ti, std::size_t, std::size_t) {
+      const Task& t = face_tasks[ti];
+      const auto& blk = m.blocks[t.block];
       const auto& faces = element_table(blk.type).faces;
-      for (std::size_t i = 0, n = blk.size(); i < n; ++i, ++gid) {
+      for (std::size_t i = t.begin; i < t.end; ++i) {
+        const auto gid = static_cast<std::uint32_t>(t.global_offset + (i - t.begin));
         const auto nodes = blk.element(i);
         for (std::size_t lf = 0; lf < faces.size(); ++lf) {
           ElementFace ef;
@@ -472,22 +481,23 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
           f(k, gid << shift | static_cast<std::uint32_t>(lf) << (shift - 3) | (shift > 3 && with_code ? winding_code(ef, k) : 7u));
         }
       }
-    }
+    });
   };
+  const auto bump = [](std::uint32_t& c) { return std::atomic_ref<std::uint32_t>(c).fetch_add(1, std::memory_order_relaxed); };
   const std::size_t nn = m.nodes.size();
   // Bucket starts: faces by smallest node, and quads' upper triples (the three largest nodes) by
   // their smallest, the second node of the quad.
   BigVector<std::uint32_t> fstart(nn + 1, 0), ustart(nn + 1, 0);
   for_each_face(false, [&](const FaceKey& k, std::uint32_t) {
-    ++fstart[static_cast<std::size_t>(k[0]) + 1];
-    if (k[3] >= 0) ++ustart[static_cast<std::size_t>(k[1]) + 1];
+    bump(fstart[static_cast<std::size_t>(k[0]) + 1]);
+    if (k[3] >= 0) bump(ustart[static_cast<std::size_t>(k[1]) + 1]);
   });
   for (std::size_t i = 1; i <= nn; ++i) fstart[i] += fstart[i - 1], ustart[i] += ustart[i - 1];
   BigVector<FaceEntry> fe(fstart[nn]);
   {
     BigVector<std::uint32_t> fill(fstart.begin(), fstart.end() - 1);
     for_each_face(true, [&](const FaceKey& k, std::uint32_t src) {
-      fe[fill[static_cast<std::size_t>(k[0])]++] = {k[1], k[2], k[3], src};
+      fe[bump(fill[static_cast<std::size_t>(k[0])])] = {k[1], k[2], k[3], src};
     });
   }
   auto face_of = [&](std::uint32_t src) { return element_face(m, m.ref(static_cast<std::size_t>(elem_of(src))), local_of(src)); };
