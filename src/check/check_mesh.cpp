@@ -539,14 +539,20 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
     }
     return false;
   };
+  // Every bucket sorted first, on every core (each alone).
+  parallel_chunks(nn, 4096, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t s = b; s < e; ++s) {
+      const auto lo = fe.begin() + fstart[s], hi = fe.begin() + fstart[s + 1];
+      if (hi - lo < 24) {  // insertion sort: buckets hold a dozen faces or so
+        for (auto i = lo + 1; i < hi; ++i)
+          for (auto j = i; j > lo && entry_less(*j, *(j - 1)); --j) std::swap(*j, *(j - 1));
+      } else {
+        std::sort(lo, hi, entry_less);
+      }
+    }
+  });
   for (std::size_t s = 0; s < nn; ++s) {
     const auto lo = fe.begin() + fstart[s], hi = fe.begin() + fstart[s + 1];
-    if (hi - lo < 24) {  // insertion sort: buckets hold a dozen faces or so
-      for (auto i = lo + 1; i < hi; ++i)
-        for (auto j = i; j > lo && entry_less(*j, *(j - 1)); --j) std::swap(*j, *(j - 1));
-    } else {
-      std::sort(lo, hi, entry_less);
-    }
     tri.clear();
     tri.insert(tri.end(), upper.begin() + ustart[s], upper.begin() + ufill[s]);
     for (auto a = lo; a != hi;) {
