@@ -503,6 +503,15 @@ TEST(FeCcx, DeckCommand) {
                                         "pressure": [{"surface": "P1", "value": 1}]})";
   EXPECT_EQ(run("block.inp -o job2.inp --analysis bad.json"), 2);
   EXPECT_FALSE(fs::exists(dir / "job2.inp"));
+  // A mesh that fails the check (an inverted hex) is refused with exit 1, unless --no-check.
+  Mesh inverted = hex_block(1, 1, 1, 1, 1, 1);
+  std::rotate(inverted.blocks[0].conn.begin(), inverted.blocks[0].conn.begin() + 4, inverted.blocks[0].conn.end());
+  write_mesh(dir / "inverted.inp", inverted);
+  EXPECT_EQ(run("inverted.inp -o job3.inp"), 1) << slurp(dir / "out.txt");
+  EXPECT_NE(slurp(dir / "out.txt").find("--no-check"), std::string::npos) << slurp(dir / "out.txt");
+  EXPECT_FALSE(fs::exists(dir / "job3.inp"));
+  EXPECT_EQ(run("inverted.inp -o job3.inp --no-check"), 0) << slurp(dir / "out.txt");
+  EXPECT_TRUE(fs::exists(dir / "job3.inp"));
 }
 
 // The sweep below trusts run_ccx to see what ccx prints about bad elements (ccx still exits 0

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "check/check_mesh.h"
 #include "cli/deck_options.h"
 #include "io/abaqus_deck.h"
 #include "io/mesh_io.h"
@@ -22,6 +23,7 @@ Command register_deck(CLI::App& app) {
                                          "quadratic, optionally a complete linear static analysis");
   struct Args {
     std::string mesh, out, surface, surfaces_json;
+    bool no_check = false;
     DeckCliOptions deck;
   };
   auto a = std::make_shared<Args>();
@@ -34,6 +36,8 @@ Command register_deck(CLI::App& app) {
       ->check(CLI::ExistingFile);
   sub->add_option("--surfaces-json", a->surfaces_json, "also write the surface list (name, area, centroid, normal, "
                                                        "box) as JSON, for scripts that pick surfaces by geometry");
+  sub->add_flag("--no-check", a->no_check,
+                "write the deck even if the mesh fails hexconform check (inverted, non-conformal or pyramid elements)");
   a->deck.add_to(*sub);
   return {sub, [a]() {
             if (format_from_path(a->out) != MeshFormat::Abaqus)
@@ -41,6 +45,16 @@ Command register_deck(CLI::App& app) {
             const Mesh mesh = read_mesh(a->mesh);
             std::cout << "read " << a->mesh << ": " << mesh.nodes.size() << " nodes, " << mesh.num_elements()
                       << " elements\n";
+            // A deck of an invalid mesh fails in the solver, or worse, runs: refuse it here.
+            if (!a->no_check) {
+              const CheckReport cr = check_mesh(mesh);
+              if (!cr.passed())
+                throw Error(ErrorKind::Validation,
+                            a->mesh + " fails the mesh check: " +
+                                (cr.issues.empty() ? format_check_report(cr) : cr.issues.front().detail),
+                            {a->mesh, -1, cr.issues.empty() ? -1 : cr.issues.front().element},
+                            "run hexconform check " + a->mesh + " for every problem, or give --no-check to write it anyway");
+            }
             Surface stl;
             FeDeckOptions opt;
             std::unique_ptr<FeAnalysis> analysis;
