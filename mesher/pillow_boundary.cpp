@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <utility>
 #include <vector>
 
+#include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
 #include "mesher/improve_nodes.h"
@@ -62,12 +65,33 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
   for (std::size_t b = 1; b < m.blocks.size(); ++b) offset[b] = offset[b - 1] + m.blocks[b - 1].size();
   const auto gid = [&](ElemRef e) { return offset[e.block] + e.index; };
   const auto at = [&](std::int32_t v) -> const Vec3& { return m.nodes[static_cast<std::size_t>(v)]; };
+  // The shortest element edge at each node: thin elements at the boundary (cap children of the
+  // templates) must not be crushed by a move sized by the boundary's edges.
+  std::vector<double> shortest(nn, std::numeric_limits<double>::max());
+  for_each_element(m, [&](ElemRef, std::span<const std::int32_t> nodes, ElemType t) {
+    for (const auto& ed : element_table(t).edges) {
+      const auto a = static_cast<std::size_t>(nodes[ed[0]]), b = static_cast<std::size_t>(nodes[ed[1]]);
+      const double l = norm(m.nodes[a] - m.nodes[b]);
+      shortest[a] = std::min(shortest[a], l), shortest[b] = std::min(shortest[b], l);
+    }
+  });
   for (std::size_t g = 0; g < groups.num_groups(); ++g) r.boundary_faces += groups.group_begin[g + 1] - groups.group_begin[g] == 1;
 
   // The layer goes around the kept elements (all but `left_out`): over their boundary faces and
   // over their faces towards the left-out ones. Where a node has no direction into the kept
   // elements, or the layer would fold there, the elements around it are left out (they keep
   // their shape and stand outside the layer), and the layer is laid again.
+  // The worst scaled Jacobian of each element type.
+  const auto by_type = [&](const Mesh& mesh, const std::vector<double>& q) {
+    std::map<ElemType, double> worst;
+    for (std::size_t e = 0; e < q.size(); ++e) {
+      const ElemType t = mesh.type(mesh.ref(e));
+      worst[t] = worst.count(t) ? std::min(worst[t], q[e]) : q[e];
+    }
+    return worst;
+  };
+  const auto before = by_type(m, q_before);
+  const auto worst_before = [&](ElemType t) { return before.count(t) ? before.at(t) : 1.0; };
   std::vector<char> left_out(ne, 0);
   int improve_rounds = 0;
   const auto leave_out_around = [&](std::size_t v) {
@@ -122,7 +146,7 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
       if (!nlen[v]) continue;
       const auto [d, worst] = inward_direction(normals[v], -1.0 * normalized(area_sum[v]));
       if (worst < opt.min_inward_cosine) changed |= leave_out_around(v);
-      move[v] = (opt.thickness * len[v] / nlen[v] / std::max(worst, 0.5)) * d;
+      move[v] = (opt.thickness * std::min(len[v] / nlen[v], shortest[v]) / std::max(worst, 0.5)) * d;
     }
     if (changed) continue;
 
@@ -182,7 +206,7 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
     for (std::size_t v = 0; v < nn; ++v)
       if (nlen[v])
         for (const std::uint32_t e : n2e_out[v]) pending[e] = 1;
-    for (int step = 0; step < opt.max_halvings; ++step) {
+    for (int step = 0; step <= opt.max_halvings; ++step) {
       for (std::size_t v = 0; v < nn; ++v)
         if (nlen[v]) out.nodes[v] = m.nodes[v] + scale[v] * move[v];
       std::fill(halve.begin(), halve.end(), 0);
@@ -198,6 +222,7 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
           if (static_cast<std::size_t>(u) < nn && nlen[static_cast<std::size_t>(u)]) halve[static_cast<std::size_t>(u)] = 1, any = true;
       }
       if (!any) break;
+      if (step == opt.max_halvings) break;  // what is left, the optimisation below takes up
       for (std::size_t v = 0; v < nn; ++v)
         if (halve[v]) {
           scale[v] *= 0.5;
@@ -205,8 +230,6 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
           for (const std::uint32_t e : n2e_out[v]) pending[e] = 1;
         }
     }
-    for (std::size_t v = 0; v < nn; ++v)
-      if (nlen[v]) out.nodes[v] = m.nodes[v] + scale[v] * move[v];
     for (const char s : was_shortened) r.shortened += s;
 
     // The inner nodes are free now: they and their neighbours are optimised where anything is
@@ -234,15 +257,18 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
 
     // Still folded: leave out the elements around the inner nodes of what folds. A layer element
     // worse than the element it stands on was (on a sliver of a boundary face): leave that one
-    // out. Then lay the layer again (once: this part costs the optimisation).
+    // out. Then lay the layer again (at most max_improve_rounds times: this part costs the
+    // optimisation).
     const std::vector<double> q_after = element_min_scaled_jacobians(out);
     for (std::size_t e = 0; e < q_after.size(); ++e) {
       if (q_after[e] <= 0) {
         for (const std::int32_t u : out.element(refs[e]))
           if (static_cast<std::size_t>(u) < nn && nlen[static_cast<std::size_t>(u)]) changed |= leave_out_around(static_cast<std::size_t>(u));
-      } else if (const std::int64_t lf = layer_face(refs[e]); improve_rounds == 0 && lf >= 0) {
+      } else if (const std::int64_t lf = layer_face(refs[e]); improve_rounds < opt.max_improve_rounds - 1 && lf >= 0) {
         const std::size_t owner = gid(faces[static_cast<std::size_t>(lf)].elem);
-        if (q_after[e] < std::min(opt.floor, q_before[owner]) && !left_out[owner]) left_out[owner] = 1, changed = true;
+        // Worse than its owner was, or than the worst of its type was (which the check below holds).
+        const double need = std::min(opt.floor, std::max(q_before[owner], worst_before(out.type(refs[e])) - 0.01));
+        if (q_after[e] < need && !left_out[owner]) left_out[owner] = 1, changed = true;
       }
     }
     ++improve_rounds;
@@ -250,6 +276,16 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
     r.min_sj_after = q_after.empty() ? 0 : *std::min_element(q_after.begin(), q_after.end());
     if (r.min_sj_after <= 0)
       throw Error(ErrorKind::Internal, "pillowing the boundary would invert an element", {}, "mesh without the boundary layer (--pillow 0)");
+    // The layer is there to raise the worst elements: it may not lower the worst of any type (by
+    // more than 0.01, the noise of the optimisation), nor put one below the floor that was above it.
+    for (const auto& [t, q] : by_type(out, q_after)) {
+      const double was = worst_before(t);
+      if (q < std::min(was - 0.01, opt.floor))
+        throw Error(ErrorKind::Internal,
+                    fmt::format("the boundary layer would lower the worst {} scaled Jacobian from {:.3g} to {:.3g}", to_string(t),
+                                was, q),
+                    {}, "the mesh without the layer is used");
+    }
     m = std::move(out);
     if (report) *report = r;
     return;

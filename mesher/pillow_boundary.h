@@ -19,11 +19,13 @@
 namespace hc {
 
 struct PillowOptions {
-  // Layer thickness as a fraction of the mean length of the boundary edges at each node.
+  // Layer thickness as a fraction of the mean length of the boundary edges at each node (or of
+  // its shortest element edge, if shorter).
   double thickness = 0.3;
   // A node's inward move is halved (at most max_halvings times) until every element around it
-  // keeps at least min(floor, its scaled Jacobian before); the optimisation then keeps each inner
-  // node at least half that deep (a thinner layer would have worse aspect ratios).
+  // keeps at least min(floor, its scaled Jacobian before); the optimisation then takes up what
+  // is left and keeps each inner node at least half that deep (a thinner layer would have worse
+  // aspect ratios).
   double floor = 0.2;
   int max_halvings = 3;
   // Where no direction is inside all of a node's faces by at least this cosine (a fold of the
@@ -32,6 +34,9 @@ struct PillowOptions {
   // Then the nodes around elements below improve_target are optimised (improve_nodes).
   double improve_target = 0.2;
   int improve_sweeps = 4;
+  // Times the layer is optimised at most: after each but the last, the elements under layer
+  // elements worse than they were are left out and the layer is laid again.
+  int max_improve_rounds = 3;
 };
 
 struct PillowReport {
@@ -48,8 +53,9 @@ struct PillowReport {
 // A conformal linear mesh (tet/prism/hex, no pyramid). Adds the layer in place: new nodes are
 // appended (the copies on the boundary), new hexes and prisms appended to their blocks, in the
 // region of the element whose face they stand on. Where the boundary folds, the elements around
-// the fold are left out: the layer passes under them, and they keep their shape. Throws hc::Error (Internal), leaving m
-// unchanged, if the layer would invert an element.
+// the fold are left out: the layer passes under them, and they keep their shape. Throws
+// hc::Error (Internal), leaving m unchanged, if the layer would invert an element or lower the
+// worst scaled Jacobian of any element type (below min(what it was - 0.01, floor)).
 void pillow_boundary(Mesh& m, const PillowOptions& opt = {}, PillowReport* report = nullptr);
 
 }  // namespace hc

@@ -409,6 +409,20 @@ TEST(PillowBoundary, CubeOfHexesGetsAHexOnEveryBoundaryQuad) {
   EXPECT_NEAR(r.min_sj_after, 1 / std::sqrt(3.0), 1e-9);
 }
 
+TEST(PillowBoundary, ALayerThatWouldLowerTheWorstIsRefusedAndTheMeshKept) {
+  // The layer's corner hexes have 1/sqrt(3); with a floor of 0.9 that lowers the worst hex (1).
+  const Mesh before = cube_of_hexes();
+  Mesh m = before;
+  PillowOptions o;
+  o.floor = 0.9;
+  EXPECT_THROW(pillow_boundary(m, o), Error);
+  EXPECT_EQ(m.nodes.size(), before.nodes.size());
+  EXPECT_EQ(m.blocks[0].conn, before.blocks[0].conn);
+  o.floor = 0.5;  // 0.577 >= min(1 - 0.01, 0.5): taken
+  EXPECT_NO_THROW(pillow_boundary(m, o));
+  EXPECT_EQ(m.num_elements(), 64u + 96u);
+}
+
 TEST(PillowBoundary, MixedElementsStayConformalAndKeepTheirRegions) {
   // A hex, a prism on its x = 1 face, a tet on the prism's top triangle; regions 1, 2, 3.
   Mesh m;
