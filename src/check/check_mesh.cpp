@@ -471,12 +471,8 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
       const auto& faces = element_table(blk.type).faces;
       for (std::size_t i = t.begin; i < t.end; ++i) {
         const auto gid = static_cast<std::uint32_t>(t.global_offset + (i - t.begin));
-        const auto nodes = blk.element(i);
         for (std::size_t lf = 0; lf < faces.size(); ++lf) {
-          ElementFace ef;
-          ef.size = faces[lf].size;
-          ef.nodes = {-1, -1, -1, -1};
-          for (int k = 0; k < ef.size; ++k) ef.nodes[k] = nodes[faces[lf].v[k]];
+          const ElementFace ef = element_face(m, {t.block, static_cast<std::uint32_t>(i)}, static_cast<std::uint8_t>(lf));
           const FaceKey k = face_key(ef);
           f(k, gid << shift | static_cast<std::uint32_t>(lf) << (shift - 3) | (shift > 3 && with_code ? winding_code(ef, k) : 7u));
         }

@@ -62,12 +62,8 @@ std::vector<FaceRec> sorted_faces(const Mesh& m) {
     const auto& faces = element_table(blk.type).faces;
     parallel_chunks(blk.size(), 8192, [&](std::size_t, std::size_t lo, std::size_t hi) {
       for (std::size_t i = lo; i < hi; ++i) {
-        const auto nodes = blk.element(i);
         for (std::size_t f = 0; f < faces.size(); ++f) {
-          ElementFace ef;
-          ef.size = faces[f].size;
-          ef.nodes = {-1, -1, -1, -1};
-          for (int k = 0; k < ef.size; ++k) ef.nodes[k] = nodes[faces[f].v[k]];
+          const ElementFace ef = element_face(m, {b, static_cast<std::uint32_t>(i)}, static_cast<std::uint8_t>(f));
           recs[first[b] + i * faces.size() + f] = {face_key(ef), std::uint64_t{b} << 56 | std::uint64_t{i} << 8 | f};
         }
       }
