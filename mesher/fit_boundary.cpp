@@ -31,11 +31,6 @@ using SegTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_segment_primitiv
 K::Point_3 kp(const Vec3& p) { return {p.x, p.y, p.z}; }
 Vec3 vp(const K::Point_3& p) { return {p.x(), p.y(), p.z()}; }
 
-std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
-  const auto lo = static_cast<std::uint32_t>(std::min(a, b)), hi = static_cast<std::uint32_t>(std::max(a, b));
-  return (std::uint64_t{lo} << 32) | hi;
-}
-
 // Edges of the input where the normals of its two triangles differ by more than the angle.
 std::vector<Segment> feature_segments(const Surface& s, double angle_deg) {
   std::map<std::uint64_t, std::vector<std::size_t>> tris_of_edge;

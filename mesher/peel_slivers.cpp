@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "mesh/geometry.h"
+#include "mesh/topology.h"
 
 namespace hc {
 
@@ -15,10 +16,6 @@ Face sorted(std::int32_t a, std::int32_t b, std::int32_t c) {
   Face f{a, b, c};
   std::sort(f.begin(), f.end());
   return f;
-}
-std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
-  const auto lo = static_cast<std::uint32_t>(std::min(a, b)), hi = static_cast<std::uint32_t>(std::max(a, b));
-  return (std::uint64_t{lo} << 32) | hi;
 }
 }  // namespace
 

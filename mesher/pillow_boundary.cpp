@@ -48,11 +48,6 @@ std::pair<Vec3, double> inward_direction(const std::vector<Vec3>& normals, Vec3 
   return {best_d, best};
 }
 
-std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
-  const auto lo = static_cast<std::uint32_t>(std::min(a, b)), hi = static_cast<std::uint32_t>(std::max(a, b));
-  return (std::uint64_t{lo} << 32) | hi;
-}
-
 }  // namespace
 
 void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
@@ -78,10 +73,6 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
   });
   for (std::size_t g = 0; g < groups.num_groups(); ++g) r.boundary_faces += groups.group_begin[g + 1] - groups.group_begin[g] == 1;
 
-  // The layer goes around the kept elements (all but `left_out`): over their boundary faces and
-  // over their faces towards the left-out ones. Where a node has no direction into the kept
-  // elements, or the layer would fold there, the elements around it are left out (they keep
-  // their shape and stand outside the layer), and the layer is laid again.
   // The worst scaled Jacobian of each element type.
   const auto by_type = [&](const Mesh& mesh, const std::vector<double>& q) {
     std::map<ElemType, double> worst;
@@ -93,6 +84,10 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
   };
   const auto before = by_type(m, q_before);
   const auto worst_before = [&](ElemType t) { return before.count(t) ? before.at(t) : 1.0; };
+  // The layer goes around the kept elements (all but `left_out`): over their boundary faces and
+  // over their faces towards the left-out ones. Where a node has no direction into the kept
+  // elements, or the layer would fold there, the elements around it are left out (they keep
+  // their shape and stand outside the layer), and the layer is laid again.
   std::vector<char> left_out(ne, 0);
   int improve_rounds = 0;
   const auto leave_out_around = [&](std::size_t v) {

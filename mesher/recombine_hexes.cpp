@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "flat_hash.h"
+#include "mesh/topology.h"
 
 namespace hc {
 
@@ -11,11 +12,6 @@ namespace {
 struct Quad {
   std::array<std::int32_t, 4> v;  // cyclic; v[0]-v[2] is the mesh diagonal
 };
-
-std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-}
 
 double corner_sj(const std::span<const Vec3> x, std::int32_t o, std::int32_t a, std::int32_t b, std::int32_t c) {
   const Vec3 p = x[static_cast<std::size_t>(o)];

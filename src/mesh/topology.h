@@ -2,6 +2,7 @@
 // unique edges and face adjacency. Nothing here is stored in the Mesh or kept in sync.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -39,6 +40,12 @@ FaceGroups group_faces(const Mesh& m);
 
 // Faces used by exactly one element (outward winding of that element).
 std::vector<ElementFace> boundary_faces(const Mesh& m);
+
+// One key per undirected edge: the smaller node id in the high half.
+inline std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
+  const auto lo = static_cast<std::uint32_t>(std::min(a, b)), hi = static_cast<std::uint32_t>(std::max(a, b));
+  return (std::uint64_t{lo} << 32) | hi;
+}
 
 // Unique edges between corner nodes (a < b), sorted.
 std::vector<std::array<std::int32_t, 2>> unique_edges(const Mesh& m);
