@@ -198,13 +198,16 @@ void print(const std::vector<Result>& rs) {
 int main(int argc, char** argv) {
   std::string exe = (fs::path(argv[0]).parent_path() / "hexconform").string();
   double size = 0;
+  int runs = 3;
   std::vector<fs::path> stls;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--exe" && i + 1 < argc) exe = argv[++i];
     else if (a == "--size" && i + 1 < argc) size = std::stod(argv[++i]);
+    else if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::stoi(argv[++i]));
     else if (a == "-h" || a == "--help") {
-      std::cout << "usage: bench_pipeline [--exe hexconform] [--size H] [STL ...]\n";
+      std::cout << "usage: bench_pipeline [--exe hexconform] [--size H] [--runs N (default 3)] [STL ...]\n"
+                   "hexconform and Gmsh run N times each, alternating; the fastest run of each is shown\n";
       return 0;
     } else stls.emplace_back(a);
   }
@@ -216,7 +219,7 @@ int main(int argc, char** argv) {
     // Per process: benches run side by side must not share their files.
     const fs::path dir = fs::temp_directory_path() / fmt::format("bench_pipeline_{}_{}", stl.stem().string(), getpid());
     fs::create_directories(dir);
-    fmt::print("== {}\n", stl.string());
+    fmt::print("== {} (hexconform and Gmsh: fastest of {} runs)\n", stl.string(), runs);
     std::vector<Result> rs;
     rs.push_back(ours(exe, stl, size, dir));
     if (!rs[0].ok) {
@@ -240,6 +243,12 @@ int main(int argc, char** argv) {
     for (int k = 0; k < 4 && g.ok && g.nodes > 0 && std::abs(static_cast<double>(g.nodes) / target - 1) > 0.05; ++k) {
       cl *= std::cbrt(static_cast<double>(g.nodes) / target);
       g = gmsh(stl, cl, dir);
+    }
+    // The fastest of `runs`, ours and Gmsh alternating, so that a burst of load on the machine
+    // hits both alike rather than deciding the ratio.
+    for (int k = 1; k < runs && g.ok; ++k) {
+      if (Result o = ours(exe, stl, size, dir); o.ok && o.seconds < rs[0].seconds) rs[0] = o;
+      if (Result g2 = gmsh(stl, cl, dir); g2.ok && g2.seconds < g.seconds) g = g2;
     }
     rs.push_back(g);
     // TetGen: about 5.5 tets per node; the bound is on the largest tet, about twice the mean.

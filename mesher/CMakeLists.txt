@@ -17,6 +17,7 @@ add_library(hexconform_mesher STATIC
   improve_nodes.cpp
   peel_slivers.cpp
   pillow_boundary.cpp
+  flip_tets.cpp
   mesh_pipeline.cpp
   tet_adjacency.cpp
   recombine.cpp

@@ -88,6 +88,18 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
     return st;
   }
 
+  // The lowest an element may fall to: the minimum around its node, and with keep_type_minima
+  // also the worst of its type as it was, so that no type's worst gets worse.
+  std::array<double, kNumElemTypes> type_floor;
+  type_floor.fill(-std::numeric_limits<double>::infinity());
+  if (opt.keep_type_minima) {
+    type_floor.fill(std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < els.size(); ++i) {
+      double& f = type_floor[static_cast<std::size_t>(els[i].type)];
+      f = std::min(f, q[i]);
+    }
+  }
+
   // Node -> elements (CSR).
   const std::size_t nn = m.nodes.size();
   std::vector<std::uint32_t> start(nn + 1, 0);
@@ -184,7 +196,7 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
       // when an element falls below the minimum, so the first such ends the trial.
       bool below = false;
       for (const std::uint32_t j : order)
-        if ((trial[j] = sj(ar[j])) < best) {
+        if ((trial[j] = sj(ar[j])) < std::max(best, type_floor[static_cast<std::size_t>(els[ar[j].el].type)])) {
           below = true;
           break;
         }

@@ -18,6 +18,10 @@ struct ImproveOptions {
   // Nodes with an element below this scaled Jacobian are optimised.
   double target = 0.35;
   int ascent_steps = 3;  // steepest-ascent iterations per node and sweep
+  // No element type's worst gets worse: a move may lower an element only while it stays above
+  // the worst of its type at the start (else a hex may fall below every other hex while the tet
+  // that is the node's worst rises).
+  bool keep_type_minima = false;
 };
 
 struct ImproveStats {

@@ -14,6 +14,8 @@
 #include "io/mesh_io.h"
 #include "mesh/geometry.h"
 #include "mesher/fit_boundary.h"
+#include "mesher/flip_tets.h"
+#include "mesher/improve_nodes.h"
 #include "mesher/pillow_boundary.h"
 #include "mesher/mesh_size.h"
 #include "mesher/peel_slivers.h"
@@ -176,6 +178,8 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"threads", o.threads},
           {"boundary_layers", o.boundary_layers},
           {"hex_min_scaled_jacobian", o.hex_min_scaled_jacobian},
+          {"pillow_thickness", o.pillow_thickness},
+          {"flip_tets", o.flip_tets},
           {"tetgen_radius_edge", o.tetgen.radius_edge},
           {"tetgen_min_dihedral_deg", o.tetgen.min_dihedral_deg}};
 }
@@ -332,6 +336,15 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                                thousands(pr.hexes), thousands(pr.prisms), thousands(pr.left_out), pr.min_sj_after);
           });
         }
+        if (opt.flip_tets) {
+          run.stage("flip tets", [&](StageRecord& rec) {
+            const FlipReport fr = flip_and_smooth_tets(mesh);
+            rec.stats = fr.to_json();
+            rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
+            return fmt::format("{} edge removals, {} face flips, worst tet {:.3g} -> {:.3g}", thousands(fr.edge_removals),
+                               thousands(fr.flips23), fr.min_before, fr.min_after);
+          });
+        }
         run.keep("conformal.vtu", mesh);
         break;
       } catch (const Error& e) {
@@ -402,7 +415,8 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
 int stage_count(const PipelineOptions& opt, bool read, bool write) {
   int n = 4 + (read ? 1 : 0) + (write ? 1 : 0);  // prepare, points, tets, check
   if (opt.stop_after != StopAfter::Tets) ++n;
-  if (opt.stop_after == StopAfter::Conformal) n += opt.pillow_thickness > 0 ? 3 : 2;  // convert, fit, pillow
+  if (opt.stop_after == StopAfter::Conformal)
+    n += 2 + (opt.pillow_thickness > 0 ? 1 : 0) + (opt.flip_tets ? 1 : 0);  // convert, fit, pillow, flip
   return n;
 }
 

@@ -41,6 +41,8 @@ struct PipelineOptions {
   // A layer of hexes and prisms along the boundary of the converted mesh (pillow_boundary.h);
   // 0: none, else its thickness as a fraction of the local boundary edge length.
   double pillow_thickness = 0.3;
+  // Flips among the tets, with node optimisation between, to mend the worst of them (flip_tets.h).
+  bool flip_tets = true;
   TetgenOptions tetgen;
 };
 

@@ -70,4 +70,63 @@ TEST(ImproveNodes, SameMovesOnOneThreadAndOnAll) {
   }
 }
 
+// The grid with its cells from x = n/2 on cut into 6 tets each (around the main diagonal, so the
+// tets match) and only their nodes jittered: the hexes are unit cubes (scaled Jacobian 1), the
+// tets worse, and the nodes at x = n/2 shared by both. improve_nodes does not need a conformal
+// mesh.
+Mesh half_tets(int n, double jitter, std::vector<char>& movable) {
+  Mesh g = jittered_grid(n, jitter, movable);
+  Mesh m;
+  m.nodes = g.nodes;
+  for (std::size_t v = 0; v < m.nodes.size(); ++v) {
+    const int i = static_cast<int>(v) % (n + 1), j = static_cast<int>(v) / (n + 1) % (n + 1),
+              k = static_cast<int>(v) / ((n + 1) * (n + 1));
+    if (i <= n / 2) m.nodes[v] = Vec3{double(i), double(j), double(k)};
+  }
+  const auto& hexes = g.blocks[0];
+  static constexpr int kSix[6][4] = {{0, 1, 2, 6}, {0, 2, 3, 6}, {0, 3, 7, 6}, {0, 7, 4, 6}, {0, 4, 5, 6}, {0, 5, 1, 6}};
+  for (std::size_t i = 0; i < hexes.size(); ++i) {
+    const auto h = hexes.element(i);
+    if (static_cast<int>(i) % n < n / 2) {
+      m.block(ElemType::Hex8).add(h);
+      continue;
+    }
+    for (const auto& t : kSix) m.block(ElemType::Tet4).add({h[t[0]], h[t[1]], h[t[2]], h[t[3]]});
+  }
+  return m;
+}
+
+double worst_of(const Mesh& m, ElemType t) {
+  const auto q = element_min_scaled_jacobians(m);
+  double w = 2;
+  std::size_t g = 0;
+  for (const auto& b : m.blocks)
+    for (std::size_t i = 0; i < b.size(); ++i, ++g)
+      if (b.type == t) w = std::min(w, q[g]);
+  return w;
+}
+
+TEST(ImproveNodes, KeepTypeMinimaLetsNoTypesWorstGetWorse) {
+  std::vector<char> movable;
+  const Mesh start = half_tets(8, 0.3, movable);
+  ASSERT_GT(start.num_elements(ElemType::Hex8), 0u);
+  ASSERT_GT(start.num_elements(ElemType::Tet4), 0u);
+  const NodeConstraint free = [](std::size_t, const Vec3& p) { return p; };
+  ImproveOptions opt;
+  opt.target = 0.9;
+  opt.keep_type_minima = true;
+  Mesh kept = start;
+  const ImproveStats s = improve_nodes(kept, movable, free, opt);
+  EXPECT_GT(s.moves, 50u);
+  EXPECT_GT(s.min_after, s.min_before);
+  for (const ElemType t : {ElemType::Hex8, ElemType::Tet4}) EXPECT_GE(worst_of(kept, t), worst_of(start, t)) << to_string(t);
+  // Without it the shared nodes move for the tets, and the cubes give way.
+  opt.keep_type_minima = false;
+  Mesh free_moves = start;
+  improve_nodes(free_moves, movable, free, opt);
+  EXPECT_LT(worst_of(free_moves, ElemType::Hex8), 1.0 - 1e-3);
+  EXPECT_GT(worst_of(free_moves, ElemType::Tet4), worst_of(start, ElemType::Tet4));
+}
+
 }  // namespace
+

@@ -1,0 +1,334 @@
+#include "mesher/flip_tets.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "mesh/geometry.h"
+#include "mesh/topology.h"
+#include "mesher/improve_nodes.h"
+#include "util/error.h"
+
+namespace hc {
+
+nlohmann::json FlipReport::to_json() const {
+  return {{"candidates", candidates},   {"flips23", flips23},       {"edge_removals", edge_removals},
+          {"tets_before", tets_before}, {"tets_after", tets_after}, {"min_sj_before", min_before},
+          {"min_sj_after", min_after}};
+}
+
+namespace {
+
+using Tet = std::array<std::int32_t, 4>;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The three node ids of a face, sorted and packed into one integer.
+using FaceKey3 = unsigned __int128;
+FaceKey3 face_key3(std::int32_t a, std::int32_t b, std::int32_t c) {
+  if (a > b) std::swap(a, b);
+  if (b > c) std::swap(b, c);
+  if (a > b) std::swap(a, b);
+  return (FaceKey3{static_cast<std::uint32_t>(a)} << 64) | (FaceKey3{static_cast<std::uint32_t>(b)} << 32) |
+         static_cast<std::uint32_t>(c);
+}
+struct FaceKeyHash {
+  std::size_t operator()(FaceKey3 k) const {
+    std::uint64_t h = static_cast<std::uint64_t>(k) ^ (static_cast<std::uint64_t>(k >> 64) * 0x9E3779B97F4A7C15ull);
+    h ^= h >> 31;
+    h *= 0xBF58476D1CE4E5B9ull;
+    return static_cast<std::size_t>(h ^ (h >> 29));
+  }
+};
+
+// The face of a tet opposite its local node k (any winding: only its key is used).
+std::array<std::int32_t, 3> face_opposite(const Tet& t, int k) {
+  std::array<std::int32_t, 3> f{};
+  for (int i = 0, j = 0; i < 4; ++i)
+    if (i != k) f[static_cast<std::size_t>(j++)] = t[static_cast<std::size_t>(i)];
+  return f;
+}
+
+// The tets of one block with the faces they share; tets are replaced, never moved, so ids stay.
+class TetFlipper {
+ public:
+  TetFlipper(const std::vector<Vec3>& xyz, const FlipOptions& opt) : xyz_(xyz), opt_(opt) {}
+  TetFlipper(const TetFlipper&) = delete;
+
+  std::vector<Tet> tets;
+  std::vector<std::int32_t> region;
+  std::vector<char> alive;
+  std::vector<double> q;
+  std::size_t flips23 = 0, edge_removals = 0;
+
+  double quality(const Tet& t) const { return min_scaled_jacobian(ElemType::Tet4, std::span<const std::int32_t>(t), xyz_); }
+
+  void add(const Tet& t, std::int32_t reg) {
+    const auto id = static_cast<std::int32_t>(tets.size());
+    tets.push_back(t);
+    region.push_back(reg);
+    alive.push_back(1);
+    q.push_back(quality(t));
+    for (int k = 0; k < 4; ++k) {
+      const auto f = face_opposite(t, k);
+      auto& slots = faces_.try_emplace(face_key3(f[0], f[1], f[2]), std::array<std::int32_t, 2>{-1, -1}).first->second;
+      if (slots[0] < 0) slots[0] = id;
+      else if (slots[1] < 0) slots[1] = id;
+      else
+        throw Error(ErrorKind::Internal,
+                    fmt::format("flip tets: the face ({}, {}, {}) is used by more than two tets", f[0], f[1], f[2]), {},
+                    "the mesh must be conformal and manifold; run hexconform check on it");
+    }
+  }
+
+  // Applies one pass over the tets below the target, worst first; returns the flips made. After
+  // the first pass only tets with a node that a flip of the pass before touched are tried: the
+  // others were tried already, with the same neighbours.
+  std::size_t pass() {
+    const bool first = touched_.empty();
+    std::vector<char> touched = std::move(touched_);
+    touched_.assign(xyz_.size(), 0);
+    std::vector<std::int32_t> order;
+    for (std::size_t i = 0; i < tets.size(); ++i) {
+      if (!alive[i] || q[i] >= opt_.target) continue;
+      if (first || std::any_of(tets[i].begin(), tets[i].end(), [&](std::int32_t v) { return touched[static_cast<std::size_t>(v)]; }))
+        order.push_back(static_cast<std::int32_t>(i));
+    }
+    std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return q[a] < q[b]; });
+    std::size_t done = 0;
+    for (const std::int32_t t : order)
+      if (alive[t] && improve(t)) ++done;
+    return done;
+  }
+
+ private:
+  // The other tet on the face, or -1 (a boundary face or one shared with another element).
+  std::int32_t across(std::int32_t a, std::int32_t b, std::int32_t c, std::int32_t from) const {
+    const auto it = faces_.find(face_key3(a, b, c));
+    if (it == faces_.end()) return -1;
+    const auto& s = it->second;
+    return s[0] == from ? s[1] : (s[1] == from ? s[0] : -1);
+  }
+
+  void remove(std::int32_t id) {
+    alive[id] = 0;
+    const Tet& t = tets[id];
+    for (int k = 0; k < 4; ++k) {
+      const auto f = face_opposite(t, k);
+      const auto it = faces_.find(face_key3(f[0], f[1], f[2]));
+      auto& s = it->second;
+      if (s[0] == id) s[0] = s[1];
+      s[1] = -1;
+      if (s[0] < 0) faces_.erase(it);
+    }
+  }
+
+  struct Candidate {
+    double gain = 0, new_min = -kInf;
+    std::vector<std::int32_t> old;
+    std::vector<Tet> made;
+  };
+
+  // The best flip that removes tet t, applied; false when none raises the local minimum.
+  bool improve(std::int32_t t) {
+    Candidate best;
+    const Tet tt = tets[t];
+    for (int k = 0; k < 4; ++k) try_face_flip(t, k, best);
+    static constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+    for (const auto& e : kEdges)
+      try_edge_removal(t, tt[static_cast<std::size_t>(e[0])], tt[static_cast<std::size_t>(e[1])], best);
+    if (best.old.empty() || best.gain < opt_.min_gain) return false;
+    const std::int32_t reg = region[best.old.front()];
+    for (const std::int32_t o : best.old) remove(o);
+    for (const Tet& n : best.made) {
+      add(n, reg);
+      for (const std::int32_t v : n) touched_[static_cast<std::size_t>(v)] = 1;
+    }
+    (best.old.size() == 2 ? flips23 : edge_removals)++;
+    return true;
+  }
+
+  // 2-3 flip of the face opposite local node k: the two tets on it become the three around the
+  // segment between their apexes. Replacing one face node of tet t by the other apex keeps t's
+  // orientation exactly when the segment crosses the face, so a positive result is a valid flip.
+  void try_face_flip(std::int32_t t, int k, Candidate& best) const {
+    const Tet& a = tets[t];
+    const auto f = face_opposite(a, k);
+    const std::int32_t u = across(f[0], f[1], f[2], t);
+    if (u < 0 || region[u] != region[t]) return;
+    const Tet& b = tets[u];
+    std::int32_t apex = -1;
+    for (const std::int32_t v : b)
+      if (v != f[0] && v != f[1] && v != f[2]) apex = v;
+    const double old_min = std::min(q[t], q[u]);
+    Candidate c;
+    c.new_min = kInf;
+    for (int i = 0; i < 4 && c.new_min > old_min; ++i) {
+      if (i == k) continue;
+      Tet n = a;
+      n[static_cast<std::size_t>(i)] = apex;
+      c.new_min = std::min(c.new_min, quality(n));
+      c.made.push_back(n);
+    }
+    c.gain = c.new_min - old_min;
+    if (c.made.size() == 3 && c.new_min > 0 && c.gain > best.gain) {
+      c.old = {t, u};
+      best = std::move(c);
+    }
+  }
+
+  // Edge removal: the ring of tets around edge (p, s) through tet t, when every face around the
+  // edge has a tet on both sides (an interior edge with only tets around it), replaced by the
+  // best triangulation of the ring polygon, each triangle joined to p and to s.
+  void try_edge_removal(std::int32_t t, std::int32_t p, std::int32_t s, Candidate& best) const {
+    // Ring nodes r0, r1, ... and tets t0 = t (holding r0, r1), t1 (r1, r2), ...
+    std::int32_t r0 = -1, r1 = -1;
+    for (const std::int32_t v : tets[t])
+      if (v != p && v != s) (r0 < 0 ? r0 : r1) = v;
+    std::vector<std::int32_t> ring{r0, r1}, ring_tets{t};
+    double old_min = q[t];
+    for (std::int32_t cur = t;;) {
+      const std::int32_t next = across(p, s, ring.back(), cur);
+      if (next < 0 || region[next] != region[t]) return;
+      if (next == t) break;
+      std::int32_t w = -1;
+      for (const std::int32_t v : tets[next])
+        if (v != p && v != s && v != ring.back()) w = v;
+      if (w < 0) return;
+      ring_tets.push_back(next);
+      old_min = std::min(old_min, q[next]);
+      cur = next;
+      if (w == r0) break;
+      if (static_cast<int>(ring.size()) >= opt_.max_ring) return;
+      ring.push_back(w);
+    }
+    const int n = static_cast<int>(ring.size());
+    if (n < 3 || static_cast<int>(ring_tets.size()) != n) return;
+    // The old tets are (p, s, r_i, r_i+1) with one orientation; it decides which apex goes with
+    // which winding of the ring triangles.
+    const Vec3& xp = xyz_[static_cast<std::size_t>(p)];
+    const double side = triple(xyz_[static_cast<std::size_t>(s)] - xp, xyz_[static_cast<std::size_t>(r0)] - xp,
+                               xyz_[static_cast<std::size_t>(r1)] - xp);
+    if (side == 0) return;
+    const std::int32_t up = side > 0 ? s : p, down = side > 0 ? p : s;
+    auto pair_of = [&](int i, int j, int k) {
+      const std::int32_t a = ring[static_cast<std::size_t>(i)], b = ring[static_cast<std::size_t>(j)],
+                         c = ring[static_cast<std::size_t>(k)];
+      return std::array<Tet, 2>{Tet{a, b, c, up}, Tet{b, a, c, down}};
+    };
+    // Best triangulation of the ring polygon for the worst of its tets (dynamic programming
+    // over sub-polygons i..j).
+    constexpr int kMax = 16;
+    double tri[kMax][kMax][kMax];
+    double val[kMax][kMax];
+    int pick[kMax][kMax];
+    // A triangle no better than this can be in no triangulation worth taking: its value is not
+    // needed, so its second tet is skipped.
+    const double useless = old_min + std::max(opt_.min_gain, best.gain);
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        for (int k = j + 1; k < n; ++k) {
+          const auto pr = pair_of(i, j, k);
+          const double q0 = quality(pr[0]);
+          tri[i][j][k] = q0 <= useless ? -kInf : std::min(q0, quality(pr[1]));
+        }
+    for (int len = 1; len < n; ++len)
+      for (int i = 0; i + len < n; ++i) {
+        const int j = i + len;
+        val[i][j] = len == 1 ? kInf : -kInf;
+        pick[i][j] = -1;
+        for (int k = i + 1; k < j; ++k) {
+          const double v = std::min({tri[i][k][j], val[i][k], val[k][j]});
+          if (v > val[i][j]) val[i][j] = v, pick[i][j] = k;
+        }
+      }
+    const double gain = val[0][n - 1] - old_min;
+    if (!(val[0][n - 1] > 0 && gain > best.gain && gain >= opt_.min_gain)) return;
+    Candidate c;
+    c.gain = gain;
+    c.new_min = val[0][n - 1];
+    c.old = ring_tets;
+    std::vector<std::pair<int, int>> stack{{0, n - 1}};
+    while (!stack.empty()) {
+      const auto [i, j] = stack.back();
+      stack.pop_back();
+      if (j - i < 2) continue;
+      const int k = pick[i][j];
+      for (const Tet& nt : pair_of(i, k, j)) c.made.push_back(nt);
+      stack.push_back({i, k});
+      stack.push_back({k, j});
+    }
+    best = std::move(c);
+  }
+
+  const std::vector<Vec3>& xyz_;
+  const FlipOptions& opt_;
+  std::unordered_map<FaceKey3, std::array<std::int32_t, 2>, FaceKeyHash> faces_;
+  std::vector<char> touched_;  // per node: used by a tet a flip of this pass made
+};
+
+}  // namespace
+
+void flip_tets(Mesh& m, const FlipOptions& opt, FlipReport* report) {
+  if (opt.max_ring > 16) throw Error(ErrorKind::Internal, "flip tets: max_ring above 16");
+  FlipReport rep;
+  rep.min_before = rep.min_after = 1;
+  for (ElementBlock& blk : m.blocks) {
+    if (blk.type != ElemType::Tet4) continue;
+    TetFlipper fl(m.nodes, opt);
+    const std::size_t n0 = blk.size();
+    for (std::size_t i = 0; i < n0; ++i) {
+      const auto e = blk.element(i);
+      fl.add(Tet{e[0], e[1], e[2], e[3]}, blk.region.empty() ? -1 : blk.region[i]);
+    }
+    for (const double v : fl.q) {
+      rep.min_before = std::min(rep.min_before, v);
+      if (v < opt.target) ++rep.candidates;
+    }
+    for (int p = 0; p < opt.passes; ++p)
+      if (fl.pass() == 0) break;
+    rep.flips23 += fl.flips23;
+    rep.edge_removals += fl.edge_removals;
+    rep.tets_before += n0;
+    ElementBlock out;
+    out.type = ElemType::Tet4;
+    for (std::size_t i = 0; i < fl.tets.size(); ++i) {
+      if (!fl.alive[i]) continue;
+      out.add(std::span<const std::int32_t>(fl.tets[i]), blk.region.empty() ? -1 : fl.region[i]);
+      rep.min_after = std::min(rep.min_after, fl.q[i]);
+    }
+    if (blk.region.empty()) out.region.clear();
+    rep.tets_after += out.size();
+    blk = std::move(out);
+  }
+  if (report) *report = rep;
+}
+
+FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
+  FlipReport first, second;
+  flip_tets(m, opt, &first);
+  std::vector<char> movable(m.nodes.size(), 1);
+  for (const ElementFace& f : boundary_faces(m))
+    for (int i = 0; i < f.size; ++i) movable[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(i)])] = 0;
+  ImproveOptions io;
+  io.target = opt.target;
+  io.sweeps = opt.improve_sweeps;
+  io.keep_type_minima = true;
+  improve_nodes(m, movable, [](std::size_t, const Vec3& p) { return p; }, io);
+  flip_tets(m, opt, &second);
+  FlipReport r = first;
+  r.flips23 += second.flips23;
+  r.edge_removals += second.edge_removals;
+  r.tets_after = second.tets_after;
+  r.min_after = second.min_after;
+  return r;
+}
+
+}  // namespace hc

@@ -1,0 +1,53 @@
+// Topological improvement of the tets of a conformal mesh: edge removal (the n tets around an
+// interior edge replaced by the 2(n-2) tets of the best triangulation of their ring; n = 3 is the
+// 3-2 flip) and 2-3 face flips, each taken only when it raises the worst scaled Jacobian of the
+// tets it replaces (Klingner and Shewchuk's "aggressive tetrahedral mesh improvement", without
+// its insertions).
+//
+// Why: node optimisation cannot mend a sliver whose four nodes are nearly coplanar and held
+// (on the surface, or pinned by their other elements); replacing the tets can. Only faces and
+// edges with tets on every side change, so every boundary face and every face a tet shares with
+// a prism stays: the mesh stays conformal, with the same boundary and volume, and no quad touches
+// a triangle.
+#pragma once
+
+#include <cstddef>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "mesh/mesh.h"
+
+namespace hc {
+
+struct FlipOptions {
+  // Tets below this scaled Jacobian are worked on (a regular tet has 0.707). 0.3 gains little
+  // over 0.25 on the samples and takes three times as long.
+  double target = 0.25;
+  // Edges with more tets around them than this are not removed (6 and 7 gained nothing).
+  int max_ring = 5;
+  int passes = 4;
+  // A flip must raise the worst scaled Jacobian of the tets it replaces by at least this.
+  double min_gain = 1e-3;
+  // flip_and_smooth_tets: node optimisation sweeps between its two rounds of flips.
+  int improve_sweeps = 4;
+};
+
+struct FlipReport {
+  std::size_t candidates = 0;  // tets below the target at the start
+  std::size_t flips23 = 0, edge_removals = 0;
+  std::size_t tets_before = 0, tets_after = 0;
+  double min_before = 0, min_after = 0;  // worst tet scaled Jacobian (1 when there is no tet)
+  nlohmann::json to_json() const;
+};
+
+// Flips in place. Tets of different blocks or regions are never merged; new tets take the
+// region of the tets they replace and are appended to their block (the others keep their order).
+// Throws hc::Error (Internal) if a face is used by more than two tets (a non-manifold input).
+void flip_tets(Mesh& m, const FlipOptions& opt = {}, FlipReport* report = nullptr);
+
+// flip_tets, then the nodes off the boundary optimised where an element is below the target
+// (improve_nodes: no element around a moved node gets worse than the worst was), then flip_tets
+// again, which the moved nodes may have opened. The report counts the flips of both rounds.
+FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt = {});
+
+}  // namespace hc

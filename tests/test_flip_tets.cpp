@@ -1,0 +1,185 @@
+// flip_tets: edge removal and 2-3 flips on tiny inline meshes (exact counts, volume, unchanged
+// boundary, conformity with a neighbouring prism, regions kept apart) and on a jittered TetGen
+// lattice (fewer bad tets, never a worse one, same boundary).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "check/check_mesh.h"
+#include "mesh/geometry.h"
+#include "mesh/topology.h"
+#include "mesher/flip_tets.h"
+#include "mesher/improve_nodes.h"
+#include "mesher/sample_tet_meshes.h"
+#include "quality/mesh_quality.h"
+
+namespace {
+
+using namespace hc;
+
+// An equilateral triangle r0 r1 r2 (side 1) in z = 0 and two apexes on its axis at -h and +h.
+Mesh bipyramid_nodes(double h) {
+  Mesh m;
+  const double s3 = std::sqrt(3.0);
+  m.nodes = {{0, 0, 0}, {1, 0, 0}, {0.5, s3 / 2, 0}, {0.5, s3 / 6, -h}, {0.5, s3 / 6, h}};
+  return m;
+}
+constexpr std::int32_t kP = 3, kS = 4;  // the apexes below and above
+
+// The three tets around the axis edge (p, s).
+Mesh three_around_the_axis(double h, bool one_in_another_region = false) {
+  Mesh m = bipyramid_nodes(h);
+  auto& b = m.block(ElemType::Tet4);
+  for (std::int32_t i = 0; i < 3; ++i) b.add({kP, kS, i, (i + 1) % 3}, one_in_another_region && i == 0 ? 2 : 1);
+  return m;
+}
+
+// The two tets on the triangle.
+Mesh two_on_the_triangle(double h) {
+  Mesh m = bipyramid_nodes(h);
+  auto& b = m.block(ElemType::Tet4);
+  b.add({0, 1, 2, kS});
+  b.add({1, 0, 2, kP});
+  return m;
+}
+
+std::set<FaceKey> boundary_keys(const Mesh& m) {
+  std::set<FaceKey> s;
+  for (const ElementFace& f : boundary_faces(m)) s.insert(face_key(f));
+  return s;
+}
+
+double min_sj(const Mesh& m) {
+  const auto q = element_min_scaled_jacobians(m);
+  return q.empty() ? 1.0 : *std::min_element(q.begin(), q.end());
+}
+
+FlipOptions eager() {
+  FlipOptions o;
+  o.target = 0.7;  // every tet is a candidate
+  return o;
+}
+
+TEST(FlipTets, ThreeTetsAroundAShortRingBecomeTwo) {
+  Mesh m = three_around_the_axis(1.0);
+  const auto before = boundary_keys(m);
+  const double vol = measure_quality(m).total_volume, q0 = min_sj(m);
+  FlipReport r;
+  flip_tets(m, eager(), &r);
+  EXPECT_EQ(r.edge_removals, 1u);
+  EXPECT_EQ(r.flips23, 0u);
+  ASSERT_EQ(m.num_elements(ElemType::Tet4), 2u);
+  EXPECT_EQ(r.tets_before, 3u);
+  EXPECT_EQ(r.tets_after, 2u);
+  EXPECT_EQ(boundary_keys(m), before);
+  EXPECT_NEAR(measure_quality(m).total_volume, vol, 1e-12);
+  EXPECT_GT(min_sj(m), q0 + 0.3);  // 0.217 -> 0.562
+  EXPECT_NEAR(r.min_after, min_sj(m), 1e-15);
+  EXPECT_TRUE(check_mesh(m).passed());
+  // The regions stay with the tets: both new ones take the ring's region.
+  EXPECT_EQ(m.blocks[0].region, (std::vector<std::int32_t>{1, 1}));
+}
+
+TEST(FlipTets, TwoFlatTetsBecomeThree) {
+  Mesh m = two_on_the_triangle(0.1);
+  const auto before = boundary_keys(m);
+  const double q0 = min_sj(m);
+  FlipReport r;
+  flip_tets(m, eager(), &r);
+  EXPECT_EQ(r.flips23, 1u);
+  EXPECT_EQ(r.edge_removals, 0u);
+  ASSERT_EQ(m.num_elements(ElemType::Tet4), 3u);
+  EXPECT_EQ(boundary_keys(m), before);
+  EXPECT_GT(min_sj(m), q0 + 0.01);  // 0.148 -> 0.168
+  EXPECT_TRUE(check_mesh(m).passed());
+}
+
+TEST(FlipTets, NoFlipWhenNothingGetsBetter) {
+  Mesh three = three_around_the_axis(0.1);  // two tets would be worse (0.148 < 0.168)
+  Mesh two = two_on_the_triangle(1.0);      // three tets would be worse (0.217 < 0.562)
+  FlipReport r3, r2;
+  flip_tets(three, eager(), &r3);
+  flip_tets(two, eager(), &r2);
+  EXPECT_EQ(r3.flips23 + r3.edge_removals, 0u);
+  EXPECT_EQ(r2.flips23 + r2.edge_removals, 0u);
+  EXPECT_EQ(three.num_elements(), 3u);
+  EXPECT_EQ(two.num_elements(), 2u);
+}
+
+TEST(FlipTets, TetsOfTwoRegionsAreNotMerged) {
+  Mesh m = three_around_the_axis(1.0, true);
+  FlipReport r;
+  flip_tets(m, eager(), &r);
+  EXPECT_EQ(r.edge_removals + r.flips23, 0u);
+  EXPECT_EQ(m.num_elements(ElemType::Tet4), 3u);
+}
+
+TEST(FlipTets, AnOpenRingIsABoundaryEdgeAndStays) {
+  Mesh m = three_around_the_axis(1.0);
+  auto& b = m.blocks[0];
+  b.conn.resize(8);  // two of the three tets: the axis edge is now on the boundary
+  b.region.resize(2);
+  const auto before = boundary_keys(m);
+  FlipReport r;
+  flip_tets(m, eager(), &r);
+  EXPECT_EQ(r.edge_removals, 0u);
+  EXPECT_EQ(boundary_keys(m), before);
+  EXPECT_TRUE(check_mesh(m).passed());
+}
+
+TEST(FlipTets, AFaceSharedWithAPrismStaysConformal) {
+  // A prism on the outer face (s, r0, r1) of the ring: the flip must keep that face whole.
+  Mesh m = three_around_the_axis(1.0);
+  m.blocks[0].region.clear();
+  const std::int32_t base = static_cast<std::int32_t>(m.nodes.size());
+  // The prism's far triangle: the face's nodes moved outwards along its normal.
+  const Vec3 a = m.nodes[kS], b = m.nodes[0], c = m.nodes[1];
+  Vec3 n = cross(b - a, c - a);
+  n = n * (0.5 / norm(n));
+  const Vec3 centre = (m.nodes[0] + m.nodes[1] + m.nodes[2] + m.nodes[kP] + m.nodes[kS]) * 0.2;
+  if (dot(n, (a + b + c) * (1.0 / 3) - centre) < 0) n = n * -1.0;
+  m.nodes.push_back(a + n);
+  m.nodes.push_back(b + n);
+  m.nodes.push_back(c + n);
+  auto& pb = m.block(ElemType::Prism6);
+  pb.add({kS, 0, 1, base, base + 1, base + 2});
+  if (min_scaled_jacobian(ElemType::Prism6, pb.element(0), m.nodes) < 0) {
+    pb.conn = {kS, 1, 0, base, base + 2, base + 1};
+  }
+  ASSERT_GT(min_scaled_jacobian(ElemType::Prism6, pb.element(0), m.nodes), 0);
+  ASSERT_TRUE(check_mesh(m).passed());
+  const auto before = boundary_keys(m);
+  FlipReport r;
+  flip_tets(m, eager(), &r);
+  EXPECT_EQ(r.edge_removals, 1u);
+  EXPECT_EQ(m.num_elements(ElemType::Tet4), 2u);
+  EXPECT_EQ(m.num_elements(ElemType::Prism6), 1u);
+  EXPECT_EQ(boundary_keys(m), before);
+  const CheckReport cr = check_mesh(m);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+}
+
+TEST(FlipTets, AJitteredLatticeGetsFewerBadTetsAndNoWorseOne) {
+  Mesh m = jittered_lattice_tets(6, 6, 6, 0.45, 11);
+  const auto before = boundary_keys(m);
+  const double vol = measure_quality(m).total_volume, q0 = min_sj(m);
+  const auto below = [](const Mesh& x, double t) {
+    const auto q = element_min_scaled_jacobians(x);
+    return std::count_if(q.begin(), q.end(), [t](double v) { return v < t; });
+  };
+  const auto bad0 = below(m, 0.2);
+  ASSERT_GT(bad0, 10);
+  const FlipReport r = flip_and_smooth_tets(m);
+  EXPECT_GT(r.edge_removals, 0u);
+  EXPECT_LT(below(m, 0.2), bad0 / 4);  // 218 -> 22
+  EXPECT_GT(min_sj(m), 5 * q0);         // 0.006 -> 0.060
+  EXPECT_NEAR(r.min_after, min_sj(m), 1e-15);
+  EXPECT_EQ(boundary_keys(m), before);
+  EXPECT_NEAR(measure_quality(m).total_volume, vol, 1e-9 * vol);
+  const CheckReport cr = check_mesh(m);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+}
+
+}  // namespace
