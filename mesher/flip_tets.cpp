@@ -90,8 +90,8 @@ class TetFlipper {
 
   // Applies one pass over the tets below the target, worst first; returns the flips made. After
   // the first pass only tets with a node that a flip of the pass before touched are tried: the
-  // others were tried already, with the same neighbours.
-  std::size_t pass() {
+  // others were tried already, with the same neighbours. progress(i, n): i of n tets tried.
+  std::size_t pass(const std::function<void(std::size_t, std::size_t)>& progress = {}) {
     const bool first = touched_.empty();
     std::vector<char> touched = std::move(touched_);
     touched_.assign(xyz_.size(), 0);
@@ -103,8 +103,10 @@ class TetFlipper {
     }
     std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return q[a] < q[b]; });
     std::size_t done = 0;
-    for (const std::int32_t t : order)
-      if (alive[t] && improve(t)) ++done;
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      if (alive[order[i]] && improve(order[i])) ++done;
+      if (progress && i % 1024 == 0) progress(i, order.size());
+    }
     return done;
   }
 
@@ -292,8 +294,12 @@ void flip_tets(Mesh& m, const FlipOptions& opt, FlipReport* report) {
       rep.min_before = std::min(rep.min_before, v);
       if (v < opt.target) ++rep.candidates;
     }
+    // The first pass takes most of the time: it alone reports progress.
+    const auto first_pass = [&](std::size_t i, std::size_t n) {
+      if (opt.progress && n > 0) opt.progress(static_cast<double>(i) / static_cast<double>(n));
+    };
     for (int p = 0; p < opt.passes; ++p)
-      if (fl.pass() == 0) break;
+      if (fl.pass(p == 0 ? first_pass : std::function<void(std::size_t, std::size_t)>{}) == 0) break;
     rep.flips23 += fl.flips23;
     rep.edge_removals += fl.edge_removals;
     rep.tets_before += n0;
@@ -312,8 +318,16 @@ void flip_tets(Mesh& m, const FlipOptions& opt, FlipReport* report) {
 }
 
 FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
+  // Flips, optimisation and flips again take about 40, 50 and 10% of the time.
+  const auto phase = [&](double from, double to) {
+    FlipOptions o = opt;
+    o.progress = {};
+    if (opt.progress) o.progress = [&opt, from, to](double f) { opt.progress(from + (to - from) * f); };
+    return o;
+  };
   FlipReport first, second;
-  flip_tets(m, opt, &first);
+  flip_tets(m, phase(0, 0.4), &first);
+  if (opt.progress) opt.progress(0.4);
   std::vector<char> movable(m.nodes.size(), 1);
   for (const ElementFace& f : boundary_faces(m))
     for (int i = 0; i < f.size; ++i) movable[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(i)])] = 0;
@@ -322,7 +336,9 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   io.sweeps = opt.improve_sweeps;
   io.keep_type_minima = true;
   improve_nodes(m, movable, [](std::size_t, const Vec3& p) { return p; }, io);
-  flip_tets(m, opt, &second);
+  if (opt.progress) opt.progress(0.9);
+  flip_tets(m, phase(0.9, 1), &second);
+  if (opt.progress) opt.progress(1);
   FlipReport r = first;
   r.flips23 += second.flips23;
   r.edge_removals += second.edge_removals;

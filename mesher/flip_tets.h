@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -30,6 +31,8 @@ struct FlipOptions {
   double min_gain = 1e-3;
   // flip_and_smooth_tets: node optimisation sweeps between its two rounds of flips.
   int improve_sweeps = 4;
+  // Fraction done, from 0 to 1 (flip_and_smooth_tets); may be empty.
+  std::function<void(double)> progress;
 };
 
 struct FlipReport {

@@ -338,7 +338,10 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         }
         if (opt.flip_tets) {
           run.stage("flip tets", [&](StageRecord& rec) {
-            const FlipReport fr = flip_and_smooth_tets(mesh);
+            FlipOptions fo;
+            const auto named = run.named_fraction();
+            fo.progress = [named](double f) { named("flip tets", f); };
+            const FlipReport fr = flip_and_smooth_tets(mesh, fo);
             rec.stats = fr.to_json();
             rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
             return fmt::format("{} edge removals, {} face flips, worst tet {:.3g} -> {:.3g}", thousands(fr.edge_removals),

@@ -171,7 +171,14 @@ TEST(FlipTets, AJitteredLatticeGetsFewerBadTetsAndNoWorseOne) {
   };
   const auto bad0 = below(m, 0.2);
   ASSERT_GT(bad0, 10);
-  const FlipReport r = flip_and_smooth_tets(m);
+  FlipOptions opt;
+  std::vector<double> fractions;
+  opt.progress = [&](double f) { fractions.push_back(f); };
+  const FlipReport r = flip_and_smooth_tets(m, opt);
+  ASSERT_FALSE(fractions.empty());
+  EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
+  EXPECT_GE(fractions.front(), 0.0);
+  EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
   EXPECT_GT(r.edge_removals, 0u);
   EXPECT_LT(below(m, 0.2), bad0 / 4);  // 218 -> 22
   EXPECT_GT(min_sj(m), 5 * q0);         // 0.006 -> 0.060
