@@ -619,6 +619,25 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
   const CheckReport cr = check_mesh(r.mesh);
   ASSERT_TRUE(cr.passed()) << format_check_report(cr);
   EXPECT_EQ(r.mesh.num_elements(ElemType::Pyramid5), 0u);
+  // The flip stage keeps the volume and lets no element type's worst get worse.
+  const nlohmann::json* before_flips = nullptr;
+  bool flipped = false;
+  for (const auto& st : r.report["stages"]) {
+    if (!st["stats"].is_object() || !st["stats"].contains("mesh")) continue;
+    if (st["name"] != "flip tets") {
+      before_flips = &st["stats"]["mesh"];
+      continue;
+    }
+    flipped = true;
+    ASSERT_NE(before_flips, nullptr);
+    const auto& after = st["stats"]["mesh"];
+    EXPECT_NEAR(after["volume"].get<double>(), (*before_flips)["volume"].get<double>(),
+                1e-9 * std::abs((*before_flips)["volume"].get<double>()));
+    for (const auto& [family, worst] : (*before_flips)["min_scaled_jacobian"].items())
+      EXPECT_GE(after["min_scaled_jacobian"][family].get<double>(), worst.get<double>()) << family;
+    break;
+  }
+  EXPECT_TRUE(flipped) << "no flip tets stage in the report";
   const double v_in = enclosed_volume(in), v = mesh_volume(r.mesh);
   const SurfaceDistance d = hausdorff_distance(boundary_surface(r.mesh), in, H / 4);
   const QualityReport q = measure_quality(r.mesh);
