@@ -14,6 +14,7 @@
 
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
+#include "mesher/flat_hash.h"
 #include "mesher/improve_nodes.h"
 #include "util/error.h"
 
@@ -30,22 +31,13 @@ namespace {
 using Tet = std::array<std::int32_t, 4>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// The three node ids of a face, sorted and packed into one integer.
-using FaceKey3 = unsigned __int128;
-FaceKey3 face_key3(std::int32_t a, std::int32_t b, std::int32_t c) {
-  if (a > b) std::swap(a, b);
-  if (b > c) std::swap(b, c);
-  if (a > b) std::swap(a, b);
-  return (FaceKey3{static_cast<std::uint32_t>(a)} << 64) | (FaceKey3{static_cast<std::uint32_t>(b)} << 32) |
-         static_cast<std::uint32_t>(c);
+// A face by its sorted node ids.
+NodeKey<3> face_key3(std::int32_t a, std::int32_t b, std::int32_t c) {
+  const std::array<std::int32_t, 3> f{a, b, c};
+  return sorted_key<3>(f.begin());
 }
 struct FaceKeyHash {
-  std::size_t operator()(FaceKey3 k) const {
-    std::uint64_t h = static_cast<std::uint64_t>(k) ^ (static_cast<std::uint64_t>(k >> 64) * 0x9E3779B97F4A7C15ull);
-    h ^= h >> 31;
-    h *= 0xBF58476D1CE4E5B9ull;
-    return static_cast<std::size_t>(h ^ (h >> 29));
-  }
+  std::size_t operator()(const NodeKey<3>& k) const { return static_cast<std::size_t>(hash_key(k)); }
 };
 
 // The face of a tet opposite its local node k (any winding: only its key is used).
@@ -272,7 +264,7 @@ class TetFlipper {
 
   const std::vector<Vec3>& xyz_;
   const FlipOptions& opt_;
-  std::unordered_map<FaceKey3, std::array<std::int32_t, 2>, FaceKeyHash> faces_;
+  std::unordered_map<NodeKey<3>, std::array<std::int32_t, 2>, FaceKeyHash> faces_;
   std::vector<char> touched_;  // per node: used by a tet a flip of this pass made
 };
 
