@@ -15,7 +15,6 @@
 #include "mesh/geometry.h"
 #include "mesher/fit_boundary.h"
 #include "mesher/flip_tets.h"
-#include "mesher/improve_nodes.h"
 #include "mesher/pillow_boundary.h"
 #include "mesher/mesh_size.h"
 #include "mesher/peel_slivers.h"
