@@ -299,10 +299,9 @@ void flip_tets(Mesh& m, const FlipOptions& opt, FlipReport* report) {
     out.type = ElemType::Tet4;
     for (std::size_t i = 0; i < fl.tets.size(); ++i) {
       if (!fl.alive[i]) continue;
-      out.add(std::span<const std::int32_t>(fl.tets[i]), blk.region.empty() ? -1 : fl.region[i]);
+      out.add(std::span<const std::int32_t>(fl.tets[i]), fl.region[i]);  // -1: the block has no regions
       rep.min_after = std::min(rep.min_after, fl.q[i]);
     }
-    if (blk.region.empty()) out.region.clear();
     rep.tets_after += out.size();
     blk = std::move(out);
   }

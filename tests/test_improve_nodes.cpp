@@ -9,6 +9,7 @@
 
 #include "mesh/mesh.h"
 #include "mesher/improve_nodes.h"
+#include "quality/mesh_quality.h"
 
 namespace {
 
@@ -96,15 +97,7 @@ Mesh half_tets(int n, double jitter, std::vector<char>& movable) {
   return m;
 }
 
-double worst_of(const Mesh& m, ElemType t) {
-  const auto q = element_min_scaled_jacobians(m);
-  double w = 2;
-  std::size_t g = 0;
-  for (const auto& b : m.blocks)
-    for (std::size_t i = 0; i < b.size(); ++i, ++g)
-      if (b.type == t) w = std::min(w, q[g]);
-  return w;
-}
+double worst_of(const Mesh& m, ElemType t) { return measure_quality(m).family(family_of(t)).min_scaled_jacobian; }
 
 TEST(ImproveNodes, KeepTypeMinimaLetsNoTypesWorstGetWorse) {
   std::vector<char> movable;
@@ -129,4 +122,3 @@ TEST(ImproveNodes, KeepTypeMinimaLetsNoTypesWorstGetWorse) {
 }
 
 }  // namespace
-
