@@ -18,6 +18,7 @@ add_library(hexconform_mesher STATIC
   peel_slivers.cpp
   pillow_boundary.cpp
   flip_tets.cpp
+  collapse_edges.cpp
   mesh_pipeline.cpp
   tet_adjacency.cpp
   recombine.cpp

@@ -14,6 +14,7 @@
 
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
+#include "mesher/collapse_edges.h"
 #include "mesher/flat_hash.h"
 #include "mesher/improve_nodes.h"
 #include "util/error.h"
@@ -22,6 +23,7 @@ namespace hc {
 
 nlohmann::json FlipReport::to_json() const {
   return {{"candidates", candidates},   {"flips23", flips23},       {"edge_removals", edge_removals},
+          {"collapses", collapses},     {"boundary_collapses", boundary_collapses},
           {"tets_before", tets_before}, {"tets_after", tets_after}, {"min_sj_before", min_before},
           {"min_sj_after", min_after}};
 }
@@ -319,6 +321,14 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   FlipReport first, second;
   flip_tets(m, phase(0, 0.4), &first);
   if (opt.progress) opt.progress(0.4);
+  CollapseReport cr;
+  if (opt.collapse) {
+    CollapseOptions co;
+    co.target = opt.target;
+    co.max_boundary_move = opt.max_boundary_move;
+    co.feature_angle_deg = opt.feature_angle_deg;
+    collapse_edges(m, co, &cr);
+  }
   std::vector<char> movable(m.nodes.size(), 1);
   for (const ElementFace& f : boundary_faces(m))
     for (int i = 0; i < f.size; ++i) movable[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(i)])] = 0;
@@ -333,6 +343,8 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   FlipReport r = first;
   r.flips23 += second.flips23;
   r.edge_removals += second.edge_removals;
+  r.collapses = cr.collapses;
+  r.boundary_collapses = cr.boundary_collapses;
   r.tets_after = second.tets_after;
   r.min_after = second.min_after;
   return r;

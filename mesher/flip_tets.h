@@ -31,6 +31,11 @@ struct FlipOptions {
   double min_gain = 1e-3;
   // flip_and_smooth_tets: node optimisation sweeps between its two rounds of flips.
   int improve_sweeps = 4;
+  // flip_and_smooth_tets: edge contraction after the first flips (collapse_edges.h); a boundary
+  // node is removed only within this distance of the boundary without it (0: interior nodes only).
+  bool collapse = true;
+  double max_boundary_move = 0;
+  double feature_angle_deg = 60;
   // Fraction done, from 0 to 1 (flip_and_smooth_tets); may be empty.
   std::function<void(double)> progress;
 };
@@ -38,6 +43,7 @@ struct FlipOptions {
 struct FlipReport {
   std::size_t candidates = 0;  // tets below the target at the start
   std::size_t flips23 = 0, edge_removals = 0;
+  std::size_t collapses = 0, boundary_collapses = 0;  // flip_and_smooth_tets
   std::size_t tets_before = 0, tets_after = 0;
   double min_before = 0, min_after = 0;  // worst tet scaled Jacobian (1 when there is no tet)
   nlohmann::json to_json() const;
@@ -48,7 +54,7 @@ struct FlipReport {
 // Throws hc::Error (Internal) if a face is used by more than two tets (a non-manifold input).
 void flip_tets(Mesh& m, const FlipOptions& opt = {}, FlipReport* report = nullptr);
 
-// flip_tets, then the nodes off the boundary optimised where an element is below the target
+// flip_tets, then edge contraction (collapse_edges), then the nodes off the boundary optimised where an element is below the target
 // (improve_nodes: no element around a moved node gets worse than the worst was), then flip_tets
 // again, which the moved nodes may have opened. The report counts the flips of both rounds.
 FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt = {});

@@ -179,6 +179,8 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"hex_min_scaled_jacobian", o.hex_min_scaled_jacobian},
           {"pillow_thickness", o.pillow_thickness},
           {"flip_tets", o.flip_tets},
+          {"collapse_edges", o.collapse_edges},
+          {"collapse_boundary_move", o.collapse_boundary_move},
           {"tetgen_radius_edge", o.tetgen.radius_edge},
           {"tetgen_min_dihedral_deg", o.tetgen.min_dihedral_deg}};
 }
@@ -340,11 +342,15 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
             FlipOptions fo;
             const auto named = run.named_fraction();
             fo.progress = [named](double f) { named("flip tets", f); };
+            fo.collapse = opt.collapse_edges;
+            fo.max_boundary_move = opt.collapse_boundary_move * H;
+            fo.feature_angle_deg = opt.feature_angle_deg;
             const FlipReport fr = flip_and_smooth_tets(mesh, fo);
             rec.stats = fr.to_json();
             rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
-            return fmt::format("{} edge removals, {} face flips, worst tet {:.3g} -> {:.3g}", thousands(fr.edge_removals),
-                               thousands(fr.flips23), fr.min_before, fr.min_after);
+            return fmt::format("{} edge removals, {} face flips, {} edges contracted ({} on the boundary), worst tet {:.3g} -> {:.3g}",
+                               thousands(fr.edge_removals), thousands(fr.flips23), thousands(fr.collapses),
+                               thousands(fr.boundary_collapses), fr.min_before, fr.min_after);
           });
         }
         run.keep("conformal.vtu", mesh);

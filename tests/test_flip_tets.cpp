@@ -7,6 +7,7 @@
 #include <cmath>
 #include <set>
 
+#include "boundary_geometry.h"
 #include "check/check_mesh.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
@@ -163,7 +164,7 @@ TEST(FlipTets, AFaceSharedWithAPrismStaysConformal) {
 
 TEST(FlipTets, AJitteredLatticeGetsFewerBadTetsAndNoWorseOne) {
   Mesh m = jittered_lattice_tets(6, 6, 6, 0.45, 11);
-  const auto before = boundary_keys(m);
+  const auto before = boundary_geometry(m);  // interior nodes may go: ids change
   const double vol = measure_quality(m).total_volume, q0 = min_sj(m);
   const auto below = [](const Mesh& x, double t) {
     const auto q = element_min_scaled_jacobians(x);
@@ -180,10 +181,12 @@ TEST(FlipTets, AJitteredLatticeGetsFewerBadTetsAndNoWorseOne) {
   EXPECT_GE(fractions.front(), 0.0);
   EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
   EXPECT_GT(r.edge_removals, 0u);
-  EXPECT_LT(below(m, 0.2), bad0 / 4);  // 218 -> 22
+  EXPECT_GT(r.collapses, 0u);  // 19, all inside
+  EXPECT_EQ(r.boundary_collapses, 0u);
+  EXPECT_LT(below(m, 0.2), bad0 / 4);  // 218 -> 27
   EXPECT_GT(min_sj(m), 5 * q0);         // 0.006 -> 0.060
   EXPECT_NEAR(r.min_after, min_sj(m), 1e-15);
-  EXPECT_EQ(boundary_keys(m), before);
+  EXPECT_EQ(boundary_geometry(m), before);
   EXPECT_NEAR(measure_quality(m).total_volume, vol, 1e-9 * vol);
   const CheckReport cr = check_mesh(m);
   EXPECT_TRUE(cr.passed()) << format_check_report(cr);

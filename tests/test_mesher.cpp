@@ -619,7 +619,8 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
   const CheckReport cr = check_mesh(r.mesh);
   ASSERT_TRUE(cr.passed()) << format_check_report(cr);
   EXPECT_EQ(r.mesh.num_elements(ElemType::Pyramid5), 0u);
-  // The flip stage keeps the volume and lets no element type's worst get worse.
+  // The flip stage keeps the volume (up to what removing boundary nodes changes) and lets no
+  // element type's worst get worse.
   const nlohmann::json* before_flips = nullptr;
   bool flipped = false;
   for (const auto& st : r.report["stages"]) {
@@ -631,8 +632,9 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
     flipped = true;
     ASSERT_NE(before_flips, nullptr);
     const auto& after = st["stats"]["mesh"];
+    const bool boundary_moved = st["stats"]["boundary_collapses"].get<std::size_t>() > 0;
     EXPECT_NEAR(after["volume"].get<double>(), (*before_flips)["volume"].get<double>(),
-                1e-9 * std::abs((*before_flips)["volume"].get<double>()));
+                (boundary_moved ? 1e-3 : 1e-9) * std::abs((*before_flips)["volume"].get<double>()));
     for (const auto& [family, worst] : (*before_flips)["min_scaled_jacobian"].items())
       EXPECT_GE(after["min_scaled_jacobian"][family].get<double>(), worst.get<double>()) << family;
     break;

@@ -48,7 +48,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
     std::string input, stop_after = "conformal", keep, report;
     std::vector<std::string> outputs;
     double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3;
-    bool quiet = false, repair = false, view = false, no_flip = false;
+    bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false;
     int threads = 0;
     std::size_t max_elements = 0;
     hc::cli::DeckCliOptions deck;
@@ -82,7 +82,10 @@ hc::cli::Command register_mesh(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.9))
       ->capture_default_str();
   sub->add_flag("--no-flip", a->no_flip,
-                "keep the tets as the conversion made them: no flips and no node optimisation after the boundary layer");
+                "keep the tets as the conversion made them: no flips, no edge contraction and no node optimisation after "
+                "the boundary layer");
+  sub->add_flag("--no-collapse", a->no_collapse,
+                "flip the tets but contract no edge: every node of the fitted mesh (and of its layer) stays");
   sub->add_option("--threads", a->threads, "threads for the conversion (0 = all cores)")->check(CLI::NonNegativeNumber);
   a->deck.add_to(*sub, "--patch-angle");  // --feature-angle is the surface preparation's
   sub->add_flag("--view", a->view, "open the result in the viewer when meshing ends");
@@ -111,6 +114,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.hex_min_scaled_jacobian = a->hex_min_sj;
             o.pillow_thickness = a->pillow;
             o.flip_tets = !a->no_flip;
+            o.collapse_edges = !a->no_collapse;
             const std::vector<std::filesystem::path> outputs(a->outputs.begin(), a->outputs.end());
             // .inp outputs of the final mesh become full decks (sets, surfaces, order, analysis),
             // written once, below: the pipeline writes the other outputs. Were it to write them
