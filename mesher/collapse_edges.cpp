@@ -15,6 +15,7 @@
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/surface_projector.h"
+#include "mesher/improve_nodes.h"
 #include "util/error.h"
 
 namespace hc {
@@ -24,6 +25,7 @@ nlohmann::json CollapseReport::to_json() const {
           {"collapses", collapses},
           {"boundary_collapses", boundary_collapses},
           {"elements_removed", elements_removed},
+          {"prisms_hexes_changed", prisms_hexes_changed},
           {"min_tet_sj_before", min_tet_before},
           {"min_tet_sj_after", min_tet_after}};
 }
@@ -79,6 +81,8 @@ class Collapser {
   Collapser(Mesh& m, const CollapseOptions& opt) : x_(m.nodes), opt_(opt) {
     star_.resize(x_.size());
     type_floor_.fill(kInf);
+    const std::vector<double> q = element_min_scaled_jacobians(m);
+    el.reserve(q.size());
     for (std::uint32_t b = 0; b < m.blocks.size(); ++b) {
       const ElementBlock& blk = m.blocks[b];
       if (blk.type == ElemType::Pyramid5 || is_quadratic(blk.type))
@@ -91,7 +95,7 @@ class Collapser {
         std::copy(nodes.begin(), nodes.end(), e.v.begin());
         e.region = blk.region.empty() ? -1 : blk.region[i];
         e.block = b;
-        e.q = min_scaled_jacobian(e.type, e.nodes(), x_);
+        e.q = q[el.size()];
         auto& fl = type_floor_[static_cast<std::size_t>(e.type)];
         fl = std::min(fl, e.q);
         for (const std::int32_t v : e.nodes()) star_[static_cast<std::size_t>(v)].push_back(static_cast<std::int32_t>(el.size()));
@@ -104,7 +108,7 @@ class Collapser {
 
   std::vector<Elem> el;
   std::vector<char> removed_node;
-  std::size_t collapses = 0, boundary_collapses = 0, elements_removed = 0;
+  std::size_t collapses = 0, boundary_collapses = 0, elements_removed = 0, prisms_hexes_changed = 0;
 
   std::size_t pass() {
     const bool first = touched_.empty();
@@ -308,6 +312,7 @@ class Collapser {
       } else {
         std::replace(E.v.begin(), E.v.begin() + E.n, a, b);
         E.q = min_scaled_jacobian(E.type, E.nodes(), x_);
+        prisms_hexes_changed += E.type != ElemType::Tet4;
         star_[static_cast<std::size_t>(b)].push_back(e);
         for (const std::int32_t v : E.nodes()) touched_[static_cast<std::size_t>(v)] = 1;
       }
@@ -348,7 +353,7 @@ class Collapser {
 
 }  // namespace
 
-void collapse_edges(Mesh& m, const CollapseOptions& opt, CollapseReport* report) {
+void collapse_edges(Mesh& m, const CollapseOptions& opt, CollapseReport* report, std::vector<double>* q) {
   CollapseReport rep;
   Collapser c(m, opt);
   for (const Elem& e : c.el)
@@ -361,6 +366,7 @@ void collapse_edges(Mesh& m, const CollapseOptions& opt, CollapseReport* report)
   rep.collapses = c.collapses;
   rep.boundary_collapses = c.boundary_collapses;
   rep.elements_removed = c.elements_removed;
+  rep.prisms_hexes_changed = c.prisms_hexes_changed;
 
   std::vector<std::int32_t> new_id(m.nodes.size(), -1);
   std::vector<Vec3> nodes;
@@ -369,6 +375,7 @@ void collapse_edges(Mesh& m, const CollapseOptions& opt, CollapseReport* report)
       new_id[v] = static_cast<std::int32_t>(nodes.size());
       nodes.push_back(m.nodes[v]);
     }
+  if (q) q->clear();
   std::vector<ElementBlock> blocks(m.blocks.size());
   for (std::size_t b = 0; b < m.blocks.size(); ++b) blocks[b].type = m.blocks[b].type;
   for (Elem& e : c.el) {
@@ -378,6 +385,11 @@ void collapse_edges(Mesh& m, const CollapseOptions& opt, CollapseReport* report)
     const bool regions = !m.blocks[e.block].region.empty();
     blocks[e.block].add(e.nodes(), regions ? e.region : -1);
   }
+  // Global ids run block after block, each block in its elements' order: as c.el, by block.
+  if (q)
+    for (std::uint32_t b = 0; b < blocks.size(); ++b)
+      for (const Elem& e : c.el)
+        if (e.alive && e.block == b) q->push_back(e.q);
   m.nodes = std::move(nodes);
   m.blocks = std::move(blocks);
   if (report) *report = rep;

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -39,12 +40,16 @@ struct CollapseReport {
   std::size_t candidates = 0;  // tets below the target at the start
   std::size_t collapses = 0, boundary_collapses = 0;
   std::size_t elements_removed = 0;
+  std::size_t prisms_hexes_changed = 0;  // times a prism or hex took the kept node
   double min_tet_before = 1, min_tet_after = 1;  // worst tet scaled Jacobian (1 when there is no tet)
   nlohmann::json to_json() const;
 };
 
 // A conformal linear mesh without pyramids. Contracts in place: removed nodes are dropped and
 // the others renumbered in order; each block keeps the order of its surviving elements.
-void collapse_edges(Mesh& m, const CollapseOptions& opt = {}, CollapseReport* report = nullptr);
+// q: when given, on return the elements' minimum scaled Jacobians (global id order), bit for bit
+// what element_min_scaled_jacobians would give (for improve_nodes, saving that pass).
+void collapse_edges(Mesh& m, const CollapseOptions& opt = {}, CollapseReport* report = nullptr,
+                    std::vector<double>* q = nullptr);
 
 }  // namespace hc

@@ -24,6 +24,7 @@ namespace hc {
 nlohmann::json FlipReport::to_json() const {
   return {{"candidates", candidates},   {"flips23", flips23},       {"edge_removals", edge_removals},
           {"collapses", collapses},     {"boundary_collapses", boundary_collapses},
+          {"prisms_hexes_changed", prisms_hexes_changed},
           {"tets_before", tets_before}, {"tets_after", tets_after}, {"min_sj_before", min_before},
           {"min_sj_after", min_after}};
 }
@@ -322,12 +323,13 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   flip_tets(m, phase(0, 0.4), &first);
   if (opt.progress) opt.progress(0.4);
   CollapseReport cr;
+  std::vector<double> q;  // per element, from the contraction to the optimisation
   if (opt.collapse) {
     CollapseOptions co;
     co.target = opt.target;
     co.max_boundary_move = opt.max_boundary_move;
     co.feature_angle_deg = opt.feature_angle_deg;
-    collapse_edges(m, co, &cr);
+    collapse_edges(m, co, &cr, &q);
   }
   std::vector<char> movable(m.nodes.size(), 1);
   for (const ElementFace& f : boundary_faces(m))
@@ -336,7 +338,7 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   io.target = opt.target;
   io.sweeps = opt.improve_sweeps;
   io.keep_type_minima = true;
-  improve_nodes(m, movable, [](std::size_t, const Vec3& p) { return p; }, io);
+  improve_nodes(m, movable, [](std::size_t, const Vec3& p) { return p; }, io, &q);
   if (opt.progress) opt.progress(0.9);
   flip_tets(m, phase(0.9, 1), &second);
   if (opt.progress) opt.progress(1);
@@ -345,6 +347,7 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   r.edge_removals += second.edge_removals;
   r.collapses = cr.collapses;
   r.boundary_collapses = cr.boundary_collapses;
+  r.prisms_hexes_changed = cr.prisms_hexes_changed;
   r.tets_after = second.tets_after;
   r.min_after = second.min_after;
   return r;

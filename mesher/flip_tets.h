@@ -43,7 +43,7 @@ struct FlipOptions {
 struct FlipReport {
   std::size_t candidates = 0;  // tets below the target at the start
   std::size_t flips23 = 0, edge_removals = 0;
-  std::size_t collapses = 0, boundary_collapses = 0;  // flip_and_smooth_tets
+  std::size_t collapses = 0, boundary_collapses = 0, prisms_hexes_changed = 0;  // flip_and_smooth_tets
   std::size_t tets_before = 0, tets_after = 0;
   double min_before = 0, min_after = 0;  // worst tet scaled Jacobian (1 when there is no tet)
   nlohmann::json to_json() const;

@@ -242,9 +242,11 @@ TEST(CollapseEdges, AJitteredLatticeGetsNoWorseTetAndKeepsItsBoundaryAndVolume) 
   const auto before = boundary_geometry(m);
   const double vol = measure_quality(m).total_volume, q0 = min_tet_sj(m);
   CollapseReport r;
-  collapse_edges(m, {}, &r);
+  std::vector<double> q;
+  collapse_edges(m, {}, &r, &q);
   EXPECT_GT(r.collapses, 0u);
   EXPECT_EQ(r.boundary_collapses, 0u);
+  EXPECT_EQ(q, element_min_scaled_jacobians(m));  // bit for bit, in global order
   EXPECT_GE(min_tet_sj(m), q0);
   EXPECT_NEAR(r.min_tet_after, min_tet_sj(m), 1e-15);
   EXPECT_EQ(boundary_geometry(m), before);

@@ -635,6 +635,8 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
     const bool boundary_moved = st["stats"]["boundary_collapses"].get<std::size_t>() > 0;
     EXPECT_NEAR(after["volume"].get<double>(), (*before_flips)["volume"].get<double>(),
                 (boundary_moved ? 1e-3 : 1e-9) * std::abs((*before_flips)["volume"].get<double>()));
+    // The contraction's path that moves prism and hex nodes, which the check then vouches for.
+    if (file == "pillow_block_prt2.stl") EXPECT_GT(st["stats"]["prisms_hexes_changed"].get<std::size_t>(), 0u);
     for (const auto& [family, worst] : (*before_flips)["min_scaled_jacobian"].items())
       EXPECT_GE(after["min_scaled_jacobian"][family].get<double>(), worst.get<double>()) << family;
     break;
