@@ -78,7 +78,7 @@ double distance_to_face(const Vec3& p, const std::array<std::int32_t, 4>& f, int
 
 class Collapser {
  public:
-  Collapser(Mesh& m, const CollapseOptions& opt) : x_(m.nodes), opt_(opt) {
+  Collapser(const Mesh& m, const CollapseOptions& opt) : x_(m.nodes), opt_(opt) {
     star_.resize(x_.size());
     type_floor_.fill(kInf);
     const std::vector<double> q = element_min_scaled_jacobians(m);
