@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <limits>
 #include <span>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -39,9 +38,6 @@ NodeKey<3> face_key3(std::int32_t a, std::int32_t b, std::int32_t c) {
   const std::array<std::int32_t, 3> f{a, b, c};
   return sorted_key<3>(f.begin());
 }
-struct FaceKeyHash {
-  std::size_t operator()(const NodeKey<3>& k) const { return static_cast<std::size_t>(hash_key(k)); }
-};
 
 // The face of a tet opposite its local node k (any winding: only its key is used).
 std::array<std::int32_t, 3> face_opposite(const Tet& t, int k) {
@@ -54,7 +50,9 @@ std::array<std::int32_t, 3> face_opposite(const Tet& t, int k) {
 // The tets of one block with the faces they share; tets are replaced, never moved, so ids stay.
 class TetFlipper {
  public:
-  TetFlipper(const std::vector<Vec3>& xyz, const FlipOptions& opt) : xyz_(xyz), opt_(opt) {}
+  // tets: about how many tets there will be (each face is shared by about two).
+  TetFlipper(const std::vector<Vec3>& xyz, const FlipOptions& opt, std::size_t tets)
+      : xyz_(xyz), opt_(opt), faces_(2 * tets + 16) {}
   TetFlipper(const TetFlipper&) = delete;
 
   std::vector<Tet> tets;
@@ -73,7 +71,10 @@ class TetFlipper {
     q.push_back(quality(t));
     for (int k = 0; k < 4; ++k) {
       const auto f = face_opposite(t, k);
-      auto& slots = faces_.try_emplace(face_key3(f[0], f[1], f[2]), std::array<std::int32_t, 2>{-1, -1}).first->second;
+      bool inserted = false;
+      const std::int32_t at = faces_.get(face_key3(f[0], f[1], f[2]), static_cast<std::int32_t>(slots_.size()), &inserted);
+      if (inserted) slots_.push_back({-1, -1});
+      auto& slots = slots_[static_cast<std::size_t>(at)];
       if (slots[0] < 0) slots[0] = id;
       else if (slots[1] < 0) slots[1] = id;
       else
@@ -108,9 +109,9 @@ class TetFlipper {
  private:
   // The other tet on the face, or -1 (a boundary face or one shared with another element).
   std::int32_t across(std::int32_t a, std::int32_t b, std::int32_t c, std::int32_t from) const {
-    const auto it = faces_.find(face_key3(a, b, c));
-    if (it == faces_.end()) return -1;
-    const auto& s = it->second;
+    const std::int32_t* at = faces_.find(face_key3(a, b, c));
+    if (!at) return -1;
+    const auto& s = slots_[static_cast<std::size_t>(*at)];
     return s[0] == from ? s[1] : (s[1] == from ? s[0] : -1);
   }
 
@@ -119,11 +120,9 @@ class TetFlipper {
     const Tet& t = tets[id];
     for (int k = 0; k < 4; ++k) {
       const auto f = face_opposite(t, k);
-      const auto it = faces_.find(face_key3(f[0], f[1], f[2]));
-      auto& s = it->second;
+      auto& s = slots_[static_cast<std::size_t>(*faces_.find(face_key3(f[0], f[1], f[2])))];
       if (s[0] == id) s[0] = s[1];
-      s[1] = -1;
-      if (s[0] < 0) faces_.erase(it);
+      s[1] = -1;  // a face with no tet left keeps its (empty) slots
     }
   }
 
@@ -267,7 +266,8 @@ class TetFlipper {
 
   const std::vector<Vec3>& xyz_;
   const FlipOptions& opt_;
-  std::unordered_map<NodeKey<3>, std::array<std::int32_t, 2>, FaceKeyHash> faces_;
+  FlatIndex<3> faces_;  // face -> its index in slots_
+  std::vector<std::array<std::int32_t, 2>> slots_;  // the (up to) two tets on each face, -1 for none
   std::vector<char> touched_;  // per node: used by a tet a flip of this pass made
 };
 
@@ -279,8 +279,8 @@ void flip_tets(Mesh& m, const FlipOptions& opt, FlipReport* report) {
   rep.min_before = rep.min_after = 1;
   for (ElementBlock& blk : m.blocks) {
     if (blk.type != ElemType::Tet4) continue;
-    TetFlipper fl(m.nodes, opt);
     const std::size_t n0 = blk.size();
+    TetFlipper fl(m.nodes, opt, n0);
     for (std::size_t i = 0; i < n0; ++i) {
       const auto e = blk.element(i);
       fl.add(Tet{e[0], e[1], e[2], e[3]}, blk.region.empty() ? -1 : blk.region[i]);
