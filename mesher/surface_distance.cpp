@@ -3,6 +3,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Random.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/spatial_sort.h>
 
@@ -46,6 +47,9 @@ double one_sided(const SM& from, const Surface& to, double spacing) {
   const double area = PMP::area(from);
   const auto n = static_cast<std::size_t>(std::clamp(area / (spacing * spacing), 1000.0, 300000.0));
   std::vector<K::Point_3> pts;
+  // random_seed covers the face samples only; the edge samples draw from CGAL's default
+  // generator, seeded from the clock: seeded here, the distance is the same on every run.
+  CGAL::get_default_random() = CGAL::Random(1);
   PMP::sample_triangle_mesh(from, std::back_inserter(pts), CGAL::parameters::number_of_points_on_faces(n).random_seed(1));
   CGAL::spatial_sort(pts.begin(), pts.end());  // each query starts from the answer before
   const TriangleSearch search(to, 4 * spacing);
