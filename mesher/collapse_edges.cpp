@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <span>
 #include <utility>
@@ -16,6 +17,7 @@
 #include "mesh/geometry.h"
 #include "mesh/surface_projector.h"
 #include "mesher/improve_nodes.h"
+#include "mesher/triangle_search.h"
 #include "util/error.h"
 
 namespace hc {
@@ -76,9 +78,23 @@ double distance_to_face(const Vec3& p, const std::array<std::int32_t, 4>& f, int
   return d;
 }
 
+// The farthest of a face's centre and edge midpoints from the input.
+double face_deviation(const std::array<std::int32_t, 4>& f, int size, const std::vector<Vec3>& x, const TriangleSearch& input) {
+  const auto q = [&](int i) { return x[static_cast<std::size_t>(f[static_cast<std::size_t>(i % size)])]; };
+  Vec3 c{0, 0, 0};
+  for (int i = 0; i < size; ++i) c = c + q(i);
+  double d = norm(input.closest(c * (1.0 / size)).point - c * (1.0 / size));
+  for (int i = 0; i < size; ++i) {
+    const Vec3 mid = (q(i) + q(i + 1)) * 0.5;
+    d = std::max(d, norm(input.closest(mid).point - mid));
+  }
+  return d;
+}
+
 class Collapser {
  public:
-  Collapser(const Mesh& m, const CollapseOptions& opt) : x_(m.nodes), opt_(opt) {
+  Collapser(const Mesh& m, const CollapseOptions& opt, const TriangleSearch* input)
+      : x_(m.nodes), opt_(opt), input_(input) {
     star_.resize(x_.size());
     type_floor_.fill(kInf);
     const std::vector<double> q = element_min_scaled_jacobians(m);
@@ -294,6 +310,20 @@ class Collapser {
       i = j;
     }
     if (!bnd.empty() && !(boundary_distance <= opt_.max_boundary_move)) return -kInf;
+    if (!bnd.empty() && input_) {
+      double after = 0;
+      for (std::size_t i = 0; i < faces.size();) {
+        std::size_t j = i + 1;
+        while (j < faces.size() && faces[j].key == faces[i].key) ++j;
+        if (j - i == 1 && faces[i].from_removed) {
+          auto now = faces[i].nodes;
+          std::replace(now.begin(), now.begin() + faces[i].size, a, b);
+          after = std::max(after, face_deviation(now, faces[i].size, x_, *input_));
+        }
+        i = j;
+      }
+      if (after > opt_.max_boundary_move) return -kInf;
+    }
     return new_min - old_min;
   }
 
@@ -345,6 +375,7 @@ class Collapser {
 
   const std::vector<Vec3>& x_;
   const CollapseOptions& opt_;
+  const TriangleSearch* input_;
   std::vector<std::vector<std::int32_t>> star_;
   std::array<double, kNumElemTypes> type_floor_{};
   std::vector<char> touched_;
@@ -355,7 +386,9 @@ class Collapser {
 
 void collapse_edges(Mesh& m, const CollapseOptions& opt, CollapseReport* report, std::vector<double>* q) {
   CollapseReport rep;
-  Collapser c(m, opt);
+  std::unique_ptr<TriangleSearch> input;
+  if (opt.input && opt.max_boundary_move > 0) input = std::make_unique<TriangleSearch>(*opt.input, 10 * opt.max_boundary_move);
+  Collapser c(m, opt, input.get());
   for (const Elem& e : c.el)
     if (e.type == ElemType::Tet4) {
       rep.min_tet_before = std::min(rep.min_tet_before, e.q);

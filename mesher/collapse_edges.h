@@ -31,6 +31,10 @@ struct CollapseOptions {
   // A boundary node is removed only if its position is within this distance of the boundary
   // without it (0: boundary nodes are never removed).
   double max_boundary_move = 0;
+  // The surface the boundary stands for. When given, the boundary faces a boundary node's
+  // removal makes must also lie within max_boundary_move of it (at their centres and edge
+  // midpoints): the removed node is on the input, the faces that replace its own need not be.
+  const Surface* input = nullptr;
   // A contraction must raise the worst scaled Jacobian of the elements it changes by this.
   double min_gain = 1e-3;
   int passes = 3;

@@ -329,6 +329,7 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
     co.target = opt.target;
     co.max_boundary_move = opt.max_boundary_move;
     co.feature_angle_deg = opt.feature_angle_deg;
+    co.input = opt.input;
     collapse_edges(m, co, &cr, &q);
   }
   std::vector<char> movable(m.nodes.size(), 1);

@@ -36,6 +36,7 @@ struct FlipOptions {
   bool collapse = true;
   double max_boundary_move = 0;
   double feature_angle_deg = 60;
+  const Surface* input = nullptr;  // the surface the boundary stands for (CollapseOptions::input)
   // Fraction done, from 0 to 1 (flip_and_smooth_tets); may be empty.
   std::function<void(double)> progress;
 };

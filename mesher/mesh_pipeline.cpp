@@ -345,6 +345,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
             fo.collapse = opt.collapse_edges;
             fo.max_boundary_move = opt.collapse_boundary_move * H;
             fo.feature_angle_deg = opt.feature_angle_deg;
+            fo.input = &input;
             const FlipReport fr = flip_and_smooth_tets(mesh, fo);
             rec.stats = fr.to_json();
             rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));

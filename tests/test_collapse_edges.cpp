@@ -189,6 +189,26 @@ TEST(CollapseEdges, ABoundaryNodeOffTheFaceStaysWhenItsRemovalMovesTheBoundaryTo
   expect_regular_tet(m);
 }
 
+TEST(CollapseEdges, ABoundaryNodeStaysWhenTheNewFacesWouldLeaveTheInput) {
+  // The input given is the regular tet or the same tet 10% larger: the merged face lies on the
+  // first and about 0.06 off the second.
+  const auto p = regular_tet_nodes();
+  Surface same, larger;
+  for (const Vec3& v : p) same.vertices.push_back(v), larger.vertices.push_back(v * 1.1);
+  for (Surface* s : {&same, &larger}) s->triangles = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {2, 0, 3}};
+  CollapseOptions opt;
+  opt.max_boundary_move = 0.01;
+  CollapseReport r;
+  Mesh m = regular_tet_with(kNearCorner);
+  opt.input = &larger;
+  collapse_edges(m, opt, &r);
+  EXPECT_EQ(r.collapses, 0u);
+  opt.input = &same;
+  collapse_edges(m, opt, &r);
+  EXPECT_EQ(r.boundary_collapses, 1u);
+  expect_regular_tet(m);
+}
+
 TEST(CollapseEdges, ACornerStays) {
   // The bump with every edge around it sharp: a corner.
   Mesh m = regular_tet_bump(0.02);
