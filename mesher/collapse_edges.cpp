@@ -91,6 +91,12 @@ double face_deviation(const std::array<std::int32_t, 4>& f, int size, const std:
   return d;
 }
 
+// What merging one node into another would give.
+struct Trial {
+  double gain = -kInf;     // the raise of the worst scaled Jacobian of the changed elements
+  bool boundary = false;   // the removed node is on the boundary
+};
+
 class Collapser {
  public:
   Collapser(const Mesh& m, const CollapseOptions& opt, const TriangleSearch* input)
@@ -141,40 +147,41 @@ class Collapser {
     std::size_t done = 0;
     for (const std::int32_t t : order) {
       if (!el[t].alive || el[t].q >= opt_.target) continue;
-      double best_gain = opt_.min_gain;
+      Trial best;
+      best.gain = opt_.min_gain;
       std::int32_t best_a = -1, best_b = -1;
       const Elem tet = el[t];
       for (const auto& ed : tables::kTetEdges) {
         const std::int32_t u = tet.v[ed[0]], w = tet.v[ed[1]];
         for (const auto& [a, b] : {std::pair{u, w}, std::pair{w, u}}) {
-          const double g = gain(a, b, best_gain);
-          if (g > best_gain) best_gain = g, best_a = a, best_b = b;
+          const Trial tr = trial(a, b, best.gain);
+          if (tr.gain > best.gain) best = tr, best_a = a, best_b = b;
         }
       }
       if (best_a < 0) continue;
-      apply(best_a, best_b);
+      apply(best_a, best_b, best.boundary);
       ++done;
     }
     return done;
   }
 
  private:
-  // The raise of the worst scaled Jacobian of the changed elements when node a is merged into
-  // node b, or -inf when the contraction is not allowed or raises it by no more than `needed`.
-  double gain(std::int32_t a, std::int32_t b, double needed) const {
+  // Node a merged into node b; the gain is -inf when the contraction is not allowed or raises
+  // the worst scaled Jacobian of the changed elements by no more than `needed`.
+  Trial trial(std::int32_t a, std::int32_t b, double needed) const {
     const auto& sa = star_[static_cast<std::size_t>(a)];
     std::vector<std::int32_t> ring, rest;
     double old_min = kInf;
     const std::int32_t region = el[sa.front()].region;
     for (const std::int32_t e : sa) {
       const Elem& E = el[e];
-      if (E.region != region) return -kInf;  // a sits on a region interface: it stays
+      if (E.region != region) return {};  // a sits on a region interface: it stays
       old_min = std::min(old_min, E.q);
       if (!E.has(b)) rest.push_back(e);
       else if (E.type == ElemType::Tet4) ring.push_back(e);
-      else return -kInf;
+      else return {};
     }
-    if (ring.empty()) return -kInf;
+    if (ring.empty()) return {};
 
     // The new elements: cheapest test first.
     const Vec3 xa = x_[static_cast<std::size_t>(a)];
@@ -183,12 +190,12 @@ class Collapser {
       Elem E = el[e];
       std::replace(E.v.begin(), E.v.begin() + E.n, a, b);
       const double qn = min_scaled_jacobian(E.type, E.nodes(), x_);
-      if (qn <= old_min + needed || qn <= 0) return -kInf;
-      if (qn < std::min(el[e].q, type_floor_[static_cast<std::size_t>(E.type)])) return -kInf;
-      if (E.type != ElemType::Tet4 && folds_inside(E.type, E.nodes(), x_)) return -kInf;
+      if (qn <= old_min + needed || qn <= 0) return {};
+      if (qn < std::min(el[e].q, type_floor_[static_cast<std::size_t>(E.type)])) return {};
+      if (E.type != ElemType::Tet4 && folds_inside(E.type, E.nodes(), x_)) return {};
       new_min = std::min(new_min, qn);
     }
-    if (rest.empty()) return -kInf;
+    if (rest.empty()) return {};
 
     // Faces around a (before) and around b (after), to find the boundary at a and what merges.
     std::vector<StarFace> faces;
@@ -215,18 +222,18 @@ class Collapser {
     for (const std::int32_t e : sa) collect(e, a, true);
     std::vector<StarFace> at_a = faces;
     faces.clear();
-    std::sort(at_a.begin(), at_a.end(), [](const StarFace& p, const StarFace& q) { return sorted_face(p.nodes, p.size) < sorted_face(q.nodes, q.size); });
+    // Grouped by key: a -> b maps the faces holding a one to one, so equal keys are equal faces.
+    std::sort(at_a.begin(), at_a.end(), [](const StarFace& p, const StarFace& q) { return p.key < q.key; });
     std::vector<StarFace> bnd;
     for (std::size_t i = 0; i < at_a.size();) {
       std::size_t j = i + 1;
-      const auto k = sorted_face(at_a[i].nodes, at_a[i].size);
-      while (j < at_a.size() && sorted_face(at_a[j].nodes, at_a[j].size) == k) ++j;
-      if (j - i > 2) return -kInf;
+      while (j < at_a.size() && at_a[j].key == at_a[i].key) ++j;
+      if (j - i > 2) return {};
       if (j - i == 1) bnd.push_back(at_a[i]);
       i = j;
     }
     if (!bnd.empty()) {
-      if (opt_.max_boundary_move <= 0) return -kInf;
+      if (opt_.max_boundary_move <= 0) return {};
       // The boundary edges at a: each must have two boundary faces; sharp ones make a a feature
       // node (two of them) or a corner (any other number).
       std::vector<std::pair<std::int32_t, Vec3>> edge_faces;  // neighbour, face normal
@@ -242,13 +249,13 @@ class Collapser {
       for (std::size_t i = 0; i < edge_faces.size(); i += 2) {
         if (i + 1 >= edge_faces.size() || edge_faces[i + 1].first != edge_faces[i].first ||
             (i + 2 < edge_faces.size() && edge_faces[i + 2].first == edge_faces[i].first))
-          return -kInf;  // a non-manifold boundary at a
+          return {};  // a non-manifold boundary at a
         const bool is_sharp = dot(edge_faces[i].second, edge_faces[i + 1].second) < cos_sharp_;
         sharp += is_sharp;
         if (edge_faces[i].first == b) b_on_boundary = true, b_sharp = is_sharp;
       }
-      if (!b_on_boundary) return -kInf;         // a boundary node leaves only along the boundary
-      if (sharp != 0 && (sharp != 2 || !b_sharp)) return -kInf;  // corners stay; features slide along
+      if (!b_on_boundary) return {};         // a boundary node leaves only along the boundary
+      if (sharp != 0 && (sharp != 2 || !b_sharp)) return {};  // corners stay; features slide along
     }
 
     // The link condition on edges: a node joined to both a and b must be joined to them through
@@ -271,7 +278,7 @@ class Collapser {
     std::vector<std::int32_t> common;
     std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
     for (const std::int32_t c : common) {
-      if (!std::any_of(ring.begin(), ring.end(), [&](std::int32_t e) { return el[e].has(c); })) return -kInf;
+      if (!std::any_of(ring.begin(), ring.end(), [&](std::int32_t e) { return el[e].has(c); })) return {};
     }
 
     // Faces holding b afterwards: at most two elements on each, two old faces merging only where
@@ -284,14 +291,14 @@ class Collapser {
     for (std::size_t i = 0; i < faces.size();) {
       std::size_t j = i + 1;
       while (j < faces.size() && faces[j].key == faces[i].key) ++j;
-      if (j - i > 2) return -kInf;
+      if (j - i > 2) return {};
       if (j - i == 2 && faces[i].from_removed != faces[i + 1].from_removed) {
         const StarFace& fa = faces[i].from_removed ? faces[i] : faces[i + 1];
-        if (fa.size != 3) return -kInf;
+        if (fa.size != 3) return {};
         const bool between = std::any_of(ring.begin(), ring.end(), [&](std::int32_t e) {
           return el[e].has(fa.nodes[0]) && el[e].has(fa.nodes[1]) && el[e].has(fa.nodes[2]);
         });
-        if (!between) return -kInf;
+        if (!between) return {};
       }
       if (j - i == 1 && !bnd.empty()) {
         const StarFace& f = faces[i];
@@ -304,12 +311,12 @@ class Collapser {
         });
         if (was_boundary) {
           const Vec3 n0 = normalized(face_normal(f.nodes, f.size, x_)), n1 = normalized(face_normal(now, f.size, x_));
-          if (dot(n0, n1) < kMinFaceTurnCosine) return -kInf;
+          if (dot(n0, n1) < kMinFaceTurnCosine) return {};
         }
       }
       i = j;
     }
-    if (!bnd.empty() && !(boundary_distance <= opt_.max_boundary_move)) return -kInf;
+    if (!bnd.empty() && !(boundary_distance <= opt_.max_boundary_move)) return {};
     if (!bnd.empty() && input_) {
       double after = 0;
       for (std::size_t i = 0; i < faces.size();) {
@@ -322,14 +329,13 @@ class Collapser {
         }
         i = j;
       }
-      if (after > opt_.max_boundary_move) return -kInf;
+      if (after > opt_.max_boundary_move) return {};
     }
-    return new_min - old_min;
+    return {new_min - old_min, !bnd.empty()};
   }
 
-  void apply(std::int32_t a, std::int32_t b) {
+  void apply(std::int32_t a, std::int32_t b, bool on_boundary) {
     auto& sa = star_[static_cast<std::size_t>(a)];
-    const bool on_boundary = is_boundary(a);
     for (const std::int32_t e : std::vector<std::int32_t>(sa)) {
       Elem& E = el[e];
       if (E.has(b)) {
@@ -351,26 +357,6 @@ class Collapser {
     removed_node[static_cast<std::size_t>(a)] = 1;
     ++collapses;
     boundary_collapses += on_boundary;
-  }
-
-  bool is_boundary(std::int32_t a) const {
-    std::vector<std::array<std::int32_t, 4>> keys;
-    for (const std::int32_t e : star_[static_cast<std::size_t>(a)]) {
-      const Elem& E = el[e];
-      for (const LocalFace& lf : element_table(E.type).faces) {
-        std::array<std::int32_t, 4> f{};
-        bool held = false;
-        for (int i = 0; i < lf.size; ++i) {
-          f[static_cast<std::size_t>(i)] = E.v[lf.v[static_cast<std::size_t>(i)]];
-          held = held || f[static_cast<std::size_t>(i)] == a;
-        }
-        if (held) keys.push_back(sorted_face(f, lf.size));
-      }
-    }
-    std::sort(keys.begin(), keys.end());
-    for (std::size_t i = 0; i < keys.size(); ++i)
-      if ((i == 0 || keys[i - 1] != keys[i]) && (i + 1 == keys.size() || keys[i + 1] != keys[i])) return true;
-    return false;
   }
 
   const std::vector<Vec3>& x_;

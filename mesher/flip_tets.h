@@ -31,8 +31,8 @@ struct FlipOptions {
   double min_gain = 1e-3;
   // flip_and_smooth_tets: node optimisation sweeps between its two rounds of flips.
   int improve_sweeps = 4;
-  // flip_and_smooth_tets: edge contraction after the first flips (collapse_edges.h); a boundary
-  // node is removed only within this distance of the boundary without it (0: interior nodes only).
+  // flip_and_smooth_tets: edge contraction after the first flips (collapse_edges.h), with its
+  // boundary allowance (0: interior nodes only), feature angle and input surface.
   bool collapse = true;
   double max_boundary_move = 0;
   double feature_angle_deg = 60;
@@ -55,9 +55,10 @@ struct FlipReport {
 // Throws hc::Error (Internal) if a face is used by more than two tets (a non-manifold input).
 void flip_tets(Mesh& m, const FlipOptions& opt = {}, FlipReport* report = nullptr);
 
-// flip_tets, then edge contraction (collapse_edges), then the nodes off the boundary optimised where an element is below the target
-// (improve_nodes: no element around a moved node gets worse than the worst was), then flip_tets
-// again, which the moved nodes may have opened. The report counts the flips of both rounds.
+// flip_tets, then edge contraction (collapse_edges), then the nodes off the boundary optimised
+// where an element is below the target (improve_nodes: no element around a moved node gets worse
+// than the worst was), then flip_tets again, which the moved nodes may have opened. The report
+// counts the flips of both rounds.
 FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt = {});
 
 }  // namespace hc

@@ -44,7 +44,8 @@ struct PipelineOptions {
   // Flips among the tets, with node optimisation between, to mend the worst of them (flip_tets.h).
   bool flip_tets = true;
   // In that stage, edges are contracted too (collapse_edges.h); a boundary node is removed only
-  // where the boundary without it is within this fraction of H of where the node was.
+  // where the boundary without it is within this fraction of H of where the node was and of the
+  // input surface.
   bool collapse_edges = true;
   double collapse_boundary_move = 0.1;
   TetgenOptions tetgen;
