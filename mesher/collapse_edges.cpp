@@ -99,8 +99,7 @@ struct Trial {
 
 class Collapser {
  public:
-  Collapser(const Mesh& m, const CollapseOptions& opt, const TriangleSearch* input)
-      : x_(m.nodes), opt_(opt), input_(input) {
+  Collapser(const Mesh& m, const CollapseOptions& opt) : x_(m.nodes), opt_(opt) {
     star_.resize(x_.size());
     type_floor_.fill(kInf);
     const std::vector<double> q = element_min_scaled_jacobians(m);
@@ -317,7 +316,10 @@ class Collapser {
       i = j;
     }
     if (!bnd.empty() && !(boundary_distance <= opt_.max_boundary_move)) return {};
-    if (!bnd.empty() && input_) {
+    if (!bnd.empty() && opt_.input) {
+      // Built when first needed (most meshes have no boundary contraction that gets this far);
+      // pieces about 4 H long, as the fit's.
+      if (!input_) input_ = std::make_unique<TriangleSearch>(*opt_.input, 40 * opt_.max_boundary_move);
       double after = 0;
       for (std::size_t i = 0; i < faces.size();) {
         std::size_t j = i + 1;
@@ -361,7 +363,7 @@ class Collapser {
 
   const std::vector<Vec3>& x_;
   const CollapseOptions& opt_;
-  const TriangleSearch* input_;
+  mutable std::unique_ptr<TriangleSearch> input_;  // over opt_.input
   std::vector<std::vector<std::int32_t>> star_;
   std::array<double, kNumElemTypes> type_floor_{};
   std::vector<char> touched_;
@@ -372,9 +374,7 @@ class Collapser {
 
 void collapse_edges(Mesh& m, const CollapseOptions& opt, CollapseReport* report, std::vector<double>* q) {
   CollapseReport rep;
-  std::unique_ptr<TriangleSearch> input;
-  if (opt.input && opt.max_boundary_move > 0) input = std::make_unique<TriangleSearch>(*opt.input, 10 * opt.max_boundary_move);
-  Collapser c(m, opt, input.get());
+  Collapser c(m, opt);
   for (const Elem& e : c.el)
     if (e.type == ElemType::Tet4) {
       rep.min_tet_before = std::min(rep.min_tet_before, e.q);
