@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mesh/boundary_patches.h"
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/surface_projector.h"
@@ -66,9 +67,12 @@ std::array<std::int32_t, 4> sorted_face(std::array<std::int32_t, 4> f, int size)
   return f;
 }
 
-Vec3 face_normal(const std::array<std::int32_t, 4>& f, int size, const std::vector<Vec3>& x) {
-  const auto p = [&](int i) { return x[static_cast<std::size_t>(f[static_cast<std::size_t>(i)])]; };
-  return size == 3 ? cross(p(1) - p(0), p(2) - p(0)) : cross(p(2) - p(0), p(3) - p(1));
+// A face of the star as the mesh's own face type, for boundary_patches.h's measures.
+ElementFace as_face(const std::array<std::int32_t, 4>& f, int size) {
+  ElementFace e;
+  e.size = static_cast<std::uint8_t>(size);
+  e.nodes = f;
+  return e;
 }
 
 double distance_to_face(const Vec3& p, const std::array<std::int32_t, 4>& f, int size, const std::vector<Vec3>& x) {
@@ -81,9 +85,8 @@ double distance_to_face(const Vec3& p, const std::array<std::int32_t, 4>& f, int
 // The farthest of a face's centre and edge midpoints from the input.
 double face_deviation(const std::array<std::int32_t, 4>& f, int size, const std::vector<Vec3>& x, const TriangleSearch& input) {
   const auto q = [&](int i) { return x[static_cast<std::size_t>(f[static_cast<std::size_t>(i % size)])]; };
-  Vec3 c{0, 0, 0};
-  for (int i = 0; i < size; ++i) c = c + q(i);
-  double d = norm(input.closest(c * (1.0 / size)).point - c * (1.0 / size));
+  const Vec3 c = face_centroid(as_face(f, size), x);
+  double d = norm(input.closest(c).point - c);
   for (int i = 0; i < size; ++i) {
     const Vec3 mid = (q(i) + q(i + 1)) * 0.5;
     d = std::max(d, norm(input.closest(mid).point - mid));
@@ -238,7 +241,7 @@ class Collapser {
       std::vector<std::pair<std::int32_t, Vec3>> edge_faces;  // neighbour, face normal
       for (const StarFace& f : bnd) {
         const int i = static_cast<int>(std::find(f.nodes.begin(), f.nodes.begin() + f.size, a) - f.nodes.begin());
-        const Vec3 n = normalized(face_normal(f.nodes, f.size, x_));
+        const Vec3 n = normalized(face_normal(as_face(f.nodes, f.size), x_));
         edge_faces.push_back({f.nodes[static_cast<std::size_t>((i + 1) % f.size)], n});
         edge_faces.push_back({f.nodes[static_cast<std::size_t>((i + f.size - 1) % f.size)], n});
       }
@@ -309,7 +312,7 @@ class Collapser {
           return g.elem == f.elem && sorted_face(g.nodes, g.size) == sorted_face(f.nodes, f.size);
         });
         if (was_boundary) {
-          const Vec3 n0 = normalized(face_normal(f.nodes, f.size, x_)), n1 = normalized(face_normal(now, f.size, x_));
+          const Vec3 n0 = normalized(face_normal(as_face(f.nodes, f.size), x_)), n1 = normalized(face_normal(as_face(now, f.size), x_));
           if (dot(n0, n1) < kMinFaceTurnCosine) return {};
         }
       }
