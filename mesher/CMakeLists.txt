@@ -11,6 +11,7 @@ add_library(hexconform_mesher STATIC
   mesh_size.cpp
   place_points.cpp
   lattice_frame.cpp
+  grid_planar_faces.cpp
   tetrahedralize.cpp
   stage_progress.cpp
   fit_boundary.cpp

@@ -174,4 +174,33 @@ double lattice_offset(const Surface& s, const Vec3& e, double spacing, double ga
   return best;
 }
 
+Lattice surface_lattice(const Surface& s, double spacing, double gap, bool aligned) {
+  Lattice l;
+  l.spacing = spacing;
+  if (aligned) l.axes = lattice_frame(s);
+  Vec3 origin;
+  for (int k = 0; k < 3; ++k) {
+    const auto ks = static_cast<std::size_t>(k);
+    const Vec3& e = l.axes[ks];
+    double cmin = dot(s.vertices[0], e), cmax = cmin;
+    for (const auto& p : s.vertices) {
+      cmin = std::min(cmin, dot(p, e));
+      cmax = std::max(cmax, dot(p, e));
+    }
+    double phi;
+    if (aligned) {
+      phi = lattice_offset(s, e, spacing, gap);
+    } else {
+      const double ext = cmax - cmin;
+      phi = cmin + 0.5 * (ext - std::floor(ext / spacing) * spacing);
+    }
+    const auto lo = static_cast<std::int64_t>(std::floor((cmin - phi) / spacing));
+    l.count[ks] = static_cast<std::int64_t>(std::ceil((cmax - phi) / spacing)) - lo + 1;
+    origin[k] = phi + static_cast<double>(lo) * spacing;
+    l.offset[k] = (phi - spacing * std::floor(phi / spacing)) / spacing;
+  }
+  l.base = l.axes[0] * origin[0] + l.axes[1] * origin[1] + l.axes[2] * origin[2];
+  return l;
+}
+
 }  // namespace hc

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 
 #include "mesh/mesh.h"
 
@@ -27,5 +28,23 @@ Frame lattice_frame(const Surface& s);
 // possible to the first plane inside them but not nearer than `gap` (a plane nearer than that
 // loses its points to the separation from the surface).
 double lattice_offset(const Surface& s, const Vec3& e, double spacing, double gap);
+
+// The lattice covering a surface's bounding box: point (i, j, k) at
+// base + (i axes[0] + j axes[1] + k axes[2]) x spacing, 0 <= i < count[0] and so on.
+struct Lattice {
+  Frame axes{Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}};
+  Vec3 base;
+  std::array<std::int64_t, 3> count{};
+  double spacing = 0;
+  Vec3 offset;  // the planes' offset along each axis, in units of the spacing, in [0, 1)
+  Vec3 point(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return base + axes[0] * (static_cast<double>(i) * spacing) + axes[1] * (static_cast<double>(j) * spacing) +
+           axes[2] * (static_cast<double>(k) * spacing);
+  }
+};
+
+// aligned: along lattice_frame, shifted by lattice_offset with the given gap; else along the
+// coordinate axes, centred in the bounding box.
+Lattice surface_lattice(const Surface& s, double spacing, double gap, bool aligned);
 
 }  // namespace hc

@@ -18,6 +18,7 @@
 #include "mesher/pillow_boundary.h"
 #include "mesher/mesh_size.h"
 #include "mesher/peel_slivers.h"
+#include "mesher/grid_planar_faces.h"
 #include "mesher/place_points.h"
 #include "mesher/prepare_surface.h"
 #include "mesher/recombine.h"
@@ -176,6 +177,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"feature_angle_deg", o.feature_angle_deg},
           {"threads", o.threads},
           {"boundary_layers", o.boundary_layers},
+          {"grid_planar_faces", o.grid_planar_faces},
           {"hex_min_scaled_jacobian", o.hex_min_scaled_jacobian},
           {"pillow_thickness", o.pillow_thickness},
           {"flip_tets", o.flip_tets},
@@ -222,7 +224,6 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   });
   res.size = H;
   report["size"] = H;
-  run.keep("surface.stl", surface);
 
   std::vector<Vec3> points;
   run.stage("place points", [&](StageRecord& rec) {
@@ -230,11 +231,18 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     po.spacing = 2 * H;
     po.layers = opt.boundary_layers;
     po.progress = run.fraction();
+    po.lattice = surface_lattice(surface, po.spacing, po.surface_separation * po.spacing, po.align_grid);
+    PlanarGridReport gr;
+    if (opt.grid_planar_faces) grid_planar_faces(surface, *po.lattice, {}, &gr);
     PointReport pr;
     points = place_points(surface, po, &pr);
     rec.stats = pr.to_json();
-    return fmt::format("{} interior points", thousands(points.size()));
+    rec.stats["planar_faces"] = gr.to_json();
+    if (gr.faces == 0) return fmt::format("{} interior points", thousands(points.size()));
+    return fmt::format("{} interior points; {} planar faces ({:.0f}% of the area) on the lattice", thousands(points.size()),
+                       gr.faces, 100 * gr.area_fraction);
   });
+  run.keep("surface.stl", surface);
 
   Mesh mesh;
   std::optional<Mesh> unfitted;   // the converted mesh before fit boundary, in case the fit breaks it

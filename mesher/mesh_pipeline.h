@@ -36,6 +36,10 @@ struct PipelineOptions {
   double feature_angle_deg = 60;
   int threads = 0;  // 0 = all cores
   int boundary_layers = 0;  // offset layers under the surface (place_points.h: none by default)
+  // Planar faces along the lattice's axes are triangulated through its points (grid_planar_faces.h).
+  // Off by default: more hexes reach those faces, but on the samples the worst elements got worse
+  // about as often as better (README, "mesh").
+  bool grid_planar_faces = false;
   // Hexes and prisms worse than this are left as tets by the recombination.
   double hex_min_scaled_jacobian = 0.3;
   // A layer of hexes and prisms along the boundary of the converted mesh (pillow_boundary.h);

@@ -131,34 +131,11 @@ std::vector<Vec3> place_points(const Surface& surface, const PointOptions& opt, 
     if (opt.progress) opt.progress(0.3 * L / std::max(layers, 1));
   }
 
-  // The core grid: along the part's frame, offset against its planar faces; or along the
-  // coordinate axes, centred in the bounding box.
-  const Frame axes = opt.align_grid ? lattice_frame(surface) : Frame{Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}};
-  r.grid_axes = axes;
-  r.grid_alignment = frame_alignment(surface, axes);
-  std::array<std::int64_t, 3> lo{}, n{};
-  Vec3 origin;
-  for (int k = 0; k < 3; ++k) {
-    const Vec3& e = axes[static_cast<std::size_t>(k)];
-    double cmin = dot(surface.vertices[0], e), cmax = cmin;
-    for (const auto& p : surface.vertices) {
-      cmin = std::min(cmin, dot(p, e));
-      cmax = std::max(cmax, dot(p, e));
-    }
-    const auto ks = static_cast<std::size_t>(k);
-    double phi;
-    if (opt.align_grid) {
-      phi = lattice_offset(surface, e, h, opt.surface_separation * h);
-    } else {
-      const double ext = cmax - cmin;
-      phi = cmin + 0.5 * (ext - std::floor(ext / h) * h);
-    }
-    lo[ks] = static_cast<std::int64_t>(std::floor((cmin - phi) / h));
-    n[ks] = static_cast<std::int64_t>(std::ceil((cmax - phi) / h)) - lo[ks] + 1;
-    origin[k] = phi + static_cast<double>(lo[ks]) * h;
-    r.grid_offset[k] = (phi - h * std::floor(phi / h)) / h;
-  }
-  const Vec3 base = axes[0] * origin[0] + axes[1] * origin[1] + axes[2] * origin[2];
+  const Lattice lattice = opt.lattice ? *opt.lattice : surface_lattice(surface, h, opt.surface_separation * h, opt.align_grid);
+  r.grid_axes = lattice.axes;
+  r.grid_offset = lattice.offset;
+  r.grid_alignment = frame_alignment(surface, lattice.axes);
+  const auto& n = lattice.count;
   const double clearance = (layers + opt.grid_clearance) * h;
   const double surf_sep2 = opt.surface_separation * h * opt.surface_separation * h;
   PointHash surface_hash(std::max(opt.surface_separation, 1e-3) * h);
@@ -166,8 +143,7 @@ std::vector<Vec3> place_points(const Surface& surface, const PointOptions& opt, 
   for (std::int64_t i = 0; i < n[0]; ++i) {
     for (std::int64_t j = 0; j < n[1]; ++j)
       for (std::int64_t k = 0; k < n[2]; ++k) {
-        Vec3 p = base + axes[0] * (static_cast<double>(i) * h) + axes[1] * (static_cast<double>(j) * h) +
-                 axes[2] * (static_cast<double>(k) * h);
+        Vec3 p = lattice.point(i, j, k);
         const double d = depth(p);
         if (d < clearance) {
           // Nearer the surface than the clearance: moved inward to it when not too near, which

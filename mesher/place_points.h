@@ -10,11 +10,13 @@
 #include <array>
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "mesh/mesh.h"
+#include "mesher/lattice_frame.h"
 
 namespace hc {
 
@@ -35,6 +37,8 @@ struct PointOptions {
   // Grid along the part's axes and shifted against its planar faces (else the coordinate axes,
   // centred in the bounding box).
   bool align_grid = true;
+  // The grid to place (else surface_lattice of the surface with the options above).
+  std::optional<Lattice> lattice;
   std::function<void(double)> progress;  // may be empty
 };
 

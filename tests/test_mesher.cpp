@@ -687,6 +687,34 @@ TEST_P(WholePipeline, CoarseOutputIsValidAndReadable) {
 
 INSTANTIATE_TEST_SUITE_P(Samples, WholePipeline, ::testing::ValuesIn(kSamples), sample_name);
 
+// --face-grid: the planar faces of a machined part take the lattice's columns, so more of the
+// hex-dominant mesh is hexes; the output is still valid and read by meshio and gmsh.
+TEST(FaceGrid, MachinedPartGetsMoreHexVolumeAndStaysValid) {
+  const auto hex_volume = [](const PipelineResult& r) {
+    double v = -1;
+    for (const auto& st : r.report["stages"])
+      if (st["name"].get<std::string>().starts_with("recombine")) v = st["stats"]["hex_volume_ratio"].get<double>();
+    return v;
+  };
+  PipelineOptions o;
+  o.quiet = true;
+  o.target_elements = 20000;
+  o.stop_after = StopAfter::HexDominant;
+  const fs::path stl = fs::path(HC_SAMPLES) / "pillow_block_prt2.stl";
+  const PipelineResult plain = mesh_stl(stl, {}, o);
+  o.grid_planar_faces = true;
+  const PipelineResult gridded = mesh_stl(stl, {}, o);
+  std::size_t faces = 0;
+  for (const auto& st : gridded.report["stages"])
+    if (st["name"] == "place points") faces = st["stats"]["planar_faces"]["faces"].get<std::size_t>();
+  EXPECT_GE(faces, 5u);
+  std::printf("pillow_block_prt2 at 20,000 elements: hex volume %.1f%% -> %.1f%% with --face-grid (%zu faces)\n",
+              100 * hex_volume(plain), 100 * hex_volume(gridded), faces);
+  EXPECT_GT(hex_volume(gridded), hex_volume(plain) + 0.03);
+  o.stop_after = StopAfter::Conformal;
+  verify_sample("pillow_block_prt2.stl", o, "face_grid", false);
+}
+
 // Run by tests/scripts/mesher.cmake with HC_FULL=1 (LABELS full); skipped otherwise.
 class FullPipeline : public ::testing::TestWithParam<const char*> {};
 

@@ -48,7 +48,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
     std::string input, stop_after = "conformal", keep, report;
     std::vector<std::string> outputs;
     double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3;
-    bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false;
+    bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, face_grid = false;
     int threads = 0;
     std::size_t max_elements = 0;
     hc::cli::DeckCliOptions deck;
@@ -81,6 +81,9 @@ hc::cli::Command register_mesh(CLI::App& app) {
                   "size (0: no layer)")
       ->check(CLI::Range(0.0, 0.9))
       ->capture_default_str();
+  sub->add_flag("--face-grid", a->face_grid,
+                "triangulate the planar faces that face along the lattice's axes through the lattice's points, so that "
+                "hexes reach them (more hexes and fewer elements; the worst elements may get worse)");
   sub->add_flag("--no-flip", a->no_flip,
                 "keep the tets as the conversion made them: no flips, no edge contraction and no node optimisation after "
                 "the boundary layer");
@@ -115,6 +118,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.pillow_thickness = a->pillow;
             o.flip_tets = !a->no_flip;
             o.collapse_edges = !a->no_collapse;
+            o.grid_planar_faces = a->face_grid;
             const std::vector<std::filesystem::path> outputs(a->outputs.begin(), a->outputs.end());
             // .inp outputs of the final mesh become full decks (sets, surfaces, order, analysis),
             // written once, below: the pipeline writes the other outputs. Were it to write them
