@@ -12,6 +12,8 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "mesh/topology.h"
+
 namespace hc {
 
 namespace {
@@ -55,11 +57,6 @@ double segment_distance2(const Vec3& p, const Vec3& a, const Vec3& b) {
   const double l2 = dot(ab, ab);
   const double t = l2 > 0 ? std::clamp(dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
   return norm2(p - (a + ab * t));
-}
-
-std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(std::min(a, b))) << 32) |
-         static_cast<std::uint32_t>(std::max(a, b));
 }
 
 }  // namespace

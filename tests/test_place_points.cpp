@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 
+#include "box_surface.h"
 #include "mesh/geometry.h"
 #include "mesher/lattice_frame.h"
 #include "mesher/place_points.h"
@@ -14,43 +15,6 @@
 using namespace hc;
 
 namespace {
-
-// Box [0,n]^3 (n cells a side) with every face split into unit squares of two triangles, its
-// corners mapped by f; outward.
-template <class F>
-Surface lattice_box(int n, F&& f) {
-  Surface s;
-  std::map<std::array<int, 3>, std::int32_t> id;
-  const auto node = [&](int i, int j, int k) {
-    const auto [it, fresh] = id.try_emplace({i, j, k}, static_cast<std::int32_t>(s.vertices.size()));
-    if (fresh) s.vertices.push_back(f(Vec3{double(i), double(j), double(k)}));
-    return it->second;
-  };
-  // Face normal to axis a at level 0 (outward -a) or n (outward +a).
-  for (int a = 0; a < 3; ++a)
-    for (int side = 0; side < 2; ++side)
-      for (int u = 0; u < n; ++u)
-        for (int v = 0; v < n; ++v) {
-          std::int32_t q[4];
-          const int du[4] = {0, 1, 1, 0}, dv[4] = {0, 0, 1, 1};
-          for (int c = 0; c < 4; ++c) {
-            std::array<int, 3> p{};
-            p[static_cast<std::size_t>(a)] = side * n;
-            p[static_cast<std::size_t>((a + 1) % 3)] = u + du[c];
-            p[static_cast<std::size_t>((a + 2) % 3)] = v + dv[c];
-            q[c] = node(p[0], p[1], p[2]);
-          }
-          // (a+1, a+2) is right-handed about +a: counter-clockwise seen from +a.
-          if (side == 1) {
-            s.triangles.push_back({q[0], q[1], q[2]});
-            s.triangles.push_back({q[0], q[2], q[3]});
-          } else {
-            s.triangles.push_back({q[0], q[2], q[1]});
-            s.triangles.push_back({q[0], q[3], q[2]});
-          }
-        }
-  return s;
-}
 
 Vec3 rotate(const Vec3& p, double ax, double ay, double az) {
   Vec3 q{p.x, p.y * std::cos(ax) - p.z * std::sin(ax), p.y * std::sin(ax) + p.z * std::cos(ax)};
@@ -69,7 +33,7 @@ double signed_volume(const Surface& s) {
 }  // namespace
 
 TEST(LatticeFrame, AxisAlignedBoxKeepsTheCoordinateAxes) {
-  const Surface s = lattice_box(2, [](Vec3 p) { return Vec3{2 * p.x, p.y, 3 * p.z}; });
+  const Surface s = unit_square_box(2, [](Vec3 p) { return Vec3{2 * p.x, p.y, 3 * p.z}; });
   ASSERT_NEAR(signed_volume(s), 48.0, 1e-12);
   const Frame f = lattice_frame(s);
   EXPECT_EQ(f[0], (Vec3{1, 0, 0}));
@@ -80,7 +44,7 @@ TEST(LatticeFrame, AxisAlignedBoxKeepsTheCoordinateAxes) {
 
 TEST(LatticeFrame, RotatedBoxGivesItsOwnAxes) {
   const double ax = 0.35, ay = -0.6, az = 0.2;
-  const Surface s = lattice_box(2, [&](Vec3 p) { return rotate(Vec3{2 * p.x, p.y, 3 * p.z}, ax, ay, az); });
+  const Surface s = unit_square_box(2, [&](Vec3 p) { return rotate(Vec3{2 * p.x, p.y, 3 * p.z}, ax, ay, az); });
   const Frame f = lattice_frame(s);
   EXPECT_NEAR(frame_alignment(s, f), 1.0, 1e-12);
   for (const Vec3 e : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}}) {
@@ -94,7 +58,7 @@ TEST(LatticeFrame, RotatedBoxGivesItsOwnAxes) {
 
 TEST(LatticeOffset, PutsTheFirstPlaneAGapInsideEachFace) {
   // Faces at z = 0.25 (facing -z) and 2.25 (facing +z): planes at 0.75 + m are 0.5 inside both.
-  const Surface s = lattice_box(1, [](Vec3 p) { return Vec3{p.x, p.y, 0.25 + 2 * p.z}; });
+  const Surface s = unit_square_box(1, [](Vec3 p) { return Vec3{p.x, p.y, 0.25 + 2 * p.z}; });
   EXPECT_DOUBLE_EQ(lattice_offset(s, {0, 0, 1}, 1.0, 0.5), 0.75);
   // With no gap required the planes may lie on the faces.
   EXPECT_DOUBLE_EQ(lattice_offset(s, {0, 0, 1}, 1.0, 0.0), 0.25);
@@ -103,7 +67,7 @@ TEST(LatticeOffset, PutsTheFirstPlaneAGapInsideEachFace) {
 TEST(PlacePoints, BoxLatticeRecombinesIntoHexesOnly) {
   // A 4-cell box whose surface lies on the lattice: the interior lattice points are the 27 nodes
   // at depth 1 or more, and TetGen's tets of the whole lattice recombine into its 64 cubes.
-  const Surface s = lattice_box(4, [](Vec3 p) { return p; });
+  const Surface s = unit_square_box(4, [](Vec3 p) { return p; });
   PointOptions po;
   po.spacing = 1;
   po.align_grid = false;  // centred in the box: on the surface's lattice
@@ -130,7 +94,7 @@ TEST(PlacePoints, RotatedBoxGridFollowsTheBox) {
   // The same box turned: the grid turns with it, so every interior point sits a whole number of
   // cells (plus the common offset) along the box's axes.
   const double ax = 0.3, ay = 0.5, az = -0.4;
-  const Surface s = lattice_box(4, [&](Vec3 p) { return rotate(p * 2.0, ax, ay, az); });
+  const Surface s = unit_square_box(4, [&](Vec3 p) { return rotate(p * 2.0, ax, ay, az); });
   PointOptions po;
   po.spacing = 2;
   PointReport pr;
