@@ -131,6 +131,7 @@ std::vector<Vec3> place_points(const Surface& surface, const PointOptions& opt, 
     if (opt.progress) opt.progress(0.3 * L / std::max(layers, 1));
   }
 
+  // The core grid: the caller's, or along the part's frame and offset against its planar faces.
   const Lattice lattice = opt.lattice ? *opt.lattice : surface_lattice(surface, h, opt.surface_separation * h, opt.align_grid);
   r.grid_axes = lattice.axes;
   r.grid_offset = lattice.offset;
