@@ -21,7 +21,8 @@ namespace hc {
 nlohmann::json PillowReport::to_json() const {
   return {{"boundary_faces", boundary_faces}, {"layer_faces", layer_faces}, {"new_nodes", new_nodes},
           {"hexes", hexes},                   {"prisms", prisms},           {"left_out", left_out},
-          {"rounds", rounds},                 {"shortened", shortened},     {"min_sj_before", min_sj_before},
+          {"rounds", rounds},                 {"shortened", shortened},     {"rescue_rounds", rescue_rounds},
+          {"min_sj_before", min_sj_before},
           {"min_sj_after", min_sj_after}};
 }
 
@@ -89,7 +90,8 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
   // elements, or the layer would fold there, the elements around it are left out (they keep
   // their shape and stand outside the layer), and the layer is laid again.
   std::vector<char> left_out(ne, 0);
-  int improve_rounds = 0;
+  int improve_rounds = 0, repair_rounds = 0;
+  bool rescued = false;
   const auto leave_out_around = [&](std::size_t v) {
     bool any = false;
     for (const std::uint32_t e : n2e[v]) any |= !left_out[e], left_out[e] = 1;
@@ -278,12 +280,32 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
     }
     ++improve_rounds;
     if (changed) continue;
+    // A layer the check below would refuse is rescued where it can be: what lowers the worst of
+    // its type at all is left out (an old element keeps its shape outside the layer; a layer
+    // element goes with the element it stands on) and the layer laid again, a few times at
+    // most, rather than give up the layer everywhere for a few elements.
+    const auto after_by_type = by_type(out, q_after);
+    bool refused = false;
+    for (const auto& [t, q] : after_by_type) refused |= q < std::min(worst_before(t) - 0.01, opt.floor);
+    if ((refused || rescued) && repair_rounds < opt.max_repair_rounds) {
+      for (std::size_t e = 0; e < q_after.size(); ++e) {
+        if (q_after[e] >= std::min(worst_before(out.type(refs[e])), opt.floor) - 0.001) continue;
+        const std::int64_t lf = layer_face(refs[e]);
+        const std::size_t owner = lf >= 0 ? gid(faces[static_cast<std::size_t>(lf)].elem) : static_cast<std::size_t>(old_id(refs[e]));
+        if (!left_out[owner]) left_out[owner] = 1, changed = true;
+      }
+      if (changed) {
+        rescued = true;
+        r.rescue_rounds = ++repair_rounds;
+        continue;
+      }
+    }
     r.min_sj_after = q_after.empty() ? 0 : *std::min_element(q_after.begin(), q_after.end());
     if (r.min_sj_after <= 0)
       throw Error(ErrorKind::Internal, "pillowing the boundary would invert an element", {}, "mesh without the boundary layer (--pillow 0)");
     // The layer is there to raise the worst elements: it may not lower the worst of any type (by
     // more than 0.01, the noise of the optimisation), nor put one below the floor that was above it.
-    for (const auto& [t, q] : by_type(out, q_after)) {
+    for (const auto& [t, q] : after_by_type) {
       const double was = worst_before(t);
       if (q < std::min(was - 0.01, opt.floor))
         throw Error(ErrorKind::Internal,
@@ -291,6 +313,12 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
                                 was, q),
                     {}, "the mesh without the layer is used");
     }
+    // A rescued layer has elements left out: it must be worth that, by raising some type's worst.
+    bool raises = false;
+    for (const auto& [t, q] : after_by_type) raises |= q > worst_before(t) + 0.001;
+    if (rescued && !raises)
+      throw Error(ErrorKind::Internal, "the boundary layer, with the elements that lowered a type's worst left out, raises no type's worst",
+                  {}, "the mesh without the layer is used");
     m = std::move(out);
     if (report) *report = r;
     return;

@@ -37,6 +37,9 @@ struct PillowOptions {
   // Times the layer is optimised at most: after each but the last, the elements under layer
   // elements worse than they were are left out and the layer is laid again.
   int max_improve_rounds = 3;
+  // Times at most the elements that would still lower the worst of their type are left out and
+  // the layer laid again, before the layer is given up.
+  int max_repair_rounds = 8;
 };
 
 struct PillowReport {
@@ -46,6 +49,7 @@ struct PillowReport {
   std::size_t left_out = 0;        // elements left outside the layer, around folds
   int rounds = 0;                  // times the layer was laid (again after leaving elements out)
   std::size_t shortened = 0;       // nodes whose inward move was shortened to keep the floor
+  int rescue_rounds = 0;           // times elements that lowered a type's worst were left out
   double min_sj_before = 0, min_sj_after = 0;
   nlohmann::json to_json() const;
 };
@@ -55,7 +59,8 @@ struct PillowReport {
 // region of the element whose face they stand on. Where the boundary folds, the elements around
 // the fold are left out: the layer passes under them, and they keep their shape. Throws
 // hc::Error (Internal), leaving m unchanged, if the layer would invert an element or lower the
-// worst scaled Jacobian of any element type (below min(what it was - 0.01, floor)).
+// worst scaled Jacobian of any element type (below min(what it was - 0.01, floor)) even after
+// the elements that lower it are left out, or if the layer with them left out raises nothing.
 void pillow_boundary(Mesh& m, const PillowOptions& opt = {}, PillowReport* report = nullptr);
 
 }  // namespace hc

@@ -423,6 +423,33 @@ TEST(PillowBoundary, ALayerThatWouldLowerTheWorstIsRefusedAndTheMeshKept) {
   EXPECT_EQ(m.num_elements(), 64u + 96u);
 }
 
+TEST(PillowBoundary, ARefusedLayerIsRescuedByLeavingOutWhatLowersTheWorst) {
+  // hip_bone at the default size: laid whole, the layer would lower the worst hex (0.163 to
+  // about 0.10). Rescued, it leaves those elements out, lowers no type's worst and raises one.
+  PipelineOptions o;
+  o.quiet = true;
+  const PipelineResult r = mesh_stl(fs::path(HC_SAMPLES) / "hip_bone.stl", {}, o);
+  const nlohmann::json* fitted = nullptr;
+  const nlohmann::json* layered = nullptr;
+  for (const auto& st : r.report["stages"]) {
+    if (st["name"] == "fit boundary") fitted = &st["stats"];
+    if (st["name"] == "pillow boundary") layered = &st["stats"];
+  }
+  ASSERT_TRUE(fitted && layered);
+  ASSERT_FALSE(layered->contains("dropped")) << (*layered)["dropped"];
+  EXPECT_GE((*layered)["rescue_rounds"].get<int>(), 1);
+  EXPECT_GT((*layered)["left_out"].get<std::size_t>(), 0u);
+  bool raised = false;
+  for (const auto& [family, worst] : (*fitted)["mesh"]["min_scaled_jacobian"].items()) {
+    const double after = (*layered)["mesh"]["min_scaled_jacobian"][family].get<double>();
+    EXPECT_GE(after, worst.get<double>() - 0.001) << family;
+    raised |= after > worst.get<double>() + 0.001;
+  }
+  EXPECT_TRUE(raised);
+  const CheckReport cr = check_mesh(r.mesh);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+}
+
 TEST(PillowBoundary, MixedElementsStayConformalAndKeepTheirRegions) {
   // A hex, a prism on its x = 1 face, a tet on the prism's top triangle; regions 1, 2, 3.
   Mesh m;
