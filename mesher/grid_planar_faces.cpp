@@ -9,6 +9,7 @@
 #include <cmath>
 #include <deque>
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <numbers>
 #include <unordered_map>
 
@@ -191,6 +192,14 @@ void grid_planar_faces(Surface& s, const Lattice& lattice, const PlanarGridOptio
     for (const auto& ed : outline) cdt.insert_constraint(handle[ed[0]], handle[ed[1]]);
     mark_domains(cdt);
 
+    std::vector<std::array<Vec3, 2>> outline2;  // plane coordinates in x, y
+    for (const auto& ed : outline)
+      outline2.push_back({Vec3{dot(vtx(ed[0]), a), dot(vtx(ed[0]), b), 0}, Vec3{dot(vtx(ed[1]), a), dot(vtx(ed[1]), b), 0}});
+    const auto outline_distance2 = [&](const Vec3& p) {
+      double d2 = std::numeric_limits<double>::max();
+      for (const auto& [pa, pb] : outline2) d2 = std::min(d2, segment_distance2(p, pa, pb));
+      return d2;
+    };
     // The lattice's columns through the face, kept clear of its outline.
     const double u0 = dot(lattice.base, a), v0 = dot(lattice.base, b);
     std::vector<Vec3> grid;  // plane coordinates in x, y
@@ -200,15 +209,7 @@ void grid_planar_faces(Surface& s, const Lattice& lattice, const PlanarGridOptio
         const Cdt::Face_handle f = cdt.locate(P2(u, v));
         if (cdt.is_infinite(f) || f->info() % 2 == 0) continue;
         const Vec3 p{u, v, 0};
-        bool clear = true;
-        for (const auto& ed : outline) {
-          const Vec3 pa{dot(vtx(ed[0]), a), dot(vtx(ed[0]), b), 0}, pb{dot(vtx(ed[1]), a), dot(vtx(ed[1]), b), 0};
-          if (segment_distance2(p, pa, pb) < clearance2) {
-            clear = false;
-            break;
-          }
-        }
-        if (clear) grid.push_back(p);
+        if (outline_distance2(p) >= clearance2) grid.push_back(p);
       }
     if (grid.empty()) continue;
     const std::size_t outline_vertices = handle.size();
@@ -217,9 +218,53 @@ void grid_planar_faces(Surface& s, const Lattice& lattice, const PlanarGridOptio
       const auto vh = cdt.insert(P2(grid[g].x, grid[g].y));
       vh->info() = first_new + static_cast<std::int64_t>(g);
     }
-    // The constraints must come out whole: no vertex beyond the outline's and the grid's.
-    if (cdt.number_of_vertices() != outline_vertices + grid.size()) continue;
     mark_domains(cdt);
+    // The strip between the outline and the grid is up to 1.5 cells wide, and the outline's
+    // vertices are often closer than a cell: its triangles would be long and thin (and so
+    // would the tets on them). Triangles touching the outline whose circle is wider than
+    // fill_radius cells get a vertex at their centroid, a few rounds.
+    for (int round = 0; round < opt.fill_rounds; ++round) {
+      std::vector<Vec3> centroids;
+      for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+        if (f->info() % 2 == 0) continue;
+        bool on_outline = false;
+        for (int k = 0; k < 3; ++k) on_outline |= f->vertex(k)->info() < first_new;
+        if (!on_outline) continue;
+        const P2 &pa = f->vertex(0)->point(), &pb = f->vertex(1)->point(), &pc = f->vertex(2)->point();
+        if (CGAL::squared_radius(pa, pb, pc) <= opt.fill_radius * opt.fill_radius * h * h) continue;
+        // Only thin ones: a wide triangle of fine shape gains nothing from a vertex inside.
+        const double e2[3] = {CGAL::squared_distance(pb, pc), CGAL::squared_distance(pc, pa), CGAL::squared_distance(pa, pb)};
+        const int shortest = static_cast<int>(std::min_element(e2, e2 + 3) - e2);
+        const P2& apex = f->vertex(shortest)->point();
+        const P2& o1 = f->vertex((shortest + 1) % 3)->point();
+        const P2& o2 = f->vertex((shortest + 2) % 3)->point();
+        const double cos_apex = ((o1.x() - apex.x()) * (o2.x() - apex.x()) + (o1.y() - apex.y()) * (o2.y() - apex.y())) /
+                                std::sqrt(e2[(shortest + 1) % 3] * e2[(shortest + 2) % 3]);
+        if (cos_apex < std::cos(opt.fill_angle_deg * std::numbers::pi / 180)) continue;
+        const Vec3 c{(pa.x() + pb.x() + pc.x()) / 3, (pa.y() + pb.y() + pc.y()) / 3, 0};
+        // Not near the outline or another vertex: that would make a sliver of its own.
+        double near2 = std::numeric_limits<double>::max();  // to the face's and its neighbours' vertices
+        for (int k = 0; k < 3; ++k) {
+          near2 = std::min(near2, CGAL::squared_distance(f->vertex(k)->point(), P2(c.x, c.y)));
+          const auto g = f->neighbor(k);
+          if (!cdt.is_infinite(g)) near2 = std::min(near2, CGAL::squared_distance(g->vertex(g->index(f))->point(), P2(c.x, c.y)));
+        }
+        if (near2 < opt.fill_clearance * opt.fill_clearance * h * h) continue;
+        if (outline_distance2(c) < opt.fill_clearance * opt.fill_clearance * h * h) continue;
+        bool apart = true;
+        for (const Vec3& o : centroids) apart = apart && norm2(o - c) >= opt.fill_clearance * opt.fill_clearance * h * h;
+        if (apart) centroids.push_back(c);
+      }
+      if (centroids.empty()) break;
+      for (const Vec3& c : centroids) {
+        const auto vh = cdt.insert(P2(c.x, c.y));
+        vh->info() = first_new + static_cast<std::int64_t>(grid.size());
+        grid.push_back(c);
+      }
+      mark_domains(cdt);
+    }
+    // The constraints must come out whole: no vertex beyond the outline's and the added ones.
+    if (cdt.number_of_vertices() != outline_vertices + grid.size()) continue;
     std::vector<std::array<std::int32_t, 3>> faces;
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
       if (f->info() % 2 == 1)

@@ -20,6 +20,13 @@ struct PlanarGridOptions {
   double plane_tolerance = 1e-3;   // x spacing: a face's vertices lie this close to one plane
   double edge_clearance = 0.5;     // x spacing: grid points keep this far from the face's outline
   double min_area = 2.0;           // x spacing^2: smaller faces keep their triangles
+  // Triangles at the outline whose circumradius exceeds fill_radius x spacing and whose smallest
+  // angle is below fill_angle_deg get a vertex at their centroid, at most fill_rounds times,
+  // where it keeps fill_clearance x spacing from the outline and every other vertex.
+  double fill_radius = 0.5;
+  double fill_angle_deg = 25;
+  int fill_rounds = 4;
+  double fill_clearance = 0.3;
 };
 
 struct PlanarGridReport {

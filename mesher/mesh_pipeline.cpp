@@ -231,7 +231,11 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     po.spacing = 2 * H;
     po.layers = opt.boundary_layers;
     po.progress = run.fraction();
-    po.lattice = surface_lattice(surface, po.spacing, po.surface_separation * po.spacing, po.align_grid);
+    // Gridded faces want the lattice's planes on them (a hair inside, so that the plane's points
+    // go): the cells against them are then cubes. Without the grid, half a cell keeps the
+    // plane's points clear of the isotropic triangles.
+    const double gap = opt.grid_planar_faces ? 0.02 : po.surface_separation;
+    po.lattice = surface_lattice(surface, po.spacing, gap * po.spacing, po.align_grid);
     PlanarGridReport gr;
     if (opt.grid_planar_faces) grid_planar_faces(surface, *po.lattice, {}, &gr);
     PointReport pr;

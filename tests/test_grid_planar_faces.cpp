@@ -3,6 +3,7 @@
 // faces after recombination.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -58,7 +59,9 @@ TEST(GridPlanarFaces, BoxFacesTakeTheLatticeColumns) {
   Surface s = box(4, 1);
   ASSERT_EQ(s.vertices.size(), 98u);
   PlanarGridReport r;
-  grid_planar_faces(s, unit_lattice({0.25, 0.25, 0.25}), {}, &r);
+  PlanarGridOptions o;
+  o.fill_rounds = 0;  // the columns alone (the fill: below)
+  grid_planar_faces(s, unit_lattice({0.25, 0.25, 0.25}), o, &r);
   EXPECT_EQ(r.faces, 6u);
   EXPECT_EQ(r.grid_vertices, 54u);
   EXPECT_EQ(r.removed_vertices, 54u);
@@ -83,6 +86,49 @@ TEST(GridPlanarFaces, BoxFacesTakeTheLatticeColumns) {
     const Vec3 n = normalized(cross(s.vertices[static_cast<std::size_t>(t[1])] - s.vertices[static_cast<std::size_t>(t[0])],
                                     s.vertices[static_cast<std::size_t>(t[2])] - s.vertices[static_cast<std::size_t>(t[0])]));
     EXPECT_NEAR(std::abs(n.x) + std::abs(n.y) + std::abs(n.z), 1.0, 1e-12);
+  }
+}
+
+TEST(GridPlanarFaces, TheStripAlongADenseOutlineIsFilled) {
+  // An 8-cube with vertices 0.25 apart on its edges, columns from 1.45 (0.45 is too near): without
+  // the fill the 1.45 wide strips are fans of thin triangles from the outermost columns; the
+  // fill's vertices keep 0.3 from the outline and widen the smallest angle.
+  const auto smallest_angle = [](const Surface& s) {
+    double worst = 180;
+    for (const auto& t : s.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const Vec3& p = s.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+        const Vec3 u = normalized(s.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 1) % 3)])] - p);
+        const Vec3 v = normalized(s.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 2) % 3)])] - p);
+        worst = std::min(worst, std::acos(std::clamp(dot(u, v), -1.0, 1.0)) * 180 / std::numbers::pi);
+      }
+    return worst;
+  };
+  const Lattice l = unit_lattice({0.45, 0.45, 0.45});
+  PlanarGridOptions bare;
+  bare.fill_rounds = 0;
+  Surface plain = box(32, 0.25), filled = plain;
+  PlanarGridReport rp, rf;
+  grid_planar_faces(plain, l, bare, &rp);
+  grid_planar_faces(filled, l, {}, &rf);
+  EXPECT_EQ(rp.faces, 6u);
+  EXPECT_EQ(rf.faces, 6u);
+  EXPECT_EQ(rp.grid_vertices, 6u * 49u);  // 1.45 .. 7.45
+  EXPECT_GT(rf.grid_vertices, rp.grid_vertices);
+  expect_closed(filled);
+  EXPECT_NEAR(enclosed_volume(filled), 512.0, 1e-9);
+  std::printf("smallest angle %.1f without the fill, %.1f with (%zu vertices added)\n", smallest_angle(plain),
+              smallest_angle(filled), rf.grid_vertices - rp.grid_vertices);
+  EXPECT_GT(smallest_angle(filled), smallest_angle(plain) + 5);
+  // Every vertex off the cube's edges keeps 0.3 from them (the outline).
+  for (const Vec3& p : filled.vertices) {
+    double to_edge = 8;
+    int on_faces = 0;
+    for (int k = 0; k < 3; ++k) on_faces += std::abs(p[k]) < 1e-12 || std::abs(p[k] - 8) < 1e-12;
+    if (on_faces != 1) continue;
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(p[k]) > 1e-12 && std::abs(p[k] - 8) > 1e-12) to_edge = std::min({to_edge, p[k], 8 - p[k]});
+    EXPECT_GE(to_edge, 0.3 - 1e-12);
   }
 }
 
@@ -124,7 +170,9 @@ TEST(GridPlanarFaces, HexesReachTheFaces) {
   const auto hexes = [](bool grid) {
     Surface s = box(1, 4);
     const Lattice l = unit_lattice({0, 0, 0});
-    if (grid) grid_planar_faces(s, l);
+    PlanarGridOptions o;
+    o.fill_rounds = 0;  // the columns alone: the exact count below
+    if (grid) grid_planar_faces(s, l, o);
     PointOptions po;
     po.spacing = 1;
     po.lattice = l;
