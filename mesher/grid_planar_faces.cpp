@@ -193,8 +193,11 @@ void grid_planar_faces(Surface& s, const Lattice& lattice, const PlanarGridOptio
     mark_domains(cdt);
 
     std::vector<std::array<Vec3, 2>> outline2;  // plane coordinates in x, y
-    for (const auto& ed : outline)
-      outline2.push_back({Vec3{dot(vtx(ed[0]), a), dot(vtx(ed[0]), b), 0}, Vec3{dot(vtx(ed[1]), a), dot(vtx(ed[1]), b), 0}});
+    const auto plane_xy = [&](std::int32_t v) {
+      const P2& p = handle.at(v)->point();
+      return Vec3{p.x(), p.y(), 0};
+    };
+    for (const auto& ed : outline) outline2.push_back({plane_xy(ed[0]), plane_xy(ed[1])});
     const auto outline_distance2 = [&](const Vec3& p) {
       double d2 = std::numeric_limits<double>::max();
       for (const auto& [pa, pb] : outline2) d2 = std::min(d2, segment_distance2(p, pa, pb));
@@ -221,8 +224,9 @@ void grid_planar_faces(Surface& s, const Lattice& lattice, const PlanarGridOptio
     mark_domains(cdt);
     // The strip between the outline and the grid is up to 1.5 cells wide, and the outline's
     // vertices are often closer than a cell: its triangles would be long and thin (and so
-    // would the tets on them). Triangles touching the outline whose circle is wider than
+    // would the tets on them). Thin triangles touching the outline whose circle is wider than
     // fill_radius cells get a vertex at their centroid, a few rounds.
+    const double fill2 = opt.fill_clearance * opt.fill_clearance * h * h;
     for (int round = 0; round < opt.fill_rounds; ++round) {
       std::vector<Vec3> centroids;
       for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
@@ -249,10 +253,9 @@ void grid_planar_faces(Surface& s, const Lattice& lattice, const PlanarGridOptio
           const auto g = f->neighbor(k);
           if (!cdt.is_infinite(g)) near2 = std::min(near2, CGAL::squared_distance(g->vertex(g->index(f))->point(), P2(c.x, c.y)));
         }
-        if (near2 < opt.fill_clearance * opt.fill_clearance * h * h) continue;
-        if (outline_distance2(c) < opt.fill_clearance * opt.fill_clearance * h * h) continue;
+        if (near2 < fill2 || outline_distance2(c) < fill2) continue;
         bool apart = true;
-        for (const Vec3& o : centroids) apart = apart && norm2(o - c) >= opt.fill_clearance * opt.fill_clearance * h * h;
+        for (const Vec3& o : centroids) apart = apart && norm2(o - c) >= fill2;
         if (apart) centroids.push_back(c);
       }
       if (centroids.empty()) break;

@@ -90,8 +90,7 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
   // elements, or the layer would fold there, the elements around it are left out (they keep
   // their shape and stand outside the layer), and the layer is laid again.
   std::vector<char> left_out(ne, 0);
-  int improve_rounds = 0, repair_rounds = 0;
-  bool rescued = false;
+  int improve_rounds = 0;
   const auto leave_out_around = [&](std::size_t v) {
     bool any = false;
     for (const std::uint32_t e : n2e[v]) any |= !left_out[e], left_out[e] = 1;
@@ -285,9 +284,12 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
     // element goes with the element it stands on) and the layer laid again, a few times at
     // most, rather than give up the layer everywhere for a few elements.
     const auto after_by_type = by_type(out, q_after);
-    bool refused = false;
-    for (const auto& [t, q] : after_by_type) refused |= q < std::min(worst_before(t) - 0.01, opt.floor);
-    if ((refused || rescued) && repair_rounds < opt.max_repair_rounds) {
+    // The type whose worst the layer lowers too far (the check below), if any.
+    const auto lowered = std::find_if(after_by_type.begin(), after_by_type.end(), [&](const auto& tq) {
+      return tq.second < std::min(worst_before(tq.first) - 0.01, opt.floor);
+    });
+    const bool rescued = r.rescue_rounds > 0;
+    if ((lowered != after_by_type.end() || rescued) && r.rescue_rounds < opt.max_rescue_rounds) {
       for (std::size_t e = 0; e < q_after.size(); ++e) {
         if (q_after[e] >= std::min(worst_before(out.type(refs[e])), opt.floor) - 0.001) continue;
         const std::int64_t lf = layer_face(refs[e]);
@@ -295,8 +297,7 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
         if (!left_out[owner]) left_out[owner] = 1, changed = true;
       }
       if (changed) {
-        rescued = true;
-        r.rescue_rounds = ++repair_rounds;
+        ++r.rescue_rounds;
         continue;
       }
     }
@@ -305,14 +306,11 @@ void pillow_boundary(Mesh& m, const PillowOptions& opt, PillowReport* report) {
       throw Error(ErrorKind::Internal, "pillowing the boundary would invert an element", {}, "mesh without the boundary layer (--pillow 0)");
     // The layer is there to raise the worst elements: it may not lower the worst of any type (by
     // more than 0.01, the noise of the optimisation), nor put one below the floor that was above it.
-    for (const auto& [t, q] : after_by_type) {
-      const double was = worst_before(t);
-      if (q < std::min(was - 0.01, opt.floor))
-        throw Error(ErrorKind::Internal,
-                    fmt::format("the boundary layer would lower the worst {} scaled Jacobian from {:.3g} to {:.3g}", to_string(t),
-                                was, q),
-                    {}, "the mesh without the layer is used");
-    }
+    if (lowered != after_by_type.end())
+      throw Error(ErrorKind::Internal,
+                  fmt::format("the boundary layer would lower the worst {} scaled Jacobian from {:.3g} to {:.3g}",
+                              to_string(lowered->first), worst_before(lowered->first), lowered->second),
+                  {}, "the mesh without the layer is used");
     // A rescued layer has elements left out: it must be worth that, by raising some type's worst.
     bool raises = false;
     for (const auto& [t, q] : after_by_type) raises |= q > worst_before(t) + 0.001;

@@ -39,7 +39,7 @@ struct PillowOptions {
   int max_improve_rounds = 3;
   // Times at most the elements that would still lower the worst of their type are left out and
   // the layer laid again, before the layer is given up.
-  int max_repair_rounds = 8;
+  int max_rescue_rounds = 8;
 };
 
 struct PillowReport {
