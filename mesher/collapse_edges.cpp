@@ -322,7 +322,8 @@ class Collapser {
     if (!bnd.empty() && opt_.input) {
       // Built when first needed (most meshes have no boundary contraction that gets this far);
       // pieces about 4 H long, as the fit's.
-      if (!input_) input_ = std::make_unique<TriangleSearch>(*opt_.input, 40 * opt_.max_boundary_move);
+      if (!opt_.input_search && !input_) input_ = std::make_unique<TriangleSearch>(*opt_.input, 40 * opt_.max_boundary_move);
+      const TriangleSearch& input = opt_.input_search ? *opt_.input_search : *input_;
       double after = 0;
       for (std::size_t i = 0; i < faces.size();) {
         std::size_t j = i + 1;
@@ -330,7 +331,7 @@ class Collapser {
         if (j - i == 1 && faces[i].from_removed) {
           auto now = faces[i].nodes;
           std::replace(now.begin(), now.begin() + faces[i].size, a, b);
-          after = std::max(after, face_deviation(now, faces[i].size, x_, *input_));
+          after = std::max(after, face_deviation(now, faces[i].size, x_, input));
         }
         i = j;
       }
@@ -366,7 +367,7 @@ class Collapser {
 
   const std::vector<Vec3>& x_;
   const CollapseOptions& opt_;
-  mutable std::unique_ptr<TriangleSearch> input_;  // over opt_.input
+  mutable std::unique_ptr<TriangleSearch> input_;  // over opt_.input, when not given
   std::vector<std::vector<std::int32_t>> star_;
   std::array<double, kNumElemTypes> type_floor_{};
   std::vector<char> touched_;

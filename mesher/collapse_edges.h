@@ -23,6 +23,8 @@
 
 namespace hc {
 
+class TriangleSearch;
+
 struct CollapseOptions {
   // Tets below this scaled Jacobian are worked on.
   double target = 0.25;
@@ -35,6 +37,9 @@ struct CollapseOptions {
   // removal makes must also lie within max_boundary_move of it (at their centres and edge
   // midpoints): the removed node is on the input, the faces that replace its own need not be.
   const Surface* input = nullptr;
+  // A search over input built by the caller (and shared with other stages); else built here
+  // when first needed.
+  const TriangleSearch* input_search = nullptr;
   // A contraction must raise the worst scaled Jacobian of the elements it changes by this.
   double min_gain = 1e-3;
   int passes = 3;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <vector>
@@ -130,7 +131,9 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
   mean_len = nb ? mean_len / static_cast<double>(nb) : bounding_box(surface.vertices).diagonal();
   // Pieces a few boundary edges long: the nodes' queries are an edge apart (on
   // pillow_block_prt2 pieces one edge long cost more to build than they save).
-  const TriangleSearch search(surface, 4 * mean_len);
+  std::unique_ptr<TriangleSearch> own_search;
+  if (!opt.input_search) own_search = std::make_unique<TriangleSearch>(surface, 4 * mean_len);
+  const TriangleSearch& search = opt.input_search ? *opt.input_search : *own_search;
 
   // Where each boundary node goes. kind: 0 interior, 1 surface, 2 feature curve, 3 fixed corner.
   std::vector<char> kind(nn, 0);

@@ -16,6 +16,8 @@
 
 namespace hc {
 
+class TriangleSearch;
+
 struct FitOptions {
   // Input edges whose triangles' normals differ by more than this (degrees) are feature edges;
   // mesh boundary edges as sharp carry feature nodes.
@@ -32,6 +34,9 @@ struct FitOptions {
   int polish_sweeps = 8;
   // Rings of interior nodes the boundary displacement is spread over (0: none).
   int spread_rings = 6;
+  // A search over the input surface built by the caller (and shared with other stages), with
+  // pieces about 4 final edges long; else built here.
+  const TriangleSearch* input_search = nullptr;
 };
 
 struct FitReport {

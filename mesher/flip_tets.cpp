@@ -330,6 +330,7 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
     co.max_boundary_move = opt.max_boundary_move;
     co.feature_angle_deg = opt.feature_angle_deg;
     co.input = opt.input;
+    co.input_search = opt.input_search;
     collapse_edges(m, co, &cr, &q);
   }
   std::vector<char> movable(m.nodes.size(), 1);

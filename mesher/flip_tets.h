@@ -20,6 +20,8 @@
 
 namespace hc {
 
+class TriangleSearch;
+
 struct FlipOptions {
   // Tets below this scaled Jacobian are worked on (a regular tet has 0.707). 0.3 gains little
   // over 0.25 on the samples and takes three times as long.
@@ -37,6 +39,7 @@ struct FlipOptions {
   double max_boundary_move = 0;
   double feature_angle_deg = 60;
   const Surface* input = nullptr;  // the surface the boundary stands for (CollapseOptions::input)
+  const TriangleSearch* input_search = nullptr;  // over input (CollapseOptions::input_search)
   // Fraction done, from 0 to 1 (flip_and_smooth_tets); may be empty.
   std::function<void(double)> progress;
 };

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <exception>
+#include <future>
+#include <memory>
 #include <optional>
 
 #include "check/check_mesh.h"
@@ -24,6 +26,7 @@
 #include "mesher/recombine.h"
 #include "mesher/stage_progress.h"
 #include "mesher/surface_distance.h"
+#include "mesher/triangle_search.h"
 #include "quality/mesh_quality.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -207,16 +210,20 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   Surface surface;
   std::vector<Vec3> voids;
   double H = opt.size;
+  double distance_spacing = 0;
   run.stage("prepare surface", [&](StageRecord& rec) {
     PrepareOptions po;
     po.repair = opt.repair;
     po.feature_angle_deg = opt.feature_angle_deg;
+    po.measure_distance = false;  // below, in the background
     po.progress = run.fraction();
     if (H == 0) H = default_mesh_size(input, opt.target_elements);
     po.target_edge = 2 * H;
     PrepareReport pr;
     surface = prepare_surface(input, po, &pr, &voids);
+    distance_spacing = pr.distance_spacing;
     rec.stats = pr.to_json();
+    if (pr.remeshed) rec.stats["distance_input_to_output"] = rec.stats["distance_output_to_input"] = nullptr;
     rec.stats["size"] = H;
     rec.stats["build_size"] = 2 * H;
     rec.stats["size_from_default"] = opt.size == 0;
@@ -224,6 +231,35 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   });
   res.size = H;
   report["size"] = H;
+
+  // On the core that the serial stages (place points, TetGen, recombination) leave idle: the
+  // search over the input that fit boundary and edge contraction project onto, then the prepared
+  // surface's distance from the input, a report figure (on a copy: place points may change it).
+  struct Background {
+    std::unique_ptr<TriangleSearch> input_search;
+    SurfaceDistance distance;
+  };
+  std::future<Background> pending = std::async(
+      std::launch::async, [&input, prepared = surface, H, distance_spacing, fit = opt.stop_after == StopAfter::Conformal] {
+        Background b;
+        // Pieces about 4 final edges long, as fit_boundary's own.
+        if (fit || distance_spacing > 0) b.input_search = std::make_unique<TriangleSearch>(input, 4 * H);
+        if (distance_spacing > 0) b.distance = hausdorff_distance(input, prepared, distance_spacing, b.input_search.get());
+        return b;
+      });
+  std::optional<Background> background;
+  const auto joined = [&]() -> Background& {
+    if (!background) {
+      background = pending.get();
+      if (distance_spacing > 0)
+        for (StageRecord& s : run.stages())
+          if (s.name == "prepare surface") {
+            s.stats["distance_input_to_output"] = background->distance.a_to_b;
+            s.stats["distance_output_to_input"] = background->distance.b_to_a;
+          }
+    }
+    return *background;
+  };
 
   std::vector<Vec3> points;
   run.stage("place points", [&](StageRecord& rec) {
@@ -321,6 +357,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         run.stage("fit boundary", [&](StageRecord& rec) {
           FitOptions fo;
           fo.feature_angle_deg = opt.feature_angle_deg;
+          fo.input_search = joined().input_search.get();
           FitReport fr;
           fit_boundary(mesh, input, fo, &fr);
           rec.stats = fr.to_json();
@@ -358,6 +395,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
             fo.max_boundary_move = opt.collapse_boundary_move * H;
             fo.feature_angle_deg = opt.feature_angle_deg;
             fo.input = &input;
+            fo.input_search = joined().input_search.get();
             const FlipReport fr = flip_and_smooth_tets(mesh, fo);
             rec.stats = fr.to_json();
             rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
@@ -378,6 +416,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
 
   // The check decides whether the mesh may be written. The hex-dominant intermediate is
   // non-conformal by design: it must only be free of inverted elements and pyramids.
+  joined();
   run.stage("check", [&](StageRecord& rec) {
     CheckReport cr = check_mesh(mesh);
     if (!cr.passed() && unlayered && check_mesh(*unlayered).passed()) {

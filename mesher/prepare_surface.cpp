@@ -795,6 +795,7 @@ nlohmann::json PrepareReport::to_json() const {
           {"max_edge", max_edge},
           {"distance_input_to_output", distance_input_to_output},
           {"distance_output_to_input", distance_output_to_input},
+          {"distance_spacing", distance_spacing},
           {"remeshed", remeshed},
           {"features_kept", features_kept},
           {"refined_faces", refined_faces},
@@ -866,9 +867,12 @@ Surface prepare_surface(const Surface& input, const PrepareOptions& opt, Prepare
       }
       r.features_kept = features;
       out = from_cgal(std::move(m));
-      const SurfaceDistance d = hausdorff_distance(s, out, std::max(target / 4, 1e-6 * diag));
-      r.distance_input_to_output = d.a_to_b;
-      r.distance_output_to_input = d.b_to_a;
+      r.distance_spacing = std::max(target / 4, 1e-6 * diag);
+      if (opt.measure_distance) {
+        const SurfaceDistance d = hausdorff_distance(s, out, r.distance_spacing);
+        r.distance_input_to_output = d.a_to_b;
+        r.distance_output_to_input = d.b_to_a;
+      }
       r.remeshed = true;
       break;
     }

@@ -33,6 +33,9 @@ struct PrepareOptions {
   // finer, the edge length halved up to refine_levels times. 0 turns this off.
   double chord_tolerance = 0.15;
   int refine_levels = 2;
+  // Measure the prepared surface's distance from the input (PrepareReport::distance_*). Off,
+  // the caller may measure it (hausdorff_distance at distance_spacing), e.g. alongside later work.
+  bool measure_distance = true;
   std::function<void(double)> progress;  // fraction done in [0,1]; may be empty
 };
 
@@ -45,8 +48,9 @@ struct PrepareReport {
   std::size_t vertices = 0, triangles = 0;
   double input_volume = 0, volume = 0, input_area = 0, area = 0;
   double min_edge = 0, mean_edge = 0, max_edge = 0;
-  // Approximate two-sided Hausdorff distance between the input and the prepared surface.
-  double distance_input_to_output = 0, distance_output_to_input = 0;
+  // Approximate two-sided Hausdorff distance between the input and the prepared surface, from
+  // samples distance_spacing apart (0 when not remeshed).
+  double distance_input_to_output = 0, distance_output_to_input = 0, distance_spacing = 0;
   bool remeshed = false;
   std::size_t collapsed_edges = 0;  // input edges below 0.15 target collapsed before remeshing
   std::size_t refined_faces = 0;  // faces remeshed finer, summed over the levels

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "mesh/topology.h"
@@ -43,7 +44,7 @@ SM to_cgal(const Surface& s) {
 // Random samples on `from` as CGAL's approximate_Hausdorff_distance takes them, each measured
 // to `to` with a TriangleSearch (CGAL's own tree is slow on CAD inputs' long thin triangles),
 // on every core.
-double one_sided(const SM& from, const Surface& to, double spacing) {
+double one_sided(const SM& from, const Surface& to, double spacing, const TriangleSearch* to_search) {
   const double area = PMP::area(from);
   const auto n = static_cast<std::size_t>(std::clamp(area / (spacing * spacing), 1000.0, 300000.0));
   std::vector<K::Point_3> pts;
@@ -52,7 +53,9 @@ double one_sided(const SM& from, const Surface& to, double spacing) {
   CGAL::get_default_random() = CGAL::Random(1);
   PMP::sample_triangle_mesh(from, std::back_inserter(pts), CGAL::parameters::number_of_points_on_faces(n).random_seed(1));
   CGAL::spatial_sort(pts.begin(), pts.end());  // each query starts from the answer before
-  const TriangleSearch search(to, 4 * spacing);
+  std::unique_ptr<TriangleSearch> own_search;
+  if (!to_search) own_search = std::make_unique<TriangleSearch>(to, 4 * spacing);
+  const TriangleSearch& search = to_search ? *to_search : *own_search;
   constexpr std::size_t kChunk = 4096;
   std::vector<double> worst(num_chunks(pts.size(), kChunk), 0);
   parallel_chunks(pts.size(), kChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
@@ -87,10 +90,10 @@ Surface boundary_surface(const Mesh& m) {
   return s;
 }
 
-SurfaceDistance hausdorff_distance(const Surface& a, const Surface& b, double spacing) {
+SurfaceDistance hausdorff_distance(const Surface& a, const Surface& b, double spacing, const TriangleSearch* a_search) {
   if (a.triangles.empty() || b.triangles.empty())
     throw Error(ErrorKind::Internal, "hausdorff_distance needs two non-empty surfaces");
-  return {one_sided(to_cgal(a), b, spacing), one_sided(to_cgal(b), a, spacing)};
+  return {one_sided(to_cgal(a), b, spacing, nullptr), one_sided(to_cgal(b), a, spacing, a_search)};
 }
 
 }  // namespace hc

@@ -16,7 +16,11 @@ struct SurfaceDistance {
   double max() const { return a_to_b > b_to_a ? a_to_b : b_to_a; }
 };
 
+class TriangleSearch;
+
 // Random samples about `spacing` apart on each surface (capped at a few hundred thousand).
-SurfaceDistance hausdorff_distance(const Surface& a, const Surface& b, double spacing);
+// a_search: a search over a already built (any piece length), else one is built here.
+SurfaceDistance hausdorff_distance(const Surface& a, const Surface& b, double spacing,
+                                   const TriangleSearch* a_search = nullptr);
 
 }  // namespace hc

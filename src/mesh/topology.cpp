@@ -1,6 +1,7 @@
 #include "mesh/topology.h"
 
 #include <algorithm>
+#include <atomic>
 
 #include "mesh/element_tables.h"
 #include "util/error.h"
@@ -49,38 +50,42 @@ struct FaceRec {
 };
 
 // Every element face, sorted by (key, position). On a million elements memory traffic, not
-// comparisons, is the cost: a stable counting sort on the smallest node moves whole records, so
-// each bucket's few faces lie together when they are sorted by the rest of the key.
+// comparisons, is the cost: the records are filed straight into buckets by their smallest node,
+// so each bucket's few faces lie together when they are sorted by the rest of the key. Filing
+// runs on every core in any order: every bucket is then sorted by a total order.
 std::vector<FaceRec> sorted_faces(const Mesh& m) {
-  // The records on every core, each element's faces written at their place in element order.
-  std::vector<std::size_t> first(m.blocks.size() + 1, 0);
-  for (std::size_t b = 0; b < m.blocks.size(); ++b) first[b + 1] = first[b] + m.blocks[b].size() * element_table(m.blocks[b].type).faces.size();
-  const std::size_t n = first.back();
-  std::vector<FaceRec> recs(n);
-  for (std::uint32_t b = 0; b < m.blocks.size(); ++b) {
-    const auto& blk = m.blocks[b];
-    const auto& faces = element_table(blk.type).faces;
-    parallel_chunks(blk.size(), 8192, [&](std::size_t, std::size_t lo, std::size_t hi) {
-      for (std::size_t i = lo; i < hi; ++i) {
-        for (std::size_t f = 0; f < faces.size(); ++f) {
-          const ElementFace ef = element_face(m, {b, static_cast<std::uint32_t>(i)}, static_cast<std::uint8_t>(f));
-          recs[first[b] + i * faces.size() + f] = {face_key(ef), std::uint64_t{b} << 56 | std::uint64_t{i} << 8 | f};
-        }
-      }
-    });
-  }
   std::int32_t max_node = -1;
-  for (const auto& r : recs) {
-    if (r.key[0] < 0) throw Error(ErrorKind::Internal, "group_faces: negative node id");
-    max_node = std::max(max_node, r.key[0]);
-  }
+  for (const auto& blk : m.blocks)
+    for (const std::int32_t v : blk.conn) {
+      if (v < 0) throw Error(ErrorKind::Internal, "group_faces: negative node id");
+      max_node = std::max(max_node, v);
+    }
+  struct Task {
+    std::uint32_t block;
+    std::size_t begin, end;
+  };
+  std::vector<Task> tasks;
+  for (std::uint32_t b = 0; b < m.blocks.size(); ++b)
+    for (std::size_t lo = 0, n = m.blocks[b].size(); lo < n; lo += 8192) tasks.push_back({b, lo, std::min(n, lo + 8192)});
+  const auto for_each_face = [&](auto&& f) {
+    parallel_chunks(tasks.size(), 1, [&](std::size_t ti, std::size_t, std::size_t) {
+      const Task& t = tasks[ti];
+      const std::size_t nf = element_table(m.blocks[t.block].type).faces.size();
+      for (std::size_t i = t.begin; i < t.end; ++i)
+        for (std::size_t lf = 0; lf < nf; ++lf) {
+          const ElementFace ef = element_face(m, {t.block, static_cast<std::uint32_t>(i)}, static_cast<std::uint8_t>(lf));
+          f(FaceRec{face_key(ef), std::uint64_t{t.block} << 56 | std::uint64_t{i} << 8 | lf});
+        }
+    });
+  };
+  const auto bump = [](std::uint32_t& c) { return std::atomic_ref<std::uint32_t>(c).fetch_add(1, std::memory_order_relaxed); };
   std::vector<std::uint32_t> start(static_cast<std::size_t>(max_node) + 2, 0);
-  for (const auto& r : recs) ++start[static_cast<std::size_t>(r.key[0]) + 1];
+  for_each_face([&](const FaceRec& r) { bump(start[static_cast<std::size_t>(r.key[0]) + 1]); });
   for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
-  std::vector<FaceRec> sorted(n);
+  std::vector<FaceRec> sorted(start.back());
   {
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (const auto& r : recs) sorted[fill[static_cast<std::size_t>(r.key[0])]++] = r;
+    for_each_face([&](const FaceRec& r) { sorted[bump(fill[static_cast<std::size_t>(r.key[0])])] = r; });
   }
   // Each bucket alone (on every core: the order within a bucket is total).
   parallel_chunks(start.size() - 1, 4096, [&](std::size_t, std::size_t lo, std::size_t hi) {
@@ -118,10 +123,16 @@ FaceGroups group_faces(const Mesh& m) {
 
 std::vector<ElementFace> boundary_faces(const Mesh& m) {
   const std::vector<FaceRec> recs = sorted_faces(m);
+  // The faces no other face shares, per chunk on every core, merged in order.
+  constexpr std::size_t kChunk = 65536;
+  std::vector<std::vector<ElementFace>> parts(num_chunks(recs.size(), kChunk));
+  parallel_chunks(recs.size(), kChunk, [&](std::size_t c, std::size_t lo, std::size_t hi) {
+    for (std::size_t i = lo; i < hi; ++i)
+      if ((i == 0 || recs[i].key != recs[i - 1].key) && (i + 1 == recs.size() || recs[i].key != recs[i + 1].key))
+        parts[c].push_back(face_of(m, recs[i].src));
+  });
   std::vector<ElementFace> out;
-  for (std::size_t i = 0; i < recs.size(); ++i)
-    if ((i == 0 || recs[i].key != recs[i - 1].key) && (i + 1 == recs.size() || recs[i].key != recs[i + 1].key))
-      out.push_back(face_of(m, recs[i].src));
+  for (const auto& p : parts) out.insert(out.end(), p.begin(), p.end());
   return out;
 }
 
