@@ -234,31 +234,31 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
 
   // On the core that the serial stages (place points, TetGen, recombination) leave idle: the
   // search over the input that fit boundary and edge contraction project onto, then the prepared
-  // surface's distance from the input, a report figure (on a copy: place points may change it).
+  // surface's distance from the input as read, a report figure (on a copy: place points may
+  // change the surface).
   struct Background {
     std::unique_ptr<TriangleSearch> input_search;
     SurfaceDistance distance;
   };
-  std::future<Background> pending = std::async(
-      std::launch::async, [&input, prepared = surface, H, distance_spacing, fit = opt.stop_after == StopAfter::Conformal] {
+  const std::shared_future<Background> background =
+      std::async(std::launch::async, [&input, prepared = surface, H, distance_spacing, fit = opt.stop_after == StopAfter::Conformal] {
         Background b;
         // Pieces about 4 final edges long, as fit_boundary's own.
         if (fit || distance_spacing > 0) b.input_search = std::make_unique<TriangleSearch>(input, 4 * H);
         if (distance_spacing > 0) b.distance = hausdorff_distance(input, prepared, distance_spacing, b.input_search.get());
         return b;
-      });
-  std::optional<Background> background;
-  const auto joined = [&]() -> Background& {
-    if (!background) {
-      background = pending.get();
-      if (distance_spacing > 0)
-        for (StageRecord& s : run.stages())
-          if (s.name == "prepare surface") {
-            s.stats["distance_input_to_output"] = background->distance.a_to_b;
-            s.stats["distance_output_to_input"] = background->distance.b_to_a;
-          }
-    }
-    return *background;
+      }).share();
+  bool distance_reported = false;
+  const auto joined = [&]() -> const Background& {
+    const Background& b = background.get();  // rethrows what the background threw, on every call
+    if (!distance_reported && distance_spacing > 0)
+      for (StageRecord& s : run.stages())
+        if (s.name == "prepare surface") {
+          s.stats["distance_input_to_output"] = b.distance.a_to_b;
+          s.stats["distance_output_to_input"] = b.distance.b_to_a;
+        }
+    distance_reported = true;
+    return b;
   };
 
   std::vector<Vec3> points;

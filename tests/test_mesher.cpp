@@ -27,6 +27,7 @@
 #include "mesher/prepare_surface.h"
 #include "mesher/surface_distance.h"
 #include "mesher/tetrahedralize.h"
+#include "mesher/triangle_search.h"
 #include "quality/mesh_quality.h"
 #include "util/error.h"
 
@@ -346,6 +347,45 @@ TEST(FitBoundary, PolishNeverLowersTheMinimum) {
   EXPECT_NEAR(mesh_volume(b), 1.0, 1e-9);  // boundary nodes slid on the cube, corners and edges held
 }
 
+TEST(FitBoundary, AGivenSearchOverTheInputGivesTheSameFit) {
+  // The pipeline shares one search over the input (pieces 4 H long) with the stages that
+  // project onto it: its answers are those for the triangles whatever the pieces, so the fit is
+  // the same (bit for bit here; on a CAD surface a node at an exact tie between two triangles
+  // may take the other one's projection, a rounding apart).
+  Mesh m = cube_of_hexes();
+  for (Vec3& p : m.nodes) {
+    int on = 0;
+    for (int d = 0; d < 3; ++d) on += p[d] == 0 || p[d] == 1;
+    if (on == 1)
+      for (int d = 0; d < 3; ++d)
+        if (p[d] == 0 || p[d] == 1) p[d] += p[d] == 0 ? 0.03 : -0.03;
+  }
+  const Surface cube = unit_cube();
+  const TriangleSearch search(cube, 0.07);
+  FitOptions shared;
+  shared.input_search = &search;
+  Mesh a = m, b = m;
+  FitReport ra, rb;
+  fit_boundary(a, cube, {}, &ra);
+  fit_boundary(b, cube, shared, &rb);
+  ASSERT_EQ(a.nodes.size(), b.nodes.size());
+  for (std::size_t v = 0; v < a.nodes.size(); ++v)
+    for (int d = 0; d < 3; ++d) EXPECT_EQ(a.nodes[v][d], b.nodes[v][d]) << v;
+  EXPECT_EQ(ra.to_json(), rb.to_json());
+  EXPECT_LT(rb.max_distance_after, 1e-12);
+  // And the fit does project with the search it is given: one over a shifted cube moves the nodes.
+  Surface moved = cube;
+  for (Vec3& p : moved.vertices) p.x += 0.01;
+  const TriangleSearch elsewhere(moved, 0.07);
+  FitOptions wrong;
+  wrong.input_search = &elsewhere;
+  Mesh c = m;
+  fit_boundary(c, cube, wrong, nullptr);
+  double moved_most = 0;
+  for (std::size_t v = 0; v < a.nodes.size(); ++v) moved_most = std::max(moved_most, std::abs(c.nodes[v].x - a.nodes[v].x));
+  EXPECT_GT(moved_most, 0.005);
+}
+
 TEST(PeelSlivers, AFlatTetOnTwoSurfaceTrianglesIsRemoved) {
   // Two tets under the square A B C D (D raised a little) and a sliver on top of it.
   Mesh m;
@@ -573,6 +613,17 @@ TEST(MeshCommand, StopAfterTetsWritesACheckedMeshAndAReport) {
   EXPECT_NEAR(j["volume"]["mesh"].get<double>(), j["volume"]["prepared_surface"].get<double>(),
               1e-9 * j["volume"]["mesh"].get<double>());
   EXPECT_NEAR(j["volume"]["relative_difference"].get<double>(), 0.0, 0.01);
+  // The prepared surface's distance from the input, measured alongside the later stages, is
+  // what prepare_surface measures itself.
+  PrepareOptions po;
+  po.target_edge = 2 * 0.04;
+  PrepareReport pr;
+  prepare_surface(read_stl(fs::path(HC_SAMPLES) / "coupling.stl"), po, &pr);
+  const auto& ps = j["stages"][1]["stats"];
+  ASSERT_EQ(j["stages"][1]["name"], "prepare surface");
+  EXPECT_GT(pr.distance_input_to_output, 0);
+  EXPECT_NEAR(ps["distance_input_to_output"].get<double>(), pr.distance_input_to_output, 1e-12);
+  EXPECT_NEAR(ps["distance_output_to_input"].get<double>(), pr.distance_output_to_input, 1e-12);
 }
 
 TEST(MeshCommand, QuietPrintsNothing) {
