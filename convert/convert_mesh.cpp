@@ -48,8 +48,10 @@ void compact_nodes(Mesh& m, const conv::WorkMesh& w, bool caps_removed) {
     for (auto& v : b.conn) v = map[static_cast<std::size_t>(v)];
 }
 
+}  // namespace
+
 // The output must be what check_mesh accepts; anything else is refused, never returned.
-void verify_output(const Mesh& m) {
+void verify_conversion(const Mesh& m) {
   const CheckReport chk = check_mesh(m);
   if (chk.passed()) return;
   std::string what;
@@ -61,8 +63,6 @@ void verify_output(const Mesh& m) {
   throw Error(ErrorKind::Validation, "the conversion result fails check:" + what, Location{{}, -1, where},
               "overlapping input elements can cause this; otherwise it is a bug in convert: please report it");
 }
-
-}  // namespace
 
 Mesh convert_mesh(const Mesh& input, const ConvertOptions& opt, ConvertReport* report) {
   using clock = std::chrono::steady_clock;
@@ -136,7 +136,7 @@ Mesh convert_mesh(const Mesh& input, const ConvertOptions& opt, ConvertReport* r
   compact_nodes(out, w, rep.caps_suppressed > 0);
   out.remove_empty_blocks();
   if (opt.verify) {
-    verify_output(out);
+    verify_conversion(out);
     stage("verify", 1.0);
   }
   rep.output = mesh_stats(out);

@@ -22,7 +22,7 @@ struct ConvertOptions {
   bool remove_centre_nodes = true;
   bool optimise_templates = true;  // per-hex interior node optimisation
   int threads = 0;               // 0 = all cores
-  bool verify = true;            // run check_mesh on the result (throws Validation if it fails)
+  bool verify = true;            // run check_mesh on the result (verify_conversion)
   // Progress callback: stage name and fraction done in [0,1]; may be empty.
   std::function<void(const std::string&, double)> progress;
 };
@@ -34,5 +34,9 @@ struct ConvertReport;  // defined in convert/convert_report.h (statistics, JSON)
 // check_mesh(); with opt.verify, a result that would not throws hc::Error(Validation).
 // Node ids: the used input nodes keep their relative order and come first.
 Mesh convert_mesh(const Mesh& input, const ConvertOptions& opt = {}, ConvertReport* report = nullptr);
+
+// What opt.verify does: throws hc::Error(Validation) naming the rules and the first element when
+// check_mesh refuses m. For a caller that verifies the result itself (alongside later work).
+void verify_conversion(const Mesh& m);
 
 }  // namespace hc

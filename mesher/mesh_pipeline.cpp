@@ -29,6 +29,7 @@
 #include "mesher/triangle_search.h"
 #include "quality/mesh_quality.h"
 #include "util/atomic_file.h"
+#include "util/background.h"
 #include "util/error.h"
 
 namespace hc {
@@ -241,7 +242,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     SurfaceDistance distance;
   };
   const std::shared_future<Background> background =
-      std::async(std::launch::async, [&input, prepared = surface, H, distance_spacing, fit = opt.stop_after == StopAfter::Conformal] {
+      in_background([&input, prepared = surface, H, distance_spacing, fit = opt.stop_after == StopAfter::Conformal] {
         Background b;
         // Pieces about 4 final edges long, as fit_boundary's own.
         if (fit || distance_spacing > 0) b.input_search = std::make_unique<TriangleSearch>(input, 4 * H);
@@ -346,6 +347,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         run.stage("convert" + suffix, [&](StageRecord& rec) {
           ConvertOptions co;
           co.threads = opt.threads;
+          co.verify = false;  // below, alongside the fit
           co.progress = run.named_fraction();
           ConvertReport cr;
           mesh = convert_mesh(mesh, co, &cr);
@@ -354,6 +356,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           return count_line(mesh);
         });
         unfitted = mesh;
+        // The conversion's own check, on the core the fit's serial parts leave idle: a refusal is
+        // the conversion's (caught below: the recombination is redone stricter), known after the fit.
+        std::future<void> conversion_verified = in_background([&converted = *unfitted] { verify_conversion(converted); });
         run.stage("fit boundary", [&](StageRecord& rec) {
           FitOptions fo;
           fo.feature_angle_deg = opt.feature_angle_deg;
@@ -365,6 +370,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           return fmt::format("{} boundary nodes on the input surface ({} moves taken back), min scaled Jacobian {:.3g}",
                              thousands(fr.boundary_nodes - fr.taken_back), thousands(fr.taken_back), fr.min_sj_after);
         });
+        conversion_verified.get();
         if (opt.pillow_thickness > 0) {
           run.stage("pillow boundary", [&](StageRecord& rec) {
             PillowOptions po;

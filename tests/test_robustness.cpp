@@ -1,6 +1,7 @@
 // Determinism (same bytes across runs and thread counts), --max-elements refusals, and an
 // interrupted run leaving the previous output and no temp file behind.
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/inotify.h>
 #include <sys/wait.h>
@@ -19,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include "util/atomic_file.h"
+#include "util/background.h"
 
 namespace fs = std::filesystem;
 
@@ -50,6 +52,22 @@ CliRun run_cli(const std::string& args, const std::string& tag) {
 
 const std::string kSample = std::string(HC_SAMPLES) + "/coupling.stl";  // volume 0.19
 const std::string kCoarse = "--size 0.09";                                 // about 3,000 elements
+
+TEST(Background, RunsAtIdlePriorityWithItsThreadsAndRethrows) {
+  // At idle priority, as are the threads it starts; the caller's own priority is untouched.
+  auto policies = hc::in_background([] {
+    int inner = -1;
+    std::thread t([&] { inner = sched_getscheduler(0); });
+    t.join();
+    return std::pair{sched_getscheduler(0), inner};
+  });
+  const auto [outer, inner] = policies.get();
+  EXPECT_EQ(outer, SCHED_IDLE);
+  EXPECT_EQ(inner, SCHED_IDLE);
+  EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
+  auto failing = hc::in_background([]() -> int { throw std::runtime_error("from the background"); });
+  EXPECT_THROW(failing.get(), std::runtime_error);
+}
 
 TEST(Determinism, MeshSameBytesAcrossRunsAndThreadCounts) {
   const fs::path d = tmp_dir() / "det_mesh";
