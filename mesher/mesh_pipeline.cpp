@@ -9,6 +9,7 @@
 #include <future>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include "check/check_mesh.h"
 #include "convert/convert_mesh.h"
@@ -163,6 +164,21 @@ class Runner {
   void keep(const std::string& file, const Surface& s) {
     if (!opt_.keep_dir.empty()) write_stl(opt_.keep_dir / file, s);
   }
+  // The stage's mesh in its record's "mesh" (mesh_summary): measured in the background, on a
+  // copy, while the next stages run; in the record once summaries_done() returns.
+  void summarize(const Mesh& m) {
+    summaries_.push_back({stages_.size(), in_background([copy = m] { return mesh_summary(copy, measure_quality(copy, QualityScope::Summary)); })});
+  }
+  void summaries_done() {
+    for (auto& [stage, summary] : summaries_) {
+      try {
+        stages_[stage].stats["mesh"] = summary.get();
+      } catch (const std::exception& e) {  // a mesh that cannot be measured: the stage's own error says why
+        stages_[stage].stats["mesh"] = {{"error", e.what()}};
+      }
+    }
+    summaries_.clear();
+  }
   std::vector<StageRecord>& stages() { return stages_; }
   void add_stages(int n) { progress_.add_stages(n); }
   void note(const std::string& text) { progress_.note(text); }
@@ -171,6 +187,7 @@ class Runner {
   const PipelineOptions& opt_;
   StageProgress progress_;
   std::vector<StageRecord> stages_;
+  std::vector<std::pair<std::size_t, std::future<nlohmann::json>>> summaries_;  // (stage, its summary)
 };
 
 nlohmann::json options_json(const PipelineOptions& o) {
@@ -300,7 +317,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       rec.stats["peeled_slivers"] = pr.peeled;
       rec.stats["peeled_volume"] = pr.volume_removed;
     }
-    rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
+    run.summarize(mesh);
     return count_line(mesh);
   });
   run.keep("tets.vtu", mesh);
@@ -338,7 +355,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         mesh = recombine(tets, ro, &rr);
         rec.stats = recombine_json(rr);
         rec.stats["min_scaled_jacobian"] = at.min_sj;
-        rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
+        run.summarize(mesh);
         return count_line(mesh);
       });
       run.keep("hexdom.vtu", mesh);
@@ -352,7 +369,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           ConvertReport cr;
           mesh = convert_mesh(mesh, co, &cr);
           rec.stats = cr.to_json();
-          rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
+          run.summarize(mesh);
           return count_line(mesh);
         });
         unfitted = mesh;
@@ -366,7 +383,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           FitReport fr;
           fit_boundary(mesh, input, fo, &fr);
           rec.stats = fr.to_json();
-          rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
+          run.summarize(mesh);
           return fmt::format("{} boundary nodes on the input surface ({} moves taken back), min scaled Jacobian {:.3g}",
                              thousands(fr.boundary_nodes - fr.taken_back), thousands(fr.taken_back), fr.min_sj_after);
         });
@@ -387,7 +404,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
               return std::string("no layer");
             }
             rec.stats = pr.to_json();
-            rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
+            run.summarize(mesh);
             return fmt::format("{} hexes and {} prisms along the boundary ({} elements left out), min scaled Jacobian {:.3g}",
                                thousands(pr.hexes), thousands(pr.prisms), thousands(pr.left_out), pr.min_sj_after);
           });
@@ -404,7 +421,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
             fo.input_search = joined().input_search.get();
             const FlipReport fr = flip_and_smooth_tets(mesh, fo);
             rec.stats = fr.to_json();
-            rec.stats["mesh"] = mesh_summary(mesh, measure_quality(mesh, QualityScope::Summary));
+            run.summarize(mesh);
             return fmt::format("{} edge removals, {} face flips, {} edges contracted ({} on the boundary), worst tet {:.3g} -> {:.3g}",
                                thousands(fr.edge_removals), thousands(fr.flips23), thousands(fr.collapses),
                                thousands(fr.boundary_collapses), fr.min_before, fr.min_after);
@@ -423,8 +440,32 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   // The check decides whether the mesh may be written. The hex-dominant intermediate is
   // non-conformal by design: it must only be free of inverted elements and pyramids.
   joined();
+  // The outputs are written while the mesh is checked, each into a pending file beside it that
+  // only the write stage puts in place (a mesh the check refuses is never written). Should the
+  // check replace the mesh, the pending files are dropped and the write stage writes afresh.
+  std::vector<std::unique_ptr<PendingFile>> pending_outputs;
+  std::future<void> writing;  // declared after the files: it is waited for before they go
+  const auto drop_pending_outputs = [&] {
+    if (writing.valid()) try {
+        writing.get();
+      } catch (const std::exception&) {  // what it failed on is written again, or not at all
+      }
+    pending_outputs.clear();
+  };
   run.stage("check", [&](StageRecord& rec) {
+    for (const auto& out : outputs) pending_outputs.push_back(std::make_unique<PendingFile>(out));
+    if (!pending_outputs.empty())
+      writing = std::async(std::launch::async, [&pending_outputs, &m = std::as_const(mesh)] {
+        for (const auto& p : pending_outputs) {
+          try {
+            write_mesh(p->path(), m);
+          } catch (const Error& e) {  // named by the file the user asked for
+            throw Error(e.kind(), e.problem(), Location{p->destination().string()}, e.hint());
+          }
+        }
+      });
     CheckReport cr = check_mesh(mesh);
+    if (!cr.passed() && (unlayered || unfitted)) drop_pending_outputs();
     if (!cr.passed() && unlayered && check_mesh(*unlayered).passed()) {
       // The boundary layer made the mesh fail (e.g. an inner copy of a node now lies in another
       // element's face): the mesh without it is valid, so it is the one written.
@@ -465,8 +506,11 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     run.stage("write", [&](StageRecord& rec) {
       std::string names;
       rec.stats = nlohmann::json::array();
-      for (const auto& out : outputs) {
-        write_mesh(out, mesh);
+      if (writing.valid()) writing.get();
+      for (std::size_t i = 0; i < outputs.size(); ++i) {
+        const auto& out = outputs[i];
+        if (pending_outputs.empty()) write_mesh(out, mesh);
+        else pending_outputs[i]->commit();
         rec.stats.push_back({{"path", out.string()}, {"format", to_string(format_from_path(out))}});
         names += (names.empty() ? "" : ", ") + out.string();
       }
@@ -501,6 +545,7 @@ PipelineResult run_reported(const std::optional<std::filesystem::path>& input_pa
   if (input_path) report["input"] = input_path->string();
   for (const auto& out : outputs) report["outputs"].push_back(out.string());
   const auto finish = [&](const std::string& status, const std::string& error) {
+    runner.summaries_done();
     report["status"] = status;
     if (!error.empty()) report["error"] = error;
     report["stages"] = stages_json(runner.stages());

@@ -21,6 +21,7 @@
 
 #include "util/atomic_file.h"
 #include "util/background.h"
+#include "util/error.h"
 
 namespace fs = std::filesystem;
 
@@ -52,6 +53,42 @@ CliRun run_cli(const std::string& args, const std::string& tag) {
 
 const std::string kSample = std::string(HC_SAMPLES) + "/coupling.stl";  // volume 0.19
 const std::string kCoarse = "--size 0.09";                                 // about 3,000 elements
+
+TEST(PendingFile, InPlaceOnlyWhenCommittedElseRemoved) {
+  const fs::path d = tmp_dir() / "pending";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const fs::path out = d / "out.vtu";
+  std::ofstream(out) << "old\n";
+  const auto write = [](const fs::path& p, const char* text) { hc::write_atomically(p, [&](std::ostream& os) { os << text; }); };
+  {
+    hc::PendingFile dropped(out);
+    EXPECT_EQ(dropped.path().extension(), ".vtu");  // writers choose the format by it
+    EXPECT_EQ(dropped.path().parent_path(), d);
+    write(dropped.path(), "dropped\n");
+    EXPECT_EQ(slurp(out), "old\n");
+  }
+  EXPECT_EQ(slurp(out), "old\n");
+  {
+    hc::PendingFile kept(out);
+    write(kept.path(), "new\n");
+    kept.commit();
+  }
+  EXPECT_EQ(slurp(out), "new\n");
+  {
+    hc::PendingFile interrupted(out);
+    write(interrupted.path(), "interrupted\n");
+    hc::remove_pending_temp_files();  // what the signal handler does
+    EXPECT_FALSE(fs::exists(interrupted.path()));
+  }
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(d)) {
+    ++files;
+    EXPECT_EQ(e.path(), out) << "left behind";
+  }
+  EXPECT_EQ(files, 1u);
+  EXPECT_THROW(hc::PendingFile(d / "no_such_folder" / "out.vtu"), hc::Error);
+}
 
 TEST(Background, RunsAtIdlePriorityWithItsThreadsAndRethrows) {
   // At idle priority, as are the threads it starts; the caller's own priority is untouched.
@@ -271,10 +308,11 @@ TEST(Interrupt, SigintDuringConversion) {
                  [](const std::string& p, const fs::path&) { return p.find("] convert") != std::string::npos; });
 }
 
-// Once a temp output exists the run is writing: the signal lands mid-write.
+// Once a temp output exists the run is writing (the meshes alongside the check, the deck after
+// it): the signal lands mid-write, or between writing a pending output and putting it in place.
 TEST(Interrupt, SigtermDuringWrite) {
   interrupt_when(SIGTERM, "sigterm_write", [](const std::string& p, const fs::path& d) {
-    return p.find("] write") != std::string::npos && has_temp_file(d);
+    return p.find("] check") != std::string::npos && has_temp_file(d);
   });
 }
 

@@ -42,19 +42,59 @@ void remove_pending_temp_files() noexcept {
     if (s.used.load(std::memory_order_acquire)) ::unlink(s.path);
 }
 
-void write_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write,
-                      bool binary) {
+namespace {
+// The folder a new file for path goes into; it must exist.
+std::filesystem::path existing_folder(const std::filesystem::path& path) {
   namespace fs = std::filesystem;
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw Error(ErrorKind::BadInput, "output folder does not exist", Location{path.string()},
                 "create " + dir.string() + " first");
+  return dir;
+}
+
+void release_slot(int slot) {
+  if (slot >= 0) g_slots[slot].used.store(false, std::memory_order_release);
+}
+
+std::atomic<unsigned> g_pending_count{0};  // tells apart pending files for the same destination
+}  // namespace
+
+PendingFile::PendingFile(const std::filesystem::path& destination)
+    : destination_(destination),
+      temp_(existing_folder(destination) / ("." + destination.filename().string() + ".tmp" + std::to_string(::getpid()) + "-" +
+                                            std::to_string(g_pending_count.fetch_add(1)) + "." + destination.filename().string())),
+      slot_(claim_slot(temp_.string())) {}
+
+PendingFile::~PendingFile() {
+  if (!done_) {
+    std::error_code ec;
+    std::filesystem::remove(temp_, ec);
+  }
+  release_slot(slot_);
+}
+
+void PendingFile::commit() {
+  std::error_code ec;
+  std::filesystem::rename(temp_, destination_, ec);
+  if (ec) {
+    std::filesystem::remove(temp_, ec);
+    done_ = true;
+    throw Error(ErrorKind::BadInput, "cannot put the written file in place: " + ec.message(), Location{destination_.string()},
+                "check permissions and free space");
+  }
+  done_ = true;
+}
+
+void write_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write,
+                      bool binary) {
+  namespace fs = std::filesystem;
+  const fs::path dir = existing_folder(path);
+  std::error_code ec;
   const fs::path tmp = dir / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
   const int slot = claim_slot(tmp.string());
-  auto forget = [&] {
-    if (slot >= 0) g_slots[slot].used.store(false, std::memory_order_release);
-  };
+  auto forget = [&] { release_slot(slot); };
   try {
     std::ofstream out(tmp, binary ? std::ios::binary | std::ios::out : std::ios::out);
     if (!out)

@@ -15,7 +15,28 @@ namespace hc {
 void write_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write,
                       bool binary = false);
 
-// Temp files still open (for signal handlers to remove on SIGINT/SIGTERM).
+// A file written now and put in place only once the caller decides (an output written while
+// the mesh is still being checked): commit() renames it onto its destination; otherwise it is
+// removed, by the destructor or, on a signal, by remove_pending_temp_files. It lies beside the
+// destination as ".<name>.tmp<pid>-<n>.<name>", so its extension is still the destination's.
+class PendingFile {
+ public:
+  // Throws Error(BadInput) when the destination's folder does not exist.
+  explicit PendingFile(const std::filesystem::path& destination);
+  ~PendingFile();
+  PendingFile(const PendingFile&) = delete;
+  PendingFile& operator=(const PendingFile&) = delete;
+  const std::filesystem::path& path() const { return temp_; }  // where to write it
+  const std::filesystem::path& destination() const { return destination_; }
+  void commit();  // throws Error(BadInput) when the rename fails (the file is then removed)
+
+ private:
+  std::filesystem::path destination_, temp_;
+  int slot_ = -1;
+  bool done_ = false;
+};
+
+// Temp files still open or pending (for signal handlers to remove on SIGINT/SIGTERM).
 void remove_pending_temp_files() noexcept;
 
 }  // namespace hc
