@@ -165,8 +165,10 @@ class Runner {
     if (!opt_.keep_dir.empty()) write_stl(opt_.keep_dir / file, s);
   }
   // The stage's mesh in its record's "mesh" (mesh_summary): measured in the background, on a
-  // copy, while the next stages run; in the record once summaries_done() returns.
+  // copy, while the next stage runs; in the record once summaries_done() returns. One copy at
+  // a time: the summary before is waited for (it is done by then, unless the cores were busy).
   void summarize(const Mesh& m) {
+    if (!summaries_.empty()) summaries_.back().second.wait();
     summaries_.push_back({stages_.size(), in_background([copy = m] { return mesh_summary(copy, measure_quality(copy, QualityScope::Summary)); })});
   }
   void summaries_done() {
