@@ -4,6 +4,7 @@
 
 #include "flat_hash.h"
 #include "mesh/topology.h"
+#include "util/parallel_chunks.h"
 
 namespace hc {
 
@@ -134,90 +135,119 @@ std::vector<Candidate> find_hex_candidates(const TetAdjacency& adj, const ShapeL
 
   // 4. Cube graphs: a bottom quad, three side quads around it, then the last side and the top.
   //    A hex is found from its face of lowest quad index only: the other faces come later.
-  std::vector<Candidate> out;
-  FlatIndex<8> seen(quads.size() / 4 + 16);
-  const double m = lim.min_scaled_jacobian;
-  std::int32_t v[8];
-  const auto used = [&](std::int32_t n, int upto) {
-    for (int i = 0; i < upto; ++i)
-      if (v[i] == n) return true;
-    return false;
+  //    On every core, in chunks of quads: each chunk lists the hexes it finds first (node set,
+  //    then their candidates), and the chunks are merged in order keeping a hex's first finding
+  //    only, so the candidates are those of one sweep over the quads in order.
+  struct Found {
+    NodeKey<8> key;
+    std::uint32_t first, count;  // its candidates in the chunk's list
   };
-  for (std::size_t q = 0; q < quads.size(); ++q)
-    for (int orient = 0; orient < 2; ++orient) {
-      const auto qi = static_cast<std::int32_t>(q);
-      const auto& qv = quads[q].v;
-      v[0] = qv[0];
-      v[1] = orient ? qv[3] : qv[1];
-      v[2] = qv[2];
-      v[3] = orient ? qv[1] : qv[3];
-      const auto& qe = quad_edges[q];  // edges (v0,v1), (v1,v2), (v2,v3) of this orientation
-      const std::int32_t e01 = orient ? qe[3] : qe[0], e12 = orient ? qe[2] : qe[1], e23 = orient ? qe[1] : qe[2];
-      for (std::int32_t s1 : quads_on(e01)) {
-        if (s1 <= qi) continue;
-        across(s1, v[0], v[1], v[4], v[5]);
-        if (used(v[4], 4) || used(v[5], 4)) continue;
-        if (corner_sj(x, v[0], v[1], v[3], v[4]) < m || corner_sj(x, v[1], v[2], v[0], v[5]) < m) continue;
-        for (std::int32_t s2 : quads_on(e12)) {
-          std::int32_t a, b;
-          if (s2 <= qi) continue;
-          across(s2, v[1], v[2], a, b);
-          if (a != v[5] || used(b, 6)) continue;
-          v[6] = b;
-          if (corner_sj(x, v[2], v[3], v[1], v[6]) < m) continue;
-          for (std::int32_t s3 : quads_on(e23)) {
-            if (s3 <= qi) continue;
-            across(s3, v[2], v[3], a, b);
-            if (a != v[6] || used(b, 7)) continue;
-            v[7] = b;
-            if (corner_sj(x, v[3], v[0], v[2], v[7]) < m) continue;
-            if (!has_quad(v[3], v[0], v[4], v[7], qi) || !has_quad(v[4], v[5], v[6], v[7], qi)) continue;
-            bool fresh = false;
-            seen.get(sorted_key<8>(v), 0, &fresh);
-            if (!fresh) continue;
-            Candidate c;
-            c.type = ElemType::Hex8;
-            std::copy(v, v + 8, c.v.begin());
-            // The tets with all four nodes among the eight, each taken once (from its first node here).
-            bool ok = true;
-            for (int k = 0; k < 8 && ok; ++k)
-              for (std::int32_t t : adj.tets_of(v[k])) {
-                int first = 8;
-                for (std::int32_t n : adj.tets[static_cast<std::size_t>(t)]) {
-                  int p = 0;
-                  while (p < 8 && v[p] != n) ++p;
-                  first = p == 8 ? -1 : (first < 0 ? -1 : std::min(first, p));
-                  if (first < 0) break;
+  struct Part {
+    std::vector<Found> found;
+    std::vector<Candidate> cands;
+  };
+  constexpr std::size_t kQuads = 4096;
+  std::vector<Part> parts(num_chunks(quads.size(), kQuads));
+  const double m = lim.min_scaled_jacobian;
+  parallel_chunks(quads.size(), kQuads, [&](std::size_t chunk, std::size_t q_lo, std::size_t q_hi) {
+    Part& part = parts[chunk];
+    FlatIndex<8> seen((q_hi - q_lo) / 4 + 16);
+    const auto keep = [&](const Candidate& c) {  // a candidate of the hex found last
+      part.cands.push_back(c);
+      ++part.found.back().count;
+    };
+    std::int32_t v[8];
+    const auto used = [&](std::int32_t n, int upto) {
+      for (int i = 0; i < upto; ++i)
+        if (v[i] == n) return true;
+      return false;
+    };
+    for (std::size_t q = q_lo; q < q_hi; ++q)
+      for (int orient = 0; orient < 2; ++orient) {
+        const auto qi = static_cast<std::int32_t>(q);
+        const auto& qv = quads[q].v;
+        v[0] = qv[0];
+        v[1] = orient ? qv[3] : qv[1];
+        v[2] = qv[2];
+        v[3] = orient ? qv[1] : qv[3];
+        const auto& qe = quad_edges[q];  // edges (v0,v1), (v1,v2), (v2,v3) of this orientation
+        const std::int32_t e01 = orient ? qe[3] : qe[0], e12 = orient ? qe[2] : qe[1], e23 = orient ? qe[1] : qe[2];
+        for (std::int32_t s1 : quads_on(e01)) {
+          if (s1 <= qi) continue;
+          across(s1, v[0], v[1], v[4], v[5]);
+          if (used(v[4], 4) || used(v[5], 4)) continue;
+          if (corner_sj(x, v[0], v[1], v[3], v[4]) < m || corner_sj(x, v[1], v[2], v[0], v[5]) < m) continue;
+          for (std::int32_t s2 : quads_on(e12)) {
+            std::int32_t a, b;
+            if (s2 <= qi) continue;
+            across(s2, v[1], v[2], a, b);
+            if (a != v[5] || used(b, 6)) continue;
+            v[6] = b;
+            if (corner_sj(x, v[2], v[3], v[1], v[6]) < m) continue;
+            for (std::int32_t s3 : quads_on(e23)) {
+              if (s3 <= qi) continue;
+              across(s3, v[2], v[3], a, b);
+              if (a != v[6] || used(b, 7)) continue;
+              v[7] = b;
+              if (corner_sj(x, v[3], v[0], v[2], v[7]) < m) continue;
+              if (!has_quad(v[3], v[0], v[4], v[7], qi) || !has_quad(v[4], v[5], v[6], v[7], qi)) continue;
+              bool fresh = false;
+              const NodeKey<8> key = sorted_key<8>(v);
+              seen.get(key, 0, &fresh);
+              if (!fresh) continue;
+              part.found.push_back({key, static_cast<std::uint32_t>(part.cands.size()), 0});
+              Candidate c;
+              c.type = ElemType::Hex8;
+              std::copy(v, v + 8, c.v.begin());
+              // The tets with all four nodes among the eight, each taken once (from its first node here).
+              bool ok = true;
+              for (int k = 0; k < 8 && ok; ++k)
+                for (std::int32_t t : adj.tets_of(v[k])) {
+                  int first = 8;
+                  for (std::int32_t n : adj.tets[static_cast<std::size_t>(t)]) {
+                    int p = 0;
+                    while (p < 8 && v[p] != n) ++p;
+                    first = p == 8 ? -1 : (first < 0 ? -1 : std::min(first, p));
+                    if (first < 0) break;
+                  }
+                  if (first != k) continue;
+                  if (c.ntets == c.tets.size()) {
+                    ok = false;
+                    break;
+                  }
+                  c.tets[c.ntets++] = t;
                 }
-                if (first != k) continue;
-                if (c.ntets == c.tets.size()) {
-                  ok = false;
-                  break;
+              if (!ok) continue;
+              if (bind_candidate(c, adj, lim)) keep(c);
+              // A flat tet on a face (all four nodes on it) may lie inside the hex or outside, which
+              // changes the face's diagonal: offer the hex without them too.
+              const auto on_one_face = [&](std::int32_t t) {
+                static constexpr int faces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+                for (const auto& f : faces) {
+                  int in = 0;
+                  for (std::int32_t n : adj.tets[static_cast<std::size_t>(t)])
+                    for (int l : f) in += v[l] == n;
+                  if (in == 4) return true;
                 }
-                c.tets[c.ntets++] = t;
-              }
-            if (!ok) continue;
-            if (bind_candidate(c, adj, lim)) out.push_back(c);
-            // A flat tet on a face (all four nodes on it) may lie inside the hex or outside, which
-            // changes the face's diagonal: offer the hex without them too.
-            const auto on_one_face = [&](std::int32_t t) {
-              static constexpr int faces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-              for (const auto& f : faces) {
-                int in = 0;
-                for (std::int32_t n : adj.tets[static_cast<std::size_t>(t)])
-                  for (int l : f) in += v[l] == n;
-                if (in == 4) return true;
-              }
-              return false;
-            };
-            const auto end = std::remove_if(c.tets.begin(), c.tets.begin() + c.ntets, on_one_face);
-            const auto kept = static_cast<std::uint8_t>(end - c.tets.begin());
-            if (kept == c.ntets) continue;
-            c.ntets = kept;
-            if (bind_candidate(c, adj, lim)) out.push_back(c);
+                return false;
+              };
+              const auto end = std::remove_if(c.tets.begin(), c.tets.begin() + c.ntets, on_one_face);
+              const auto kept = static_cast<std::uint8_t>(end - c.tets.begin());
+              if (kept == c.ntets) continue;
+              c.ntets = kept;
+              if (bind_candidate(c, adj, lim)) keep(c);
+            }
           }
         }
       }
+  });
+  std::vector<Candidate> out;
+  FlatIndex<8> seen(quads.size() / 4 + 16);
+  for (const Part& part : parts)
+    for (const Found& f : part.found) {
+      bool fresh = false;
+      seen.get(f.key, 0, &fresh);
+      if (fresh) out.insert(out.end(), part.cands.begin() + f.first, part.cands.begin() + f.first + f.count);
     }
   return out;
 }
