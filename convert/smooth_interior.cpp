@@ -21,9 +21,10 @@ struct El {
   const std::int32_t* n;
 };
 
-// True when every face of v's elements that contains v is shared by two of them.
-bool is_interior(std::int32_t v, std::span<const std::uint32_t> inc, const std::vector<El>& els) {
-  std::vector<std::array<std::int32_t, 4>> faces;
+// True when every face of v's elements that contains v is shared by two of them. faces: scratch.
+bool is_interior(std::int32_t v, std::span<const std::uint32_t> inc, const std::vector<El>& els,
+                 std::vector<std::array<std::int32_t, 4>>& faces) {
+  faces.clear();
   for (auto i : inc) {
     const El& e = els[i];
     for (const auto& f : element_table(e.type).faces) {
@@ -101,7 +102,8 @@ SmoothStats smooth_interior(Mesh& m, const SmoothOptions& opt) {
   // Boundary nodes never move.
   std::vector<char> movable(cand.size(), 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cand.size(), 256), [&](const auto& r) {
-    for (std::size_t c = r.begin(); c != r.end(); ++c) movable[c] = is_interior(cand[c], incident(c), els);
+    std::vector<std::array<std::int32_t, 4>> faces;
+    for (std::size_t c = r.begin(); c != r.end(); ++c) movable[c] = is_interior(cand[c], incident(c), els, faces);
   });
 
   // Greedy colouring in node order: no two nodes of a colour share an element.
