@@ -30,7 +30,6 @@
 #include "mesher/triangle_search.h"
 #include "quality/mesh_quality.h"
 #include "util/atomic_file.h"
-#include "util/background.h"
 #include "util/error.h"
 
 namespace hc {
@@ -169,7 +168,9 @@ class Runner {
   // a time: the summary before is waited for (it is done by then, unless the cores were busy).
   void summarize(const Mesh& m) {
     if (!summaries_.empty()) summaries_.back().second.wait();
-    summaries_.push_back({stages_.size(), in_background([copy = m] { return mesh_summary(copy, measure_quality(copy, QualityScope::Summary)); })});
+    summaries_.push_back({stages_.size(), std::async(std::launch::async, [copy = m] {
+                            return mesh_summary(copy, measure_quality(copy, QualityScope::Summary));
+                          })});
   }
   void summaries_done() {
     for (auto& [stage, summary] : summaries_) {
@@ -261,7 +262,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     SurfaceDistance distance;
   };
   const std::shared_future<Background> background =
-      in_background([&input, prepared = surface, H, distance_spacing, fit = opt.stop_after == StopAfter::Conformal] {
+      std::async(std::launch::async, [&input, prepared = surface, H, distance_spacing, fit = opt.stop_after == StopAfter::Conformal] {
         Background b;
         // Pieces about 4 final edges long, as fit_boundary's own.
         if (fit || distance_spacing > 0) b.input_search = std::make_unique<TriangleSearch>(input, 4 * H);
@@ -375,9 +376,11 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           return count_line(mesh);
         });
         unfitted = mesh;
-        // The conversion's own check, on the core the fit's serial parts leave idle: a refusal is
-        // the conversion's (caught below: the recombination is redone stricter), known after the fit.
-        std::future<void> conversion_verified = in_background([&converted = *unfitted] { verify_conversion(converted); });
+        // The conversion's own check, alongside the fit (on the core its serial parts leave idle): a
+        // refusal is the conversion's (caught below: the recombination is redone stricter), known
+        // after the fit.
+        std::future<void> conversion_verified =
+            std::async(std::launch::async, [&converted = *unfitted] { verify_conversion(converted); });
         run.stage("fit boundary", [&](StageRecord& rec) {
           FitOptions fo;
           fo.feature_angle_deg = opt.feature_angle_deg;
@@ -446,16 +449,16 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   // only the write stage puts in place (a mesh the check refuses is never written). Should the
   // check replace the mesh, the pending files are dropped and the write stage writes afresh.
   std::vector<std::unique_ptr<PendingFile>> pending_outputs;
+  for (const auto& out : outputs) pending_outputs.push_back(std::make_unique<PendingFile>(out));  // the folder must exist
   std::future<void> writing;  // declared after the files: it is waited for before they go
   const auto drop_pending_outputs = [&] {
-    if (writing.valid()) try {
-        writing.get();
-      } catch (const std::exception&) {  // what it failed on is written again, or not at all
-      }
+    try {
+      if (writing.valid()) writing.get();
+    } catch (const std::exception&) {  // the mesh it wrote is not the one to write
+    }
     pending_outputs.clear();
   };
   run.stage("check", [&](StageRecord& rec) {
-    for (const auto& out : outputs) pending_outputs.push_back(std::make_unique<PendingFile>(out));
     if (!pending_outputs.empty())
       writing = std::async(std::launch::async, [&pending_outputs, &m = std::as_const(mesh)] {
         for (const auto& p : pending_outputs) {

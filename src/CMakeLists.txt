@@ -3,7 +3,6 @@ add_library(hexconform_core STATIC
   util/error.cpp
   util/atomic_file.cpp
   util/huge_pages.cpp
-  util/background.cpp
   mesh/mesh.cpp
   mesh/topology.cpp
   mesh/geometry.cpp

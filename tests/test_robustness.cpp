@@ -1,7 +1,6 @@
 // Determinism (same bytes across runs and thread counts), --max-elements refusals, and an
 // interrupted run leaving the previous output and no temp file behind.
 #include <fcntl.h>
-#include <sched.h>
 #include <signal.h>
 #include <sys/inotify.h>
 #include <sys/wait.h>
@@ -20,7 +19,6 @@
 #include <gtest/gtest.h>
 
 #include "util/atomic_file.h"
-#include "util/background.h"
 #include "util/error.h"
 
 namespace fs = std::filesystem;
@@ -90,22 +88,6 @@ TEST(PendingFile, InPlaceOnlyWhenCommittedElseRemoved) {
   EXPECT_THROW(hc::PendingFile(d / "no_such_folder" / "out.vtu"), hc::Error);
 }
 
-TEST(Background, RunsAtIdlePriorityWithItsThreadsAndRethrows) {
-  // At idle priority, as are the threads it starts; the caller's own priority is untouched.
-  auto policies = hc::in_background([] {
-    int inner = -1;
-    std::thread t([&] { inner = sched_getscheduler(0); });
-    t.join();
-    return std::pair{sched_getscheduler(0), inner};
-  });
-  const auto [outer, inner] = policies.get();
-  EXPECT_EQ(outer, SCHED_IDLE);
-  EXPECT_EQ(inner, SCHED_IDLE);
-  EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
-  auto failing = hc::in_background([]() -> int { throw std::runtime_error("from the background"); });
-  EXPECT_THROW(failing.get(), std::runtime_error);
-}
-
 TEST(Determinism, MeshSameBytesAcrossRunsAndThreadCounts) {
   const fs::path d = tmp_dir() / "det_mesh";
   fs::create_directories(d);
@@ -145,6 +127,28 @@ TEST(Determinism, ConvertSameBytesAcrossThreadCounts) {
     else
       EXPECT_TRUE(slurp(out) == first) << "convert --threads 2 differs from --threads 1";
   }
+}
+
+// The outputs are written alongside the check into pending files: an output that cannot be put
+// in place fails the run with exit code 2 naming it, the other outputs stay as they were, and no
+// pending file is left behind.
+TEST(Outputs, AnOutputThatCannotBePutInPlaceFailsTheRunAndLeavesNothing) {
+  const fs::path d = tmp_dir() / "unplaceable";
+  fs::remove_all(d);
+  fs::create_directories(d / "out.msh" / "inside");  // a folder where a file should go
+  const fs::path vtu = d / "out.vtu";
+  std::ofstream(vtu) << "old\n";
+  const CliRun r = run_cli("mesh " + kSample + " " + kCoarse + " -q -o '" + (d / "out.msh").string() + "' -o '" + vtu.string() + "'",
+                           "unplaceable");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find((d / "out.msh").string() + ": cannot put the written file in place: Is a directory"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(vtu), "old\n");
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
+  const CliRun missing = run_cli("mesh " + kSample + " " + kCoarse + " -q -o '" + (d / "no_such" / "out.vtu").string() + "'",
+                                 "unplaceable_missing");
+  EXPECT_EQ(missing.rc, 2) << missing.err;
+  EXPECT_NE(missing.err.find("output folder does not exist"), std::string::npos) << missing.err;
 }
 
 TEST(Limits, MeshMaxElementsRefusesBeforeMeshing) {

@@ -79,10 +79,11 @@ void PendingFile::commit() {
   std::error_code ec;
   std::filesystem::rename(temp_, destination_, ec);
   if (ec) {
+    const std::string why = ec.message();
     std::filesystem::remove(temp_, ec);
     done_ = true;
-    throw Error(ErrorKind::BadInput, "cannot put the written file in place: " + ec.message(), Location{destination_.string()},
-                "check permissions and free space");
+    throw Error(ErrorKind::BadInput, "cannot put the written file in place: " + why, Location{destination_.string()},
+                "check that it is not a folder and that its folder is writable");
   }
   done_ = true;
 }
