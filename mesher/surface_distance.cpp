@@ -34,7 +34,10 @@ SM to_cgal(const Surface& s) {
     std::array<SM::Vertex_index, 3> v{};
     for (int k = 0; k < 3; ++k) v[static_cast<std::size_t>(k)] = SM::Vertex_index(static_cast<SM::size_type>(t[static_cast<std::size_t>(k)]));
     if (m.add_face(v[0], v[1], v[2]) == SM::null_face()) {
-      for (auto& x : v) x = m.add_vertex(m.point(x));
+      for (auto& x : v) {
+        const K::Point_3 p = m.point(x);  // a copy: adding a vertex may move the points
+        x = m.add_vertex(p);
+      }
       m.add_face(v[0], v[1], v[2]);
     }
   }
