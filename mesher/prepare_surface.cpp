@@ -677,7 +677,7 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
     // edge lengths on a triangle facing its way (search) or, should that still fold, stays put.
     double t = target;
     bool search = true;
-    std::vector<FaceTree::Primitive_id> near;
+    // Reads only (the trees, m and the settings above): the vertices' projections may run at once.
     const auto project = [&](VD v) {
       const Point& p = m.point(v);
       const auto [c, f] = input_tree.closest_point_and_primitive(p);
@@ -685,7 +685,7 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
       if (CGAL::scalar_product(n, PMP::compute_face_normal(f, original)) >= 0.3) return c;
       if (!search) return p;
       const double rad = 2 * t;
-      near.clear();
+      std::vector<FaceTree::Primitive_id> near;
       input_tree.all_intersected_primitives(
           CGAL::Bbox_3(p.x() - rad, p.y() - rad, p.z() - rad, p.x() + rad, p.y() + rad, p.z() + rad), std::back_inserter(near));
       Point best = p;
@@ -742,11 +742,21 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
     m.collect_garbage();
     search = true;
     std::vector<std::pair<VD, Point>> moves;
-    for (VD v : m.vertices()) {
-      const Point p = m.point(v);
-      if (vcm[v] || CGAL::squared_distance(input_tree.closest_point(p), p) < 0.25 * chord_tolerance * chord_tolerance)
-        continue;
-      if (const Point q = project(v); q != p) moves.emplace_back(v, q);
+    {
+      // Each vertex alone, on every core, in vertex order per chunk.
+      const std::vector<VD> verts(m.vertices().begin(), m.vertices().end());
+      constexpr std::size_t kChunk = 256;
+      std::vector<std::vector<std::pair<VD, Point>>> found(num_chunks(verts.size(), kChunk));
+      parallel_chunks(verts.size(), kChunk, [&](std::size_t c, std::size_t lo, std::size_t hi) {
+        for (std::size_t i = lo; i < hi; ++i) {
+          const VD v = verts[i];
+          const Point p = m.point(v);
+          if (vcm[v] || CGAL::squared_distance(input_tree.closest_point(p), p) < 0.25 * chord_tolerance * chord_tolerance)
+            continue;
+          if (const Point q = project(v); q != p) found[c].emplace_back(v, q);
+        }
+      });
+      for (const auto& f : found) moves.insert(moves.end(), f.begin(), f.end());
     }
     for (auto& [v, p] : moves) std::swap(m.point(v), p);  // p: where it was
     for (int round = 0; round < 4 && !moves.empty(); ++round) {
