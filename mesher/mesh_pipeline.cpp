@@ -252,6 +252,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   });
   res.size = H;
   report["size"] = H;
+  const std::size_t prepare_stage = run.stages().size() - 1;
 
   // On the core that the serial stages (place points, TetGen, recombination) leave idle: the
   // search over the input that fit boundary and edge contraction project onto, then the prepared
@@ -272,12 +273,11 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   bool distance_reported = false;
   const auto joined = [&]() -> const Background& {
     const Background& b = background.get();  // rethrows what the background threw, on every call
-    if (!distance_reported && distance_spacing > 0)
-      for (StageRecord& s : run.stages())
-        if (s.name == "prepare surface") {
-          s.stats["distance_input_to_output"] = b.distance.a_to_b;
-          s.stats["distance_output_to_input"] = b.distance.b_to_a;
-        }
+    if (!distance_reported && distance_spacing > 0) {
+      nlohmann::json& stats = run.stages()[prepare_stage].stats;
+      stats["distance_input_to_output"] = b.distance.a_to_b;
+      stats["distance_output_to_input"] = b.distance.b_to_a;
+    }
     distance_reported = true;
     return b;
   };
@@ -479,9 +479,10 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       run.note("the boundary layer broke the mesh; the mesh without it is used");
       cr = check_mesh(mesh);
     }
-    if (!cr.passed() && unfitted && check_mesh(*unfitted).passed()) {
+    if (!cr.passed() && unfitted) {
       // Moving boundary nodes onto the input made the mesh fail (e.g. a node now lies in a
-      // neighbour's face): the unfitted mesh is valid, so it is the one written.
+      // neighbour's face): the unfitted mesh is valid (verify_conversion passed it alongside
+      // the fit, else the recombination was redone), so it is the one written.
       mesh = std::move(*unfitted);
       report["fit_boundary_dropped"] = format_check_report(cr);
       run.note("fitting the boundary to the input broke the mesh; the unfitted mesh is used");

@@ -34,6 +34,14 @@ const fs::path& tmp_dir() {
 
 using hc::test::slurp;
 
+// tmp_dir() / name, empty.
+fs::path empty_dir(const std::string& name) {
+  const fs::path d = tmp_dir() / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
 struct CliRun {
   int rc = -1;
   std::string err;
@@ -53,9 +61,7 @@ const std::string kSample = std::string(HC_SAMPLES) + "/coupling.stl";  // volum
 const std::string kCoarse = "--size 0.09";                                 // about 3,000 elements
 
 TEST(PendingFile, InPlaceOnlyWhenCommittedElseRemoved) {
-  const fs::path d = tmp_dir() / "pending";
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const fs::path d = empty_dir("pending");
   const fs::path out = d / "out.vtu";
   std::ofstream(out) << "old\n";
   const auto write = [](const fs::path& p, const char* text) { hc::write_atomically(p, [&](std::ostream& os) { os << text; }); };
@@ -133,8 +139,7 @@ TEST(Determinism, ConvertSameBytesAcrossThreadCounts) {
 // in place fails the run with exit code 2 naming it, the other outputs stay as they were, and no
 // pending file is left behind.
 TEST(Outputs, AnOutputThatCannotBePutInPlaceFailsTheRunAndLeavesNothing) {
-  const fs::path d = tmp_dir() / "unplaceable";
-  fs::remove_all(d);
+  const fs::path d = empty_dir("unplaceable");
   fs::create_directories(d / "out.msh" / "inside");  // a folder where a file should go
   const fs::path vtu = d / "out.vtu";
   std::ofstream(vtu) << "old\n";
@@ -189,9 +194,7 @@ TEST(Limits, ConvertMaxElementsRefuses) {
 
 // SIGINT or SIGTERM during a run: the earlier output stays byte-identical, no temp file remains.
 void interrupt_test(int sig, const std::string& tag) {
-  const fs::path d = tmp_dir() / tag;
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const fs::path d = empty_dir(tag);
   const fs::path out = d / "out.inp";
   const std::string old = "** previous result\n";
   std::ofstream(out) << old;
@@ -223,9 +226,7 @@ extern "C" void remove_and_reraise(int sig) {
 }
 
 TEST(Interrupt, SignalDuringWriteRemovesTempFile) {
-  const fs::path d = tmp_dir() / "sig_write";
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const fs::path d = empty_dir("sig_write");
   const fs::path out = d / "out.inp";
   std::ofstream(out) << "old\n";
   const pid_t pid = fork();
@@ -261,9 +262,7 @@ bool has_temp_file(const fs::path& d) {
 // byte-identical and no temp file may remain.
 void interrupt_when(int sig, const std::string& tag,
                     const std::function<bool(const std::string&, const fs::path&)>& fire) {
-  const fs::path d = tmp_dir() / tag;
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const fs::path d = empty_dir(tag);
   const std::vector<std::string> names = {"out.inp", "out.vtu", "out.msh"};
   for (const auto& n : names) std::ofstream(d / n) << "previous " << n << "\n";
   const std::string sample = std::string(HC_SAMPLES) + "/femur.stl";
@@ -323,9 +322,7 @@ TEST(Interrupt, SigtermDuringWrite) {
 // Each output path is replaced exactly once, by its final file: no intermediate version (such as
 // a mesh-only .inp before the full deck) is ever in place, so no interrupt can leave one behind.
 TEST(Interrupt, EachOutputReplacedOnce) {
-  const fs::path d = tmp_dir() / "replaced_once";
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const fs::path d = empty_dir("replaced_once");
   const int ino = inotify_init1(IN_NONBLOCK);
   ASSERT_GE(ino, 0);
   ASSERT_GE(inotify_add_watch(ino, d.c_str(), IN_MOVED_TO | IN_CLOSE_WRITE), 0);
