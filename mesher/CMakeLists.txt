@@ -16,6 +16,7 @@ add_library(hexconform_mesher STATIC
   stage_progress.cpp
   fit_boundary.cpp
   improve_nodes.cpp
+  optimise_patches.cpp
   peel_slivers.cpp
   pillow_boundary.cpp
   flip_tets.cpp

@@ -16,6 +16,7 @@
 #include "mesher/collapse_edges.h"
 #include "mesher/flat_hash.h"
 #include "mesher/improve_nodes.h"
+#include "mesher/optimise_patches.h"
 #include "util/error.h"
 
 namespace hc {
@@ -24,6 +25,7 @@ nlohmann::json FlipReport::to_json() const {
   return {{"candidates", candidates},   {"flips23", flips23},       {"edge_removals", edge_removals},
           {"collapses", collapses},     {"boundary_collapses", boundary_collapses},
           {"prisms_hexes_changed", prisms_hexes_changed},
+          {"joint_patches", joint_patches}, {"joint_improved", joint_improved},
           {"tets_before", tets_before}, {"tets_after", tets_after}, {"min_sj_before", min_before},
           {"min_sj_after", min_after}};
 }
@@ -340,7 +342,14 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   io.target = opt.target;
   io.sweeps = opt.improve_sweeps;
   io.keep_type_minima = true;
+  io.min_edge_ratio = 0.5;
   improve_nodes(m, movable, [](std::size_t, const Vec3& p) { return p; }, io, &q);
+  PatchStats ps;
+  if (opt.joint_target > 0) {
+    PatchOptions po;
+    po.target = opt.joint_target;
+    ps = optimise_patches(m, movable, po);
+  }
   if (opt.progress) opt.progress(0.9);
   flip_tets(m, phase(0.9, 1), &second);
   if (opt.progress) opt.progress(1);
@@ -350,6 +359,8 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   r.collapses = cr.collapses;
   r.boundary_collapses = cr.boundary_collapses;
   r.prisms_hexes_changed = cr.prisms_hexes_changed;
+  r.joint_patches = ps.patches;
+  r.joint_improved = ps.improved;
   r.tets_after = second.tets_after;
   r.min_after = second.min_after;
   return r;

@@ -33,6 +33,9 @@ struct FlipOptions {
   double min_gain = 1e-3;
   // flip_and_smooth_tets: node optimisation sweeps between its two rounds of flips.
   int improve_sweeps = 4;
+  // flip_and_smooth_tets: after them, the nodes off the boundary around each element of any
+  // type below this are moved together (optimise_patches.h); 0 leaves it out.
+  double joint_target = 0.2;
   // flip_and_smooth_tets: edge contraction after the first flips (collapse_edges.h), with its
   // boundary allowance (0: interior nodes only), feature angle and input surface.
   bool collapse = true;
@@ -48,6 +51,7 @@ struct FlipReport {
   std::size_t candidates = 0;  // tets below the target at the start
   std::size_t flips23 = 0, edge_removals = 0;
   std::size_t collapses = 0, boundary_collapses = 0, prisms_hexes_changed = 0;  // flip_and_smooth_tets
+  std::size_t joint_patches = 0, joint_improved = 0;  // flip_and_smooth_tets: optimise_patches
   std::size_t tets_before = 0, tets_after = 0;
   double min_before = 0, min_after = 0;  // worst tet scaled Jacobian (1 when there is no tet)
   nlohmann::json to_json() const;
@@ -60,7 +64,8 @@ void flip_tets(Mesh& m, const FlipOptions& opt = {}, FlipReport* report = nullpt
 
 // flip_tets, then edge contraction (collapse_edges), then the nodes off the boundary optimised
 // where an element is below the target (improve_nodes: no element around a moved node gets worse
-// than the worst was), then flip_tets again, which the moved nodes may have opened. The report
+// than the worst was), then moved together around the elements still below joint_target
+// (optimise_patches), then flip_tets again, which the moved nodes may have opened. The report
 // counts the flips of both rounds.
 FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt = {});
 

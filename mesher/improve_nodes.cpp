@@ -133,7 +133,10 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
     std::vector<Around> ar;            // the elements around v, in adj order
     std::vector<std::uint32_t> order;  // positions in ar, worst element first
     std::vector<double> trial;
+    // The other ends of v's edges, with the least squared length each may shrink to.
+    std::vector<std::pair<std::int32_t, double>> edges;
   };
+  const std::vector<Vec3> initial = opt.min_edge_ratio > 0 ? m.nodes : std::vector<Vec3>{};
   tbb::enumerable_thread_specific<Scratch> scratch;
   // One try of node v (what the sequential sweep does at v); true when v moved. It reads and
   // writes only v, the elements around v and their nodes' dirty flags.
@@ -163,8 +166,10 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
     auto& ar = sc.ar;
     auto& order = sc.order;
     auto& trial = sc.trial;
+    auto& edges = sc.edges;
     ar.clear();
     order.clear();
+    edges.clear();
     for (auto i = b; i < e; ++i) {
       const Elem& el = els[adj[i]];
       const auto corners = element_table(el.type).corner_triples;
@@ -177,6 +182,13 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
       }
       order.push_back(static_cast<std::uint32_t>(ar.size()));
       ar.push_back(a);
+      for (const auto& ed : element_table(el.type).edges) {
+        if (!(opt.min_edge_ratio > 0)) break;
+        const std::int32_t x = el.n[ed[0]], y = el.n[ed[1]];
+        if (static_cast<std::size_t>(x) != v && static_cast<std::size_t>(y) != v) continue;
+        const std::int32_t w = static_cast<std::size_t>(x) == v ? y : x;
+        edges.emplace_back(w, opt.min_edge_ratio * opt.min_edge_ratio * norm2(initial[v] - initial[static_cast<std::size_t>(w)]));
+      }
     }
     // The element most likely to fall below the minimum first: a trial is rejected at the first.
     std::stable_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return q[ar[x].el] < q[ar[y].el]; });
@@ -191,6 +203,11 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
     bool improved = false;
     const auto try_pos = [&](const Vec3& p) {
       m.nodes[v] = constrain(v, p);
+      for (const auto& [w, min_length2] : edges)
+        if (norm2(m.nodes[v] - m.nodes[static_cast<std::size_t>(w)]) < min_length2) {
+          m.nodes[v] = cur;
+          return false;
+        }
       // Better when the minimum rises, or stays while the elements below the target improve
       // (a node whose worst element cannot improve may still fix its other poor ones): never
       // when an element falls below the minimum, so the first such ends the trial.

@@ -22,6 +22,10 @@ struct ImproveOptions {
   // the worst of its type at the start (else a hex may fall below every other hex while the tet
   // that is the node's worst rises).
   bool keep_type_minima = false;
+  // No edge may get shorter than this fraction of its length at the start (0: no bound). The
+  // scaled Jacobian does not see edge lengths: left to it, the moves may shrink an edge towards
+  // zero and leave a flat element with good corners.
+  double min_edge_ratio = 0;
 };
 
 struct ImproveStats {

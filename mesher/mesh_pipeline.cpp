@@ -207,6 +207,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"flip_tets", o.flip_tets},
           {"collapse_edges", o.collapse_edges},
           {"collapse_boundary_move", o.collapse_boundary_move},
+          {"joint_moves", o.joint_moves},
           {"tetgen_radius_edge", o.tetgen.radius_edge},
           {"tetgen_min_dihedral_deg", o.tetgen.min_dihedral_deg}};
 }
@@ -420,6 +421,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
             const auto named = run.named_fraction();
             fo.progress = [named](double f) { named("flip tets", f); };
             fo.collapse = opt.collapse_edges;
+            if (!opt.joint_moves) fo.joint_target = 0;
             fo.max_boundary_move = opt.collapse_boundary_move * H;
             fo.feature_angle_deg = opt.feature_angle_deg;
             fo.input = &input;

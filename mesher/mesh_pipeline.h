@@ -52,6 +52,9 @@ struct PipelineOptions {
   // input surface.
   bool collapse_edges = true;
   double collapse_boundary_move = 0.1;
+  // In that stage, the nodes around each element still below 0.2 are moved together
+  // (optimise_patches.h).
+  bool joint_moves = true;
   TetgenOptions tetgen;
 };
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <set>
 
@@ -183,7 +184,11 @@ TEST(FlipTets, AJitteredLatticeGetsFewerBadTetsAndNoWorseOne) {
   EXPECT_GT(r.edge_removals, 0u);
   EXPECT_GT(r.collapses, 0u);  // 19, all inside
   EXPECT_EQ(r.boundary_collapses, 0u);
-  EXPECT_LT(below(m, 0.2), bad0 / 4);  // 218 -> 27
+  EXPECT_GT(r.joint_improved, 0u);  // moved together around the elements still below 0.2
+  EXPECT_LE(r.joint_improved, r.joint_patches);
+  std::printf("below 0.2: %td -> %td, worst %.4f -> %.4f, joint patches %zu (%zu improved)\n", bad0, below(m, 0.2), q0,
+              min_sj(m), r.joint_patches, r.joint_improved);
+  EXPECT_LT(below(m, 0.2), bad0 / 4);  // 218 -> 28
   EXPECT_GT(min_sj(m), 5 * q0);         // 0.006 -> 0.060
   EXPECT_NEAR(r.min_after, min_sj(m), 1e-15);
   EXPECT_EQ(boundary_geometry(m), before);
