@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <span>
 
 #include <Eigen/Dense>
@@ -12,6 +11,7 @@
 #include "convert/optimise_nodes.h"
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
+#include "mesh/topology.h"
 
 namespace hc {
 
@@ -133,22 +133,9 @@ PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const Pat
     f = std::min(f, q[i]);
   }
 
-  // Node -> elements (CSR).
   const std::size_t nn = m.nodes.size();
-  std::vector<std::uint32_t> start(nn + 1, 0);
-  for (const auto& e : els)
-    for (const std::int32_t v : e.corners()) ++start[static_cast<std::size_t>(v) + 1];
-  for (std::size_t i = 0; i < nn; ++i) start[i + 1] += start[i];
-  std::vector<std::uint32_t> adj(start.back());
-  {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < els.size(); ++i)
-      for (const std::int32_t v : els[i].corners()) adj[fill[static_cast<std::size_t>(v)]++] = static_cast<std::uint32_t>(i);
-  }
-  const auto elements_of = [&](std::int32_t v) {
-    return std::span<const std::uint32_t>(adj.data() + start[static_cast<std::size_t>(v)],
-                                          start[static_cast<std::size_t>(v) + 1] - start[static_cast<std::size_t>(v)]);
-  };
+  const std::vector<std::vector<std::uint32_t>> n2e = node_to_elements(m);  // global ids, as els
+  const auto elements_of = [&](std::int32_t v) -> const std::vector<std::uint32_t>& { return n2e[static_cast<std::size_t>(v)]; };
 
   std::vector<std::uint32_t> worst;
   for (std::size_t i = 0; i < els.size(); ++i)

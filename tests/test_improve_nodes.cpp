@@ -173,20 +173,6 @@ TEST(OptimisePatches, JointMovesRaiseWhatSingleNodeMovesCannot) {
     for (std::size_t i = 0; i < b.size(); ++i) EXPECT_FALSE(folds_inside(b.type, b.element(i), m.nodes)) << i;
 }
 
-// No element may end below the worst of its type: beside perfect cubes (1.0) the nodes they
-// share with tets stay where the cubes need them, and the tets still rise.
-TEST(OptimisePatches, NoTypesWorstGetsWorse) {
-  std::vector<char> movable;
-  Mesh m = half_tets(6, 0.3, movable);
-  const Mesh start = m;
-  PatchOptions po;
-  po.target = 0.6;
-  const PatchStats ps = optimise_patches(m, movable, po);
-  EXPECT_GT(ps.improved, 0u);
-  EXPECT_DOUBLE_EQ(worst_of(m, ElemType::Hex8), 1.0);
-  EXPECT_GT(worst_of(m, ElemType::Tet4), worst_of(start, ElemType::Tet4) + 0.01);
-}
-
 // The shortest of each element's edges after the moves, over what it was before (the lowest over
 // the mesh): the scaled Jacobian does not see edge lengths, so only the bound keeps them.
 double min_edge_shrink(const Mesh& before, const Mesh& after) {
@@ -221,7 +207,10 @@ TEST(ImproveNodes, NoEdgeShrinksBelowTheBound) {
   EXPECT_GT(s.min_after, s.min_before);
 }
 
-TEST(OptimisePatches, NoEdgeShrinksBelowHalf) {
+// No element may end below the worst of its type: beside perfect cubes (1.0) the nodes they
+// share with tets stay where the cubes need them, and the tets still rise. No edge gets shorter
+// than half its length.
+TEST(OptimisePatches, NoTypesWorstGetsWorseAndNoEdgeShrinksBelowHalf) {
   std::vector<char> movable;
   Mesh m = half_tets(6, 0.45, movable);
   const Mesh start = m;
@@ -229,6 +218,8 @@ TEST(OptimisePatches, NoEdgeShrinksBelowHalf) {
   po.target = 0.6;
   const PatchStats ps = optimise_patches(m, movable, po);
   EXPECT_GT(ps.improved, 0u);
+  EXPECT_DOUBLE_EQ(worst_of(m, ElemType::Hex8), 1.0);
+  EXPECT_GT(worst_of(m, ElemType::Tet4), worst_of(start, ElemType::Tet4) + 0.01);
   EXPECT_GE(min_edge_shrink(start, m), 0.5 * (1 - 1e-12));
 }
 
