@@ -183,7 +183,7 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
       order.push_back(static_cast<std::uint32_t>(ar.size()));
       ar.push_back(a);
       for (const auto& ed : element_table(el.type).edges) {
-        if (!(opt.min_edge_ratio > 0)) break;
+        if (initial.empty()) break;  // no edge bound
         const std::int32_t x = el.n[ed[0]], y = el.n[ed[1]];
         if (static_cast<std::size_t>(x) != v && static_cast<std::size_t>(y) != v) continue;
         const std::int32_t w = static_cast<std::size_t>(x) == v ? y : x;

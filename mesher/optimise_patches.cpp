@@ -17,23 +17,6 @@ namespace hc {
 
 namespace {
 
-struct Elem {
-  ElemType type;
-  const std::int32_t* n;
-  int nc;
-  std::span<const std::int32_t> corners() const { return {n, static_cast<std::size_t>(nc)}; }
-};
-
-std::vector<Elem> flatten(const Mesh& m) {
-  std::vector<Elem> els;
-  els.reserve(m.num_elements());
-  for (const auto& b : m.blocks) {
-    const int npe = nodes_per_element(b.type), nc = corners_per_element(b.type);
-    for (std::size_t i = 0; i < b.size(); ++i) els.push_back({b.type, b.conn.data() + i * static_cast<std::size_t>(npe), nc});
-  }
-  return els;
-}
-
 // The weights lambda (on the simplex) of the shortest vector in the convex hull of n vectors
 // given by their Gram matrix: Wolfe's min-norm-point algorithm, exact in a finite number of
 // steps (Frank-Wolfe variants zig-zag for thousands of iterations on these patches). At the
@@ -119,17 +102,23 @@ constexpr double kMinEdgeRatio = 0.5;
 
 PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const PatchOptions& opt) {
   PatchStats st;
-  const std::vector<Elem> els = flatten(m);
+  // Elements by global id (block order, as node_to_elements numbers them).
+  std::vector<ElemRef> els;
+  els.reserve(m.num_elements());
+  for (std::uint32_t b = 0; b < m.blocks.size(); ++b)
+    for (std::uint32_t i = 0; i < m.blocks[b].size(); ++i) els.push_back({b, i});
   if (els.empty()) return st;
+  const auto type = [&](std::uint32_t x) { return m.type(els[x]); };
+  const auto nodes = [&](std::uint32_t x) { return m.element(els[x]); };
   std::vector<double> q(els.size());
-  for (std::size_t i = 0; i < els.size(); ++i) q[i] = min_scaled_jacobian(els[i].type, els[i].corners(), m.nodes);
+  for (std::uint32_t i = 0; i < els.size(); ++i) q[i] = min_scaled_jacobian(type(i), nodes(i), m.nodes);
   st.min_before = st.min_after = *std::min_element(q.begin(), q.end());
 
   // No type's worst may get worse.
   std::array<double, kNumElemTypes> type_floor;
   type_floor.fill(std::numeric_limits<double>::infinity());
-  for (std::size_t i = 0; i < els.size(); ++i) {
-    double& f = type_floor[static_cast<std::size_t>(els[i].type)];
+  for (std::uint32_t i = 0; i < els.size(); ++i) {
+    double& f = type_floor[static_cast<std::size_t>(type(i))];
     f = std::min(f, q[i]);
   }
 
@@ -180,12 +169,12 @@ PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const Pat
         free_nodes.push_back(v);
       }
     };
-    for (const std::int32_t v : els[e].corners()) add_free(v);
+    for (const std::int32_t v : nodes(e)) add_free(v);
     for (int ring = 0; ring < opt.rings; ++ring) {
       const std::size_t n0 = free_nodes.size();
       for (std::size_t i = 0; i < n0; ++i)
         for (const std::uint32_t x : elements_of(free_nodes[i]))
-          for (const std::int32_t v : els[x].corners()) add_free(v);
+          for (const std::int32_t v : nodes(x)) add_free(v);
     }
     if (free_nodes.empty()) continue;
     ++st.patches;
@@ -199,17 +188,18 @@ PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const Pat
     moving_edges.clear();
     double shortest = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < patch.size(); ++k) {
-      const Elem& el = els[patch[k]];
-      bound[k] = std::min(q[patch[k]], type_floor[static_cast<std::size_t>(el.type)]);
-      const ElementTable& tab = element_table(el.type);
+      const ElemType t = type(patch[k]);
+      const auto n = nodes(patch[k]);
+      bound[k] = std::min(q[patch[k]], type_floor[static_cast<std::size_t>(t)]);
+      const ElementTable& tab = element_table(t);
       for (const CornerTriple& ct : tab.corner_triples) {
-        MovingCorner mc{static_cast<std::uint32_t>(k), {el.n[ct.corner], el.n[ct.nbr[0]], el.n[ct.nbr[1]], el.n[ct.nbr[2]]}, {}, false};
+        MovingCorner mc{static_cast<std::uint32_t>(k), {n[ct.corner], n[ct.nbr[0]], n[ct.nbr[1]], n[ct.nbr[2]]}, {}, false};
         bool any = false;
         for (std::size_t j = 0; j < 4; ++j) any |= (mc.free[j] = local[static_cast<std::size_t>(mc.node[j])]) >= 0;
         if (any) moving.push_back(mc);
       }
       for (const auto& ed : tab.edges) {
-        const std::int32_t a = el.n[ed[0]], b = el.n[ed[1]];
+        const std::int32_t a = n[ed[0]], b = n[ed[1]];
         shortest = std::min(shortest, norm(m.nodes[static_cast<std::size_t>(a)] - m.nodes[static_cast<std::size_t>(b)]));
         if (local[static_cast<std::size_t>(a)] >= 0 || local[static_cast<std::size_t>(b)] >= 0)
           moving_edges.push_back({a, b, kMinEdgeRatio * kMinEdgeRatio * norm2(initial[static_cast<std::size_t>(a)] - initial[static_cast<std::size_t>(b)])});
@@ -284,7 +274,7 @@ PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const Pat
         for (std::size_t i = 0; i < moving_edges.size() && ok; ++i)
           ok = norm2(x(moving_edges[i].a) - x(moving_edges[i].b)) >= moving_edges[i].min_length2;
         // A hex or prism may fold between positive corners (the check refuses it).
-        for (std::size_t k = 0; k < patch.size() && ok; ++k) ok = !folds_inside(els[patch[k]].type, els[patch[k]].corners(), m.nodes);
+        for (std::size_t k = 0; k < patch.size() && ok; ++k) ok = !folds_inside(type(patch[k]), nodes(patch[k]), m.nodes);
       }
       if (ok) {
         current = trial;
@@ -303,7 +293,7 @@ PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const Pat
     }
     if (current > first) {
       ++st.improved;
-      for (const std::uint32_t y : patch) q[y] = min_scaled_jacobian(els[y].type, els[y].corners(), m.nodes);
+      for (const std::uint32_t y : patch) q[y] = min_scaled_jacobian(type(y), nodes(y), m.nodes);
     }
     for (const std::uint32_t y : patch) in_patch[y] = 0;
     for (const std::int32_t v : free_nodes) local[static_cast<std::size_t>(v)] = -1;
