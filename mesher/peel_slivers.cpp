@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <numbers>
 #include <map>
 #include <vector>
 
@@ -19,7 +21,7 @@ Face sorted(std::int32_t a, std::int32_t b, std::int32_t c) {
 }
 }  // namespace
 
-void peel_boundary_slivers(Mesh& m, double max_sj, PeelReport* report) {
+void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, PeelReport* report) {
   PeelReport r;
   if (m.blocks.size() != 1 || m.blocks[0].type != ElemType::Tet4) {
     if (report) *report = r;
@@ -44,6 +46,30 @@ void peel_boundary_slivers(Mesh& m, double max_sj, PeelReport* report) {
     if (n == 1)
       for (int k = 0; k < 3; ++k) ++boundary_edge_uses[edge_key(f[static_cast<std::size_t>(k)], f[static_cast<std::size_t>((k + 1) % 3)])];
 
+  // The tet's faces wound outwards (it is positively oriented): the boundary faces' normals are
+  // the surface's, and the inner faces' reversed would be the new surface's. Only a sliver flat
+  // on a smooth piece of surface swaps them without a fold. A cap (one node inside the triangle
+  // of the others) would put two faces on the surface folded onto each other, which no later
+  // stage undoes. The old faces count by area: a needle triangle's normal means nothing.
+  const double min_cos = std::cos(max_normal_turn_deg * std::numbers::pi / 180);
+  const auto swap_keeps_surface_direction = [&](std::size_t t) {
+    const auto v = tet(t);
+    const auto p = [&](int k) { return m.nodes[static_cast<std::size_t>(v[static_cast<std::size_t>(k)])]; };
+    constexpr int kWound[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};  // face k is opposite node k
+    const auto fs = faces_of(t);
+    Vec3 outer{};
+    std::vector<Vec3> inner;
+    for (int k = 0; k < 4; ++k) {
+      const auto& w = kWound[k];
+      const Vec3 area = cross(p(w[1]) - p(w[0]), p(w[2]) - p(w[0]));
+      if (face_uses[fs[static_cast<std::size_t>(k)]] == 1)
+        outer += area;
+      else
+        inner.push_back(-normalized(area));
+    }
+    outer = normalized(outer);
+    return dot(inner[0], inner[1]) >= min_cos && dot(inner[0], outer) >= min_cos && dot(inner[1], outer) >= min_cos;
+  };
   std::vector<char> removed(nt, 0);
   for (bool again = true; again;) {
     again = false;
@@ -59,6 +85,7 @@ void peel_boundary_slivers(Mesh& m, double max_sj, PeelReport* report) {
       // edge between those two nodes, which must not be on the boundary already.
       const std::int32_t a = v[static_cast<std::size_t>(outer[0])], b = v[static_cast<std::size_t>(outer[1])];
       if (boundary_edge_uses[edge_key(a, b)] > 0) continue;
+      if (!swap_keeps_surface_direction(t)) continue;
       bool last_use = false;
       for (auto n : v) last_use = last_use || node_uses[static_cast<std::size_t>(n)] == 1;
       if (last_use) continue;

@@ -17,7 +17,10 @@ struct PeelReport {
 };
 
 // A Tet4 mesh; tets with two boundary faces and a scaled Jacobian below max_scaled_jacobian are
-// removed while the boundary stays manifold and every node stays in use. Repeats until none.
-void peel_boundary_slivers(Mesh& m, double max_scaled_jacobian = 0.1, PeelReport* report = nullptr);
+// removed while the boundary stays manifold and every node stays in use, and only where the two
+// faces that come onto the surface turn at most max_normal_turn_deg from each other and from
+// the two that go (else the boundary would fold there). Repeats until none.
+void peel_boundary_slivers(Mesh& m, double max_scaled_jacobian = 0.1, double max_normal_turn_deg = 60,
+                           PeelReport* report = nullptr);
 
 }  // namespace hc
