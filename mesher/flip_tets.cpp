@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cmath>
 #include <limits>
+#include <numbers>
 #include <span>
 #include <utility>
 #include <vector>
@@ -17,6 +19,7 @@
 #include "mesher/flat_hash.h"
 #include "mesher/improve_nodes.h"
 #include "mesher/optimise_patches.h"
+#include "mesher/triangle_search.h"
 #include "util/error.h"
 
 namespace hc {
@@ -25,7 +28,7 @@ nlohmann::json FlipReport::to_json() const {
   return {{"candidates", candidates},   {"flips23", flips23},       {"edge_removals", edge_removals},
           {"collapses", collapses},     {"boundary_collapses", boundary_collapses},
           {"prisms_hexes_changed", prisms_hexes_changed},
-          {"joint_patches", joint_patches}, {"joint_improved", joint_improved},
+          {"joint_patches", joint_patches}, {"joint_improved", joint_improved}, {"boundary_slides", boundary_slides},
           {"tets_before", tets_before}, {"tets_after", tets_after}, {"min_sj_before", min_before},
           {"min_sj_after", min_after}};
 }
@@ -350,6 +353,39 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
     po.target = opt.joint_target;
     ps = optimise_patches(m, movable, po);
   }
+  std::size_t slid = 0;
+  if (opt.slide_boundary && opt.input_search) {
+    // The boundary nodes where the boundary is smooth (every face within slide_max_turn_deg of
+    // their mean normal) slide on the input surface, projected onto it after each trial move:
+    // the elements with three or four nodes on the surface can only be mended so. Nodes on
+    // sharp edges and corners stay, so the features stay where they are. After the joint
+    // moves, so that no type's worst falls below what they reached.
+    std::vector<Vec3> normal_sum(m.nodes.size());
+    const auto faces = boundary_faces(m);
+    const auto unit_normal = [&](const ElementFace& f) {
+      const auto p = [&](int k) { return m.nodes[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(k)])]; };
+      return normalized(f.size == 4 ? cross(p(2) - p(0), p(3) - p(1)) : cross(p(1) - p(0), p(2) - p(0)));
+    };
+    for (const ElementFace& f : faces)
+      for (int i = 0; i < f.size; ++i) normal_sum[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(i)])] += unit_normal(f);
+    std::vector<char> slides(m.nodes.size(), 0);
+    for (std::size_t v = 0; v < m.nodes.size(); ++v) slides[v] = !movable[v];
+    const double min_cos = std::cos(opt.slide_max_turn_deg * std::numbers::pi / 180);
+    for (const ElementFace& f : faces) {
+      const Vec3 n = unit_normal(f);
+      for (int i = 0; i < f.size; ++i) {
+        const auto v = static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(i)]);
+        if (dot(n, normalized(normal_sum[v])) < min_cos) slides[v] = 0;
+      }
+    }
+    const TriangleSearch& input = *opt.input_search;
+    if (opt.joint_target > 0) q.clear();  // the joint moves do not keep it
+    ImproveOptions so = io;
+    so.sweeps = 2;
+    const ImproveStats st = improve_nodes(
+        m, slides, [&](std::size_t, const Vec3& p) { return input.closest(p).point; }, so, &q);
+    slid = st.moves;
+  }
   if (opt.progress) opt.progress(0.9);
   flip_tets(m, phase(0.9, 1), &second);
   if (opt.progress) opt.progress(1);
@@ -359,6 +395,7 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   r.collapses = cr.collapses;
   r.boundary_collapses = cr.boundary_collapses;
   r.prisms_hexes_changed = cr.prisms_hexes_changed;
+  r.boundary_slides = slid;
   r.joint_patches = ps.patches;
   r.joint_improved = ps.improved;
   r.tets_after = second.tets_after;

@@ -36,6 +36,11 @@ struct FlipOptions {
   // flip_and_smooth_tets: after them, the nodes off the boundary around each element of any
   // type below this are moved together (optimise_patches.h); 0 leaves it out.
   double joint_target = 0.2;
+  // flip_and_smooth_tets: after them, the boundary nodes where the boundary is smooth (no face
+  // turned more than slide_max_turn_deg from the node's mean normal) are optimised on the input
+  // surface (needs input_search).
+  bool slide_boundary = true;
+  double slide_max_turn_deg = 20;
   // flip_and_smooth_tets: edge contraction after the first flips (collapse_edges.h), with its
   // boundary allowance (0: interior nodes only), feature angle and input surface.
   bool collapse = true;
@@ -52,6 +57,7 @@ struct FlipReport {
   std::size_t flips23 = 0, edge_removals = 0;
   std::size_t collapses = 0, boundary_collapses = 0, prisms_hexes_changed = 0;  // flip_and_smooth_tets
   std::size_t joint_patches = 0, joint_improved = 0;  // flip_and_smooth_tets: optimise_patches
+  std::size_t boundary_slides = 0;  // flip_and_smooth_tets: moves of boundary nodes on the input
   std::size_t tets_before = 0, tets_after = 0;
   double min_before = 0, min_after = 0;  // worst tet scaled Jacobian (1 when there is no tet)
   nlohmann::json to_json() const;
@@ -65,8 +71,8 @@ void flip_tets(Mesh& m, const FlipOptions& opt = {}, FlipReport* report = nullpt
 // flip_tets, then edge contraction (collapse_edges), then the nodes off the boundary optimised
 // where an element is below the target (improve_nodes: no element around a moved node gets worse
 // than the worst was), then moved together around the elements still below joint_target
-// (optimise_patches), then flip_tets again, which the moved nodes may have opened. The report
-// counts the flips of both rounds.
+// (optimise_patches), then the boundary nodes slid on the input (slide_boundary), then flip_tets
+// again, which the moved nodes may have opened. The report counts the flips of both rounds.
 FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt = {});
 
 }  // namespace hc
