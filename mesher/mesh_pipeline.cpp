@@ -317,7 +317,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       // Slivers flat on the surface would spoil what the conversion makes of them; the fit puts
       // the new boundary back onto the input.
       PeelReport pr;
-      peel_boundary_slivers(mesh, 0.1, &pr);
+      peel_boundary_slivers(mesh, 0.1, 60, &pr);
       rec.stats["peeled_slivers"] = pr.peeled;
       rec.stats["peeled_volume"] = pr.volume_removed;
     }

@@ -15,6 +15,8 @@
 #include "mesher/flip_tets.h"
 #include "mesher/improve_nodes.h"
 #include "mesher/sample_tet_meshes.h"
+#include "mesher/surface_distance.h"
+#include "mesher/triangle_search.h"
 #include "quality/mesh_quality.h"
 
 namespace {
@@ -194,6 +196,41 @@ TEST(FlipTets, AJitteredLatticeGetsFewerBadTetsAndNoWorseOne) {
   EXPECT_EQ(boundary_geometry(m), before);
   EXPECT_NEAR(measure_quality(m).total_volume, vol, 1e-9 * vol);
   const CheckReport cr = check_mesh(m);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+}
+
+// With the input surface given, the boundary nodes on the box's flat faces slide on them: the
+// worst elements, which have nodes on the surface, get better than with the boundary held; the
+// nodes stay on their faces, those on the box's edges and corners stay put, and the volume stays.
+TEST(FlipTets, BoundaryNodesSlideOnTheSmoothSurfaceOnly) {
+  const Mesh start = jittered_lattice_tets(6, 6, 6, 0.45, 11);
+  const Surface box = boundary_surface(start);
+  const TriangleSearch search(box, 1.0);
+  Mesh held = start, slid = start;
+  FlipOptions opt;
+  const FlipReport rh = flip_and_smooth_tets(held, opt);
+  opt.input_search = &search;
+  const FlipReport rs = flip_and_smooth_tets(slid, opt);
+  EXPECT_EQ(rh.boundary_slides, 0u);
+  EXPECT_GT(rs.boundary_slides, 0u);
+  std::printf("worst with the boundary held %.4f, slid %.4f (%zu moves)\n", min_sj(held), min_sj(slid), rs.boundary_slides);
+  EXPECT_GT(min_sj(slid), min_sj(held) + 0.01);
+  EXPECT_NEAR(measure_quality(slid).total_volume, 216.0, 1e-9);
+  const auto on_box_edges = [](const Mesh& m) {  // positions of the nodes on two or three box faces
+    std::set<std::array<double, 3>> out;
+    for (const ElementFace& f : boundary_faces(m))
+      for (int k = 0; k < f.size; ++k) {
+        const Vec3& p = m.nodes[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(k)])];
+        int on_faces = 0;
+        for (int a = 0; a < 3; ++a) on_faces += std::abs(p[a]) < 1e-12 || std::abs(p[a] - 6) < 1e-12;
+        EXPECT_GE(on_faces, 1) << "off the box: " << p.x << " " << p.y << " " << p.z;
+        if (on_faces >= 2) out.insert({p.x, p.y, p.z});
+      }
+    return out;
+  };
+  EXPECT_EQ(on_box_edges(slid), on_box_edges(start));
+  EXPECT_NE(boundary_geometry(slid), boundary_geometry(start));
+  const CheckReport cr = check_mesh(slid);
   EXPECT_TRUE(cr.passed()) << format_check_report(cr);
 }
 

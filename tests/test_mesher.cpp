@@ -239,6 +239,29 @@ TEST(PrepareSurface, BunchedCornersAreMergedBeforeRemeshing) {
   EXPECT_NEAR(r.volume, 1.0, d);  // the faces at the merged corner tilt by up to d
 }
 
+// A scanned bone's few sharp edges are isolated wrinkles (hip_bone.stl: five edges of 61-80
+// degrees, none touching another), which the remeshing must not keep; a machined part's sharp
+// edges run between corners and are all kept.
+TEST(PrepareSurface, IsolatedWrinklesAreNotKeptAsFeatures) {
+  const auto prepared = [](const char* file) {
+    const Surface in = read_stl(fs::path(HC_SAMPLES) / file);
+    PrepareOptions o;
+    o.target_edge = 2 * default_mesh_size(in);
+    o.measure_distance = false;
+    PrepareReport r;
+    prepare_surface(in, o, &r);
+    return r;
+  };
+  const PrepareReport hip = prepared("hip_bone.stl");
+  EXPECT_EQ(hip.dropped_feature_edges, 5u);
+  EXPECT_EQ(hip.feature_edges, 0u);
+  EXPECT_EQ(hip.corners, 0u);
+  const PrepareReport block = prepared("pillow_block_prt2.stl");
+  EXPECT_EQ(block.dropped_feature_edges, 0u);
+  EXPECT_EQ(block.feature_edges, 330u);
+  EXPECT_EQ(block.corners, 16u);
+}
+
 // ---- TetGen wrapper ------------------------------------------------------------------------
 
 TEST(Tetrahedralize, CubeWithoutRefinementUsesOnlyItsCorners) {
@@ -400,7 +423,7 @@ TEST(PeelSlivers, AFlatTetOnTwoSurfaceTrianglesIsRemoved) {
   add({0, 1, 2, 3});
   ASSERT_TRUE(check_mesh(m).passed());
   PeelReport r;
-  peel_boundary_slivers(m, 0.1, &r);
+  peel_boundary_slivers(m, 0.1, 60, &r);
   EXPECT_EQ(r.peeled, 1u);
   EXPECT_EQ(m.num_elements(), 2u);
   EXPECT_NEAR(mesh_volume(m), below, 1e-12);
@@ -408,8 +431,33 @@ TEST(PeelSlivers, AFlatTetOnTwoSurfaceTrianglesIsRemoved) {
   EXPECT_TRUE(cr.passed()) << format_check_report(cr);
   EXPECT_EQ(cr.boundary_triangles, 6u);
   // The good tets that remain are never peeled.
-  peel_boundary_slivers(m, 0.1, &r);
+  peel_boundary_slivers(m, 0.1, 60, &r);
   EXPECT_EQ(r.peeled, 0u);
+}
+
+TEST(PeelSlivers, AFlatCapIsKeptForItsRemovalWouldFoldTheBoundary) {
+  // A cap: D a hair above the triangle A B C, inside it. Its faces ACD and BCD are on the
+  // surface, and tets on ABC (below), on ABD (above) and around AB make AB an inner edge. Peeling
+  // it would put ABC and ABD on the surface, folded onto each other.
+  Mesh m;
+  m.nodes = {{0, 0, 0}, {1, 0, 0}, {0.5, 1, 0}, {0.5, 0.3, 0.02}, {0.5, -0.3, -1}, {0.5, -0.2, 0.5}};  // A B C D P Q
+  const auto add = [&](std::array<std::int32_t, 4> t) {
+    if (tet_volume(m.nodes[t[0]], m.nodes[t[1]], m.nodes[t[2]], m.nodes[t[3]]) < 0) std::swap(t[2], t[3]);
+    m.block(ElemType::Tet4).add(t);
+  };
+  add({0, 1, 2, 3});  // the cap
+  add({0, 1, 3, 5});
+  add({0, 1, 5, 4});
+  add({0, 1, 4, 2});
+  const CheckReport before = check_mesh(m);
+  ASSERT_TRUE(before.passed()) << format_check_report(before);
+  PeelReport r;
+  peel_boundary_slivers(m, 0.1, 60, &r);
+  EXPECT_EQ(r.peeled, 0u);
+  EXPECT_EQ(m.num_elements(), 4u);
+  // Without the guard (any turn allowed) it would go.
+  peel_boundary_slivers(m, 0.1, 180, &r);
+  EXPECT_EQ(r.peeled, 1u);
 }
 
 // ---- pillowing the boundary -----------------------------------------------------------------
@@ -697,7 +745,7 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
   const CheckReport cr = check_mesh(r.mesh);
   ASSERT_TRUE(cr.passed()) << format_check_report(cr);
   EXPECT_EQ(r.mesh.num_elements(ElemType::Pyramid5), 0u);
-  // The flip stage keeps the volume (up to what removing boundary nodes changes) and lets no
+  // The flip stage keeps the volume (up to what removing or sliding boundary nodes changes) and lets no
   // element type's worst get worse.
   const nlohmann::json* before_flips = nullptr;
   bool flipped = false;
@@ -710,7 +758,8 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
     flipped = true;
     ASSERT_NE(before_flips, nullptr);
     const auto& after = st["stats"]["mesh"];
-    const bool boundary_moved = st["stats"]["boundary_collapses"].get<std::size_t>() > 0;
+    const bool boundary_moved = st["stats"]["boundary_collapses"].get<std::size_t>() > 0 ||
+                                st["stats"]["boundary_slides"].get<std::size_t>() > 0;
     EXPECT_NEAR(after["volume"].get<double>(), (*before_flips)["volume"].get<double>(),
                 (boundary_moved ? 1e-3 : 1e-9) * std::abs((*before_flips)["volume"].get<double>()));
     // The contraction's path that moves prism and hex nodes, which the check then vouches for.
