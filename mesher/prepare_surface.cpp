@@ -638,13 +638,15 @@ std::vector<FD> deviating_faces(SM& m, const SM& input, const FaceTree& input_tr
   return out;
 }
 
-// Unmarks the feature chains that end in the open (a free end) or close on themselves and span
-// less than min_extent: on scanned surfaces these are noise (a dent's rim, a wrinkle of a few
-// triangles). Kept, they hold the remeshing to the input's wrinkle, which becomes a crease of
-// the volume mesh's boundary under elements too flat to mend. Chains between two corners are
-// kept whatever their length (a machined part's short edges). Repeats, as dropping a chain may
-// free another's end. Returns the edges unmarked.
+// Unmarks the feature chains that span less than min_extent and end in the open (a free end)
+// or close around one or two triangles: on scanned surfaces these are noise (femur.stl has
+// single triangles folded against all three neighbours). Kept, they hold the remeshing to the
+// input's wrinkle, which becomes a crease of the volume mesh's boundary under elements too flat
+// to mend. Chains between two corners are kept whatever their length (a machined part's short
+// edges), and so are longer loops (a small hole's rim: coupling.stl's of 5 and 6 edges).
+// Repeats, as dropping a chain may free another's end. Returns the edges unmarked.
 std::size_t drop_small_feature_chains(const SM& m, SM::Property_map<ED, bool>& ecm, double min_extent) {
+  constexpr std::size_t kMaxWrinkleLoop = 4;
   std::size_t dropped = 0;
   std::vector<int> degree(m.num_vertices());
   const auto feature_edges_at = [&](VD v) {
@@ -689,7 +691,7 @@ std::size_t drop_small_feature_chains(const SM& m, SM::Property_map<ED, bool>& e
       }
       const double extent = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
                                       CGAL::square(box.zmax() - box.zmin()));
-      if ((free_end || closed) && extent < min_extent) {
+      if ((free_end || (closed && chain.size() <= kMaxWrinkleLoop)) && extent < min_extent) {
         for (ED e : chain) ecm[e] = false;
         dropped += chain.size();
         again = true;

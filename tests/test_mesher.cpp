@@ -512,11 +512,11 @@ TEST(PillowBoundary, ALayerThatWouldLowerTheWorstIsRefusedAndTheMeshKept) {
 }
 
 TEST(PillowBoundary, ARefusedLayerIsRescuedByLeavingOutWhatLowersTheWorst) {
-  // hip_bone at the default size: laid whole, the layer would lower the worst hex (0.163 to
-  // about 0.10). Rescued, it leaves those elements out, lowers no type's worst and raises one.
+  // femur at the default size: laid whole, the layer would lower a type's worst. Rescued, it
+  // leaves those elements out (167), lowers no type's worst and raises one (hex 0.190 to 0.200).
   PipelineOptions o;
   o.quiet = true;
-  const PipelineResult r = mesh_stl(fs::path(HC_SAMPLES) / "hip_bone.stl", {}, o);
+  const PipelineResult r = mesh_stl(fs::path(HC_SAMPLES) / "femur.stl", {}, o);
   const nlohmann::json* fitted = nullptr;
   const nlohmann::json* layered = nullptr;
   for (const auto& st : r.report["stages"]) {
