@@ -339,7 +339,8 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
     collapse_edges(m, co, &cr, &q);
   }
   std::vector<char> movable(m.nodes.size(), 1);
-  for (const ElementFace& f : boundary_faces(m))
+  const std::vector<ElementFace> faces = boundary_faces(m);  // the topology stays until the flips below
+  for (const ElementFace& f : faces)
     for (int i = 0; i < f.size; ++i) movable[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(i)])] = 0;
   ImproveOptions io;
   io.target = opt.target;
@@ -351,7 +352,7 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   if (opt.joint_target > 0) {
     PatchOptions po;
     po.target = opt.joint_target;
-    ps = optimise_patches(m, movable, po);
+    ps = optimise_patches(m, movable, po, &q);
   }
   std::size_t slid = 0;
   if (opt.slide_boundary && opt.input_search) {
@@ -361,7 +362,6 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
     // sharp edges and corners stay, so the features stay where they are. After the joint
     // moves, so that no type's worst falls below what they reached.
     std::vector<Vec3> normal_sum(m.nodes.size());
-    const auto faces = boundary_faces(m);
     const auto unit_normal = [&](const ElementFace& f) {
       const auto p = [&](int k) { return m.nodes[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(k)])]; };
       return normalized(f.size == 4 ? cross(p(2) - p(0), p(3) - p(1)) : cross(p(1) - p(0), p(2) - p(0)));
@@ -379,7 +379,6 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
       }
     }
     const TriangleSearch& input = *opt.input_search;
-    if (opt.joint_target > 0) q.clear();  // the joint moves do not keep it
     ImproveOptions so = io;
     so.sweeps = 2;
     const ImproveStats st = improve_nodes(

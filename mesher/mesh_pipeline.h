@@ -55,6 +55,9 @@ struct PipelineOptions {
   // In that stage, the nodes around each element still below 0.2 are moved together
   // (optimise_patches.h).
   bool joint_moves = true;
+  // Then the boundary nodes where the boundary is smooth slide on the input surface
+  // (FlipOptions::slide_boundary).
+  bool slide_boundary = true;
   TetgenOptions tetgen;
 };
 

@@ -100,7 +100,8 @@ constexpr double kMinEdgeRatio = 0.5;
 
 }  // namespace
 
-PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const PatchOptions& opt) {
+PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const PatchOptions& opt,
+                            std::vector<double>* q_io) {
   PatchStats st;
   // Elements by global id (block order, as node_to_elements numbers them).
   std::vector<ElemRef> els;
@@ -110,8 +111,13 @@ PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const Pat
   if (els.empty()) return st;
   const auto type = [&](std::uint32_t x) { return m.type(els[x]); };
   const auto nodes = [&](std::uint32_t x) { return m.element(els[x]); };
-  std::vector<double> q(els.size());
-  for (std::uint32_t i = 0; i < els.size(); ++i) q[i] = min_scaled_jacobian(type(i), nodes(i), m.nodes);
+  std::vector<double> q;
+  if (q_io && q_io->size() == els.size()) {
+    q = std::move(*q_io);
+  } else {
+    q.resize(els.size());
+    for (std::uint32_t i = 0; i < els.size(); ++i) q[i] = min_scaled_jacobian(type(i), nodes(i), m.nodes);
+  }
   st.min_before = st.min_after = *std::min_element(q.begin(), q.end());
 
   // No type's worst may get worse.
@@ -299,6 +305,7 @@ PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const Pat
     for (const std::int32_t v : free_nodes) local[static_cast<std::size_t>(v)] = -1;
   }
   st.min_after = *std::min_element(q.begin(), q.end());
+  if (q_io) *q_io = std::move(q);
   return st;
 }
 

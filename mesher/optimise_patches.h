@@ -32,6 +32,9 @@ struct PatchStats {
 
 // movable[v]: whether node v may move (boundary nodes do not). Linear elements only. Serial
 // and deterministic (the elements are taken worst first, ties in element order).
-PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const PatchOptions& opt = {});
+// q: as for improve_nodes, the elements' minimum scaled Jacobians as they stand, if of one value
+// per element (else computed); on return, those after the moves.
+PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const PatchOptions& opt = {},
+                            std::vector<double>* q = nullptr);
 
 }  // namespace hc
