@@ -40,7 +40,9 @@ struct FlipOptions {
   // turned more than slide_max_turn_deg from the node's mean normal) are optimised on the input
   // surface (needs input_search).
   bool slide_boundary = true;
-  double slide_max_turn_deg = 20;
+  // 25: half the smallest crease the surface preparation keeps sharp (60), with a margin; 20
+  // gained less on elephant and femur, 30 and 45 no more.
+  double slide_max_turn_deg = 25;
   // flip_and_smooth_tets: edge contraction after the first flips (collapse_edges.h), with its
   // boundary allowance (0: interior nodes only), feature angle and input surface.
   bool collapse = true;
