@@ -361,23 +361,20 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
     // the elements with three or four nodes on the surface can only be mended so. Nodes on
     // sharp edges and corners stay, so the features stay where they are. After the joint
     // moves, so that no type's worst falls below what they reached.
-    std::vector<Vec3> normal_sum(m.nodes.size());
-    const auto unit_normal = [&](const ElementFace& f) {
-      const auto p = [&](int k) { return m.nodes[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(k)])]; };
-      return normalized(f.size == 4 ? cross(p(2) - p(0), p(3) - p(1)) : cross(p(1) - p(0), p(2) - p(0)));
-    };
-    for (const ElementFace& f : faces)
-      for (int i = 0; i < f.size; ++i) normal_sum[static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(i)])] += unit_normal(f);
+    const auto corner = [&](const ElementFace& f, int k) { return static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(k)]); };
+    std::vector<Vec3> face_normal(faces.size()), normal_sum(m.nodes.size());
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+      const ElementFace& f = faces[i];
+      const auto p = [&](int k) { return m.nodes[corner(f, k)]; };
+      face_normal[i] = normalized(f.size == 4 ? cross(p(2) - p(0), p(3) - p(1)) : cross(p(1) - p(0), p(2) - p(0)));
+      for (int k = 0; k < f.size; ++k) normal_sum[corner(f, k)] += face_normal[i];
+    }
     std::vector<char> slides(m.nodes.size(), 0);
     for (std::size_t v = 0; v < m.nodes.size(); ++v) slides[v] = !movable[v];
     const double min_cos = std::cos(opt.slide_max_turn_deg * std::numbers::pi / 180);
-    for (const ElementFace& f : faces) {
-      const Vec3 n = unit_normal(f);
-      for (int i = 0; i < f.size; ++i) {
-        const auto v = static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(i)]);
-        if (dot(n, normalized(normal_sum[v])) < min_cos) slides[v] = 0;
-      }
-    }
+    for (std::size_t i = 0; i < faces.size(); ++i)
+      for (int k = 0; k < faces[i].size; ++k)
+        if (dot(face_normal[i], normalized(normal_sum[corner(faces[i], k)])) < min_cos) slides[corner(faces[i], k)] = 0;
     const TriangleSearch& input = *opt.input_search;
     ImproveOptions so = io;
     so.sweeps = 2;
