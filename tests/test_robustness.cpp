@@ -60,6 +60,25 @@ CliRun run_cli(const std::string& args, const std::string& tag) {
 const std::string kSample = std::string(HC_SAMPLES) + "/coupling.stl";  // volume 0.19
 const std::string kCoarse = "--size 0.09";                                 // about 3,000 elements
 
+// A write that cannot be put in place is the user's to mend (exit code 2), named by its file, as
+// PendingFile::commit says it; nothing is left behind. (A run whose check replaces the mesh
+// writes afresh this way: it exited 3 with the library's own message before.)
+TEST(WriteAtomically, ADestinationThatIsAFolderIsBadInputAndLeavesNothing) {
+  const fs::path d = empty_dir("atomic_folder");
+  fs::create_directories(d / "out.vtu" / "inside");
+  try {
+    hc::write_atomically(d / "out.vtu", [](std::ostream& os) { os << "new\n"; });
+    ADD_FAILURE() << "no error";
+  } catch (const hc::Error& e) {
+    EXPECT_EQ(e.kind(), hc::ErrorKind::BadInput);
+    EXPECT_NE(std::string(e.what()).find("cannot put the written file in place"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find((d / "out.vtu").string()), std::string::npos) << e.what();
+  }
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d)) ++entries;
+  EXPECT_EQ(entries, 1u);  // the folder alone
+}
+
 TEST(PendingFile, InPlaceOnlyWhenCommittedElseRemoved) {
   const fs::path d = empty_dir("pending");
   const fs::path out = d / "out.vtu";

@@ -106,7 +106,10 @@ void write_atomically(const std::filesystem::path& path, const std::function<voi
     if (!out)
       throw Error(ErrorKind::BadInput, "write failed", Location{path.string()}, "check free space");
     out.close();
-    fs::rename(tmp, path);
+    fs::rename(tmp, path, ec);
+    if (ec)  // as PendingFile::commit says it (a run that writes afresh after its check goes here)
+      throw Error(ErrorKind::BadInput, "cannot put the written file in place: " + ec.message(), Location{path.string()},
+                  "check that it is not a folder and that its folder is writable");
   } catch (...) {
     fs::remove(tmp, ec);
     forget();
