@@ -276,6 +276,31 @@ class TetFlipper {
   std::vector<char> touched_;  // per node: used by a tet a flip of this pass made
 };
 
+// The boundary nodes where the boundary is smooth (every face within max_turn_deg of their mean
+// normal) optimised on the input surface, projected onto it after each trial move: the elements
+// with three or four nodes on the surface can only be mended so. Nodes on sharp edges and
+// corners stay, so the features stay where they are. Returns the moves taken.
+std::size_t slide_boundary_nodes(Mesh& m, const std::vector<ElementFace>& faces, const std::vector<char>& interior,
+                                 const TriangleSearch& input, double max_turn_deg, ImproveOptions io, std::vector<double>& q) {
+  const auto corner = [&](const ElementFace& f, int k) { return static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(k)]); };
+  std::vector<Vec3> normal(faces.size()), normal_sum(m.nodes.size());
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    // As boundary_patches.h's face_normal, which this file cannot include (its PatchOptions
+    // clashes with optimise_patches.h's).
+    const auto p = [&](int k) { return m.nodes[corner(faces[i], k)]; };
+    normal[i] = normalized(faces[i].size == 4 ? cross(p(2) - p(0), p(3) - p(1)) : cross(p(1) - p(0), p(2) - p(0)));
+    for (int k = 0; k < faces[i].size; ++k) normal_sum[corner(faces[i], k)] += normal[i];
+  }
+  std::vector<char> slides(m.nodes.size(), 0);
+  for (std::size_t v = 0; v < m.nodes.size(); ++v) slides[v] = !interior[v];
+  const double min_cos = std::cos(max_turn_deg * std::numbers::pi / 180);
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    for (int k = 0; k < faces[i].size; ++k)
+      if (dot(normal[i], normalized(normal_sum[corner(faces[i], k)])) < min_cos) slides[corner(faces[i], k)] = 0;
+  io.sweeps = 2;
+  return improve_nodes(m, slides, [&](std::size_t, const Vec3& p) { return input.closest(p).point; }, io, &q).moves;
+}
+
 }  // namespace
 
 void flip_tets(Mesh& m, const FlipOptions& opt, FlipReport* report) {
@@ -354,34 +379,9 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
     po.target = opt.joint_target;
     ps = optimise_patches(m, movable, po, &q);
   }
-  std::size_t slid = 0;
-  if (opt.slide_boundary && opt.input_search) {
-    // The boundary nodes where the boundary is smooth (every face within slide_max_turn_deg of
-    // their mean normal) slide on the input surface, projected onto it after each trial move:
-    // the elements with three or four nodes on the surface can only be mended so. Nodes on
-    // sharp edges and corners stay, so the features stay where they are. After the joint
-    // moves, so that no type's worst falls below what they reached.
-    const auto corner = [&](const ElementFace& f, int k) { return static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(k)]); };
-    std::vector<Vec3> face_normal(faces.size()), normal_sum(m.nodes.size());
-    for (std::size_t i = 0; i < faces.size(); ++i) {
-      const ElementFace& f = faces[i];
-      const auto p = [&](int k) { return m.nodes[corner(f, k)]; };
-      face_normal[i] = normalized(f.size == 4 ? cross(p(2) - p(0), p(3) - p(1)) : cross(p(1) - p(0), p(2) - p(0)));
-      for (int k = 0; k < f.size; ++k) normal_sum[corner(f, k)] += face_normal[i];
-    }
-    std::vector<char> slides(m.nodes.size(), 0);
-    for (std::size_t v = 0; v < m.nodes.size(); ++v) slides[v] = !movable[v];
-    const double min_cos = std::cos(opt.slide_max_turn_deg * std::numbers::pi / 180);
-    for (std::size_t i = 0; i < faces.size(); ++i)
-      for (int k = 0; k < faces[i].size; ++k)
-        if (dot(face_normal[i], normalized(normal_sum[corner(faces[i], k)])) < min_cos) slides[corner(faces[i], k)] = 0;
-    const TriangleSearch& input = *opt.input_search;
-    ImproveOptions so = io;
-    so.sweeps = 2;
-    const ImproveStats st = improve_nodes(
-        m, slides, [&](std::size_t, const Vec3& p) { return input.closest(p).point; }, so, &q);
-    slid = st.moves;
-  }
+  // After the joint moves, so that no type's worst falls below what they reached.
+  const std::size_t slid =
+      opt.slide_boundary && opt.input_search ? slide_boundary_nodes(m, faces, movable, *opt.input_search, opt.slide_max_turn_deg, io, q) : 0;
   if (opt.progress) opt.progress(0.9);
   flip_tets(m, phase(0.9, 1), &second);
   if (opt.progress) opt.progress(1);

@@ -52,23 +52,18 @@ void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, P
   // of the others) would put two faces on the surface folded onto each other, which no later
   // stage undoes. The old faces count by area: a needle triangle's normal means nothing.
   const double min_cos = std::cos(max_normal_turn_deg * std::numbers::pi / 180);
-  const auto swap_keeps_surface_direction = [&](std::size_t t) {
+  // outer, inner: the tet's boundary and inner faces, by the node each is opposite.
+  const auto swap_keeps_surface_direction = [&](std::size_t t, const std::vector<int>& outer, const std::vector<int>& inner) {
     const auto v = tet(t);
     const auto p = [&](int k) { return m.nodes[static_cast<std::size_t>(v[static_cast<std::size_t>(k)])]; };
     constexpr int kWound[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};  // face k is opposite node k
-    const auto fs = faces_of(t);
-    Vec3 outer{};
-    std::vector<Vec3> inner;
-    for (int k = 0; k < 4; ++k) {
+    const auto area = [&](int k) {
       const auto& w = kWound[k];
-      const Vec3 area = cross(p(w[1]) - p(w[0]), p(w[2]) - p(w[0]));
-      if (face_uses[fs[static_cast<std::size_t>(k)]] == 1)
-        outer += area;
-      else
-        inner.push_back(-normalized(area));
-    }
-    outer = normalized(outer);
-    return dot(inner[0], inner[1]) >= min_cos && dot(inner[0], outer) >= min_cos && dot(inner[1], outer) >= min_cos;
+      return cross(p(w[1]) - p(w[0]), p(w[2]) - p(w[0]));
+    };
+    const Vec3 gone = normalized(area(outer[0]) + area(outer[1]));
+    const Vec3 come0 = -normalized(area(inner[0])), come1 = -normalized(area(inner[1]));
+    return dot(come0, come1) >= min_cos && dot(come0, gone) >= min_cos && dot(come1, gone) >= min_cos;
   };
   std::vector<char> removed(nt, 0);
   for (bool again = true; again;) {
@@ -85,7 +80,7 @@ void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, P
       // edge between those two nodes, which must not be on the boundary already.
       const std::int32_t a = v[static_cast<std::size_t>(outer[0])], b = v[static_cast<std::size_t>(outer[1])];
       if (boundary_edge_uses[edge_key(a, b)] > 0) continue;
-      if (!swap_keeps_surface_direction(t)) continue;
+      if (!swap_keeps_surface_direction(t, outer, inner)) continue;
       bool last_use = false;
       for (auto n : v) last_use = last_use || node_uses[static_cast<std::size_t>(n)] == 1;
       if (last_use) continue;

@@ -59,6 +59,11 @@ void release_slot(int slot) {
 }
 
 std::atomic<unsigned> g_pending_count{0};  // tells apart pending files for the same destination
+
+Error cannot_put_in_place(const std::filesystem::path& destination, const std::error_code& ec) {
+  return Error(ErrorKind::BadInput, "cannot put the written file in place: " + ec.message(), Location{destination.string()},
+               "check that it is not a folder and that its folder is writable");
+}
 }  // namespace
 
 PendingFile::PendingFile(const std::filesystem::path& destination)
@@ -79,11 +84,10 @@ void PendingFile::commit() {
   std::error_code ec;
   std::filesystem::rename(temp_, destination_, ec);
   if (ec) {
-    const std::string why = ec.message();
+    const Error e = cannot_put_in_place(destination_, ec);
     std::filesystem::remove(temp_, ec);
     done_ = true;
-    throw Error(ErrorKind::BadInput, "cannot put the written file in place: " + why, Location{destination_.string()},
-                "check that it is not a folder and that its folder is writable");
+    throw e;
   }
   done_ = true;
 }
@@ -107,9 +111,7 @@ void write_atomically(const std::filesystem::path& path, const std::function<voi
       throw Error(ErrorKind::BadInput, "write failed", Location{path.string()}, "check free space");
     out.close();
     fs::rename(tmp, path, ec);
-    if (ec)  // as PendingFile::commit says it (a run that writes afresh after its check goes here)
-      throw Error(ErrorKind::BadInput, "cannot put the written file in place: " + ec.message(), Location{path.string()},
-                  "check that it is not a folder and that its folder is writable");
+    if (ec) throw cannot_put_in_place(path, ec);  // as PendingFile::commit (a run that writes afresh after its check)
   } catch (...) {
     fs::remove(tmp, ec);
     forget();
