@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "mesh/boundary_patches.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
 #include "mesher/collapse_edges.h"
@@ -285,10 +286,7 @@ std::size_t slide_boundary_nodes(Mesh& m, const std::vector<ElementFace>& faces,
   const auto corner = [&](const ElementFace& f, int k) { return static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(k)]); };
   std::vector<Vec3> normal(faces.size()), normal_sum(m.nodes.size());
   for (std::size_t i = 0; i < faces.size(); ++i) {
-    // As boundary_patches.h's face_normal, which this file cannot include (its PatchOptions
-    // clashes with optimise_patches.h's).
-    const auto p = [&](int k) { return m.nodes[corner(faces[i], k)]; };
-    normal[i] = normalized(faces[i].size == 4 ? cross(p(2) - p(0), p(3) - p(1)) : cross(p(1) - p(0), p(2) - p(0)));
+    normal[i] = normalized(face_normal(faces[i], m.nodes));
     for (int k = 0; k < faces[i].size; ++k) normal_sum[corner(faces[i], k)] += normal[i];
   }
   std::vector<char> slides(m.nodes.size(), 0);
@@ -375,7 +373,7 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   improve_nodes(m, movable, [](std::size_t, const Vec3& p) { return p; }, io, &q);
   PatchStats ps;
   if (opt.joint_target > 0) {
-    PatchOptions po;
+    OptimisePatchOptions po;
     po.target = opt.joint_target;
     ps = optimise_patches(m, movable, po, &q);
   }

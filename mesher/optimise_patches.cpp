@@ -100,7 +100,7 @@ constexpr double kMinEdgeRatio = 0.5;
 
 }  // namespace
 
-PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const PatchOptions& opt,
+PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const OptimisePatchOptions& opt,
                             std::vector<double>* q_io) {
   PatchStats st;
   // Elements by global id (block order, as node_to_elements numbers them).

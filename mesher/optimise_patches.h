@@ -16,7 +16,7 @@
 
 namespace hc {
 
-struct PatchOptions {
+struct OptimisePatchOptions {
   double target = 0.2;  // elements below this scaled Jacobian are worked on, worst first
   int rings = 1;        // free nodes: the element's, then this many rings of elements around
   int steps = 200;      // gradient steps per patch
@@ -34,7 +34,7 @@ struct PatchStats {
 // and deterministic (the elements are taken worst first, ties in element order).
 // q: as for improve_nodes, the elements' minimum scaled Jacobians as they stand, if of one value
 // per element (else computed); on return, those after the moves.
-PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const PatchOptions& opt = {},
+PatchStats optimise_patches(Mesh& m, const std::vector<char>& movable, const OptimisePatchOptions& opt = {},
                             std::vector<double>* q = nullptr);
 
 }  // namespace hc

@@ -155,7 +155,7 @@ TEST(OptimisePatches, JointMovesRaiseWhatSingleNodeMovesCannot) {
   const ImproveStats again = improve_nodes(m, movable, free, io);  // converged: nothing left to gain alone
   ASSERT_LT(again.min_after - again.min_before, 1e-4);
   const Mesh before = m;
-  PatchOptions po;
+  OptimisePatchOptions po;
   po.target = again.min_after + 0.1;
   po.rings = 0;
   const PatchStats ps = optimise_patches(m, movable, po);
@@ -214,7 +214,7 @@ TEST(OptimisePatches, NoTypesWorstGetsWorseAndNoEdgeShrinksBelowHalf) {
   std::vector<char> movable;
   Mesh m = half_tets(6, 0.45, movable);
   const Mesh start = m;
-  PatchOptions po;
+  OptimisePatchOptions po;
   po.target = 0.6;
   const PatchStats ps = optimise_patches(m, movable, po);
   EXPECT_GT(ps.improved, 0u);
@@ -230,7 +230,7 @@ TEST(OptimisePatches, NothingToDoChangesNothing) {
   const Mesh start = m;
   std::vector<char> fixed(movable.size(), 0);
   EXPECT_EQ(optimise_patches(m, fixed).patches, 0u);
-  PatchOptions po;
+  OptimisePatchOptions po;
   po.target = 0.0;
   EXPECT_EQ(optimise_patches(m, movable, po).patches, 0u);
   EXPECT_TRUE(same_bits(m.nodes, start.nodes));
