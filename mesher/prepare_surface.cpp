@@ -638,6 +638,88 @@ std::vector<FD> deviating_faces(SM& m, const SM& input, const FaceTree& input_tr
   return out;
 }
 
+// Unmarks the feature chains that span less than min_extent and touch no other chain (both
+// ends free) or close around one or two triangles: on scanned surfaces these are noise
+// (hip_bone.stl has five isolated sharp edges, femur.stl single triangles folded against all
+// three neighbours). Kept, they hold the remeshing to the input's wrinkle, which becomes a
+// crease of the volume mesh's boundary under elements too flat to mend. Chains that end at
+// another chain are kept (a crease fading out of a corner: dropping elephant.stl's took its
+// surface from 0.44 H to 0.99 H off the input), and so are longer loops (a small hole's rim:
+// coupling.stl's of 5 and 6 edges). Returns the edges unmarked.
+std::size_t drop_small_feature_chains(const SM& m, SM::Property_map<ED, bool>& ecm, double min_extent) {
+  constexpr std::size_t kMaxWrinkleLoop = 4;
+  std::size_t dropped = 0;
+  std::vector<int> degree(m.num_vertices(), 0);
+  for (ED e : m.edges())
+    if (ecm[e]) ++degree[m.vertex(e, 0).idx()], ++degree[m.vertex(e, 1).idx()];
+  const auto feature_edges_at = [&](VD v) {
+    std::vector<HD> out;  // halfedges leaving v along feature edges
+    for (HD h : CGAL::halfedges_around_target(m.halfedge(v), m))
+      if (ecm[m.edge(h)]) out.push_back(m.opposite(h));
+    return out;
+  };
+  // An isolated chain touches no other, so unmarking it leaves the others' degrees as they are.
+  std::vector<char> seen(m.num_edges(), 0);
+  for (ED e0 : m.edges()) {
+    if (!ecm[e0] || seen[e0.idx()]) continue;
+    // Walk both ways from e0 through vertices with two feature edges.
+    std::vector<ED> chain{e0};
+    seen[e0.idx()] = 1;
+    CGAL::Bbox_3 box = m.point(m.vertex(e0, 0)).bbox() + m.point(m.vertex(e0, 1)).bbox();
+    int free_ends = 0;
+    bool closed = false;
+    for (int side = 0; side < 2 && !closed; ++side) {
+      HD h = side == 0 ? m.halfedge(e0) : m.opposite(m.halfedge(e0));
+      for (;;) {
+        const VD v = m.target(h);
+        if (degree[v.idx()] != 2) {
+          free_ends += degree[v.idx()] == 1;
+          break;
+        }
+        HD next{};
+        for (HD g : feature_edges_at(v))
+          if (m.edge(g) != m.edge(h)) next = g;
+        if (seen[m.edge(next).idx()]) {
+          closed = true;
+          break;
+        }
+        seen[m.edge(next).idx()] = 1;
+        chain.push_back(m.edge(next));
+        box += m.point(m.target(next)).bbox();
+        h = next;
+      }
+    }
+    const double extent = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
+                                    CGAL::square(box.zmax() - box.zmin()));
+    if ((free_ends == 2 || (closed && chain.size() <= kMaxWrinkleLoop)) && extent < min_extent) {
+      for (ED e : chain) ecm[e] = false;
+      dropped += chain.size();
+    }
+  }
+  return dropped;
+}
+
+// Vertices of at most four faces on a fin: two of their faces more than 120 degrees apart (a
+// thin part that the remeshing collapsed to faces folded onto each other). CGAL 5.5's
+// tangential relaxation dereferences a null halfedge when it moves a vertex whose faces all
+// become degenerate, which such a vertex's can (elephant.stl at --size 0.0487, a vertex of four
+// faces): the refinement leaves the faces around them out of its patch. Not every fin vertex:
+// that kept coupling.stl's thin walls coarse (worst hex 0.177 -> 0.019).
+std::vector<char> fin_vertices(const SM& m) {
+  std::vector<char> fin(m.num_vertices(), 0);
+  std::vector<K::Vector_3> n;
+  for (VD v : m.vertices()) {
+    n.clear();
+    for (FD f : CGAL::faces_around_target(m.halfedge(v), m))
+      if (f != SM::null_face()) n.push_back(PMP::compute_face_normal(f, m));
+    if (n.size() > 4) continue;
+    for (std::size_t i = 0; i < n.size() && !fin[v.idx()]; ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (CGAL::scalar_product(n[i], n[j]) < -0.5) fin[v.idx()] = 1;
+  }
+  return fin;
+}
+
 // Isotropic remeshing of a checked surface, sharp edges kept, every vertex projected back to
 // the original surface after each iteration. Then, where the result is farther than
 // chord_tolerance from the original (curved or thin parts, features below the angle), those
@@ -648,9 +730,12 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
   auto ecm = m.add_property_map<ED, bool>("e:feature", false).first;
   auto vdeg = m.add_property_map<VD, int>("v:feature_degree", 0).first;
   PMP::detect_sharp_edges(m, feature_angle, ecm, CGAL::parameters::vertex_feature_degree_map(vdeg));
+  r.dropped_feature_edges = drop_small_feature_chains(m, ecm, target);
   auto vcm = m.add_property_map<VD, bool>("v:corner", false).first;
   r.feature_edges = 0;
-  for (ED e : m.edges()) r.feature_edges += ecm[e];
+  for (VD v : m.vertices()) vdeg[v] = 0;
+  for (ED e : m.edges())
+    if (ecm[e]) ++r.feature_edges, ++vdeg[m.vertex(e, 0)], ++vdeg[m.vertex(e, 1)];
   r.corners = 0;
   for (VD v : m.vertices())
     if (vdeg[v] != 0 && vdeg[v] != 2) vcm[v] = true, ++r.corners;
@@ -702,7 +787,13 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
     };
     for (int level = 1; level <= refine_levels; ++level) {
       m.collect_garbage();
-      const std::vector<FD> sel = deviating_faces(m, original, input_tree, input_samples, chord_tolerance);
+      std::vector<FD> sel = deviating_faces(m, original, input_tree, input_samples, chord_tolerance);
+      const std::vector<char> fin = fin_vertices(m);
+      std::erase_if(sel, [&](FD f) {
+        for (VD v : CGAL::vertices_around_face(m.halfedge(f), m))
+          if (fin[v.idx()]) return true;
+        return false;
+      });
       if (sel.empty()) break;
       t *= 0.5;
       bool folded = true;
@@ -793,6 +884,7 @@ nlohmann::json PrepareReport::to_json() const {
           {"components", components},
           {"voids", voids},
           {"feature_edges", feature_edges},
+          {"dropped_feature_edges", dropped_feature_edges},
           {"corners", corners},
           {"vertices", vertices},
           {"triangles", triangles},

@@ -45,6 +45,9 @@ struct PrepareReport {
   std::size_t removed_duplicates = 0, flipped_triangles = 0, filled_holes = 0, hole_triangles = 0;
   std::size_t components = 0, voids = 0;
   std::size_t feature_edges = 0, corners = 0;
+  // Sharp edges not kept: chains shorter than the target edge that touch no other chain or
+  // close around one or two triangles (noise on scanned surfaces).
+  std::size_t dropped_feature_edges = 0;
   std::size_t vertices = 0, triangles = 0;
   double input_volume = 0, volume = 0, input_area = 0, area = 0;
   double min_edge = 0, mean_edge = 0, max_edge = 0;

@@ -239,6 +239,46 @@ TEST(PrepareSurface, BunchedCornersAreMergedBeforeRemeshing) {
   EXPECT_NEAR(r.volume, 1.0, d);  // the faces at the merged corner tilt by up to d
 }
 
+// A scanned bone's few sharp edges are isolated wrinkles (hip_bone.stl: five edges of 61-80
+// degrees, none touching another), which the remeshing must not keep; a machined part's sharp
+// edges run between corners and are all kept.
+TEST(PrepareSurface, IsolatedWrinklesAreNotKeptAsFeatures) {
+  const auto prepared = [](const char* file) {
+    const Surface in = read_stl(fs::path(HC_SAMPLES) / file);
+    PrepareOptions o;
+    o.target_edge = 2 * default_mesh_size(in);
+    o.measure_distance = false;
+    PrepareReport r;
+    prepare_surface(in, o, &r);
+    return r;
+  };
+  const PrepareReport hip = prepared("hip_bone.stl");
+  EXPECT_EQ(hip.dropped_feature_edges, 5u);
+  EXPECT_EQ(hip.feature_edges, 0u);
+  EXPECT_EQ(hip.corners, 0u);
+  const PrepareReport block = prepared("pillow_block_prt2.stl");
+  EXPECT_EQ(block.dropped_feature_edges, 0u);
+  EXPECT_EQ(block.feature_edges, 330u);
+  EXPECT_EQ(block.corners, 16u);
+}
+
+// Remeshed as coarsely as the coarse CcxSamples test does (--size 0.0487), elephant's thin parts
+// collapse to fins: faces folded onto each other around vertices of four faces. CGAL 5.5's
+// tangential relaxation dereferences a null halfedge (a segmentation fault) when a vertex it
+// moves ends with every face degenerate, which such a vertex can; the refinement leaves them out
+// of its patches, so the preparation ends with a closed surface.
+TEST(PrepareSurface, ACoarseRemeshWhoseThinPartsCollapseToFinsEnds) {
+  const Surface in = read_stl(fs::path(HC_SAMPLES) / "elephant.stl");
+  PrepareOptions o;
+  o.target_edge = 2 * 0.0487;
+  o.measure_distance = false;
+  PrepareReport r;
+  const Surface out = prepare_surface(in, o, &r);
+  EXPECT_TRUE(r.remeshed);
+  EXPECT_GT(out.triangles.size(), 100u);
+  EXPECT_NEAR(r.volume, r.input_volume, 0.1 * r.input_volume);
+}
+
 // ---- TetGen wrapper ------------------------------------------------------------------------
 
 TEST(Tetrahedralize, CubeWithoutRefinementUsesOnlyItsCorners) {
@@ -489,11 +529,11 @@ TEST(PillowBoundary, ALayerThatWouldLowerTheWorstIsRefusedAndTheMeshKept) {
 }
 
 TEST(PillowBoundary, ARefusedLayerIsRescuedByLeavingOutWhatLowersTheWorst) {
-  // hip_bone at the default size: laid whole, the layer would lower the worst hex (0.163 to
-  // about 0.10). Rescued, it leaves those elements out, lowers no type's worst and raises one.
+  // femur at the default size: laid whole, the layer would lower a type's worst. Rescued, it
+  // leaves those elements out (167), lowers no type's worst and raises one (hex 0.190 to 0.200).
   PipelineOptions o;
   o.quiet = true;
-  const PipelineResult r = mesh_stl(fs::path(HC_SAMPLES) / "hip_bone.stl", {}, o);
+  const PipelineResult r = mesh_stl(fs::path(HC_SAMPLES) / "femur.stl", {}, o);
   const nlohmann::json* fitted = nullptr;
   const nlohmann::json* layered = nullptr;
   for (const auto& st : r.report["stages"]) {
