@@ -704,11 +704,16 @@ std::size_t drop_small_feature_chains(const SM& m, SM::Property_map<ED, bool>& e
 // tangential relaxation dereferences a null halfedge when it moves a vertex whose faces all
 // become degenerate, which such a vertex's can (elephant.stl at --size 0.0487, a vertex of four
 // faces): the refinement leaves the faces around them out of its patch. Not every fin vertex:
-// that kept coupling.stl's thin walls coarse (worst hex 0.177 -> 0.019).
-std::vector<char> fin_vertices(const SM& m) {
+// that kept coupling.stl's thin walls coarse (worst hex 0.177 -> 0.019). Nor those on a feature
+// edge, which the relaxation does not move (housing_t13's 45-degree wedges: worst tet 0.189 ->
+// 0.139 when they were left out).
+std::vector<char> fin_vertices(const SM& m, const SM::Property_map<ED, bool>& feature) {
   std::vector<char> fin(m.num_vertices(), 0);
   std::vector<K::Vector_3> n;
   for (VD v : m.vertices()) {
+    bool on_feature = false;
+    for (HD h : CGAL::halfedges_around_target(m.halfedge(v), m)) on_feature = on_feature || feature[m.edge(h)];
+    if (on_feature) continue;
     n.clear();
     for (FD f : CGAL::faces_around_target(m.halfedge(v), m))
       if (f != SM::null_face()) n.push_back(PMP::compute_face_normal(f, m));
@@ -788,7 +793,7 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
     for (int level = 1; level <= refine_levels; ++level) {
       m.collect_garbage();
       std::vector<FD> sel = deviating_faces(m, original, input_tree, input_samples, chord_tolerance);
-      const std::vector<char> fin = fin_vertices(m);
+      const std::vector<char> fin = fin_vertices(m, ecm);
       std::erase_if(sel, [&](FD f) {
         for (VD v : CGAL::vertices_around_face(m.halfedge(f), m))
           if (fin[v.idx()]) return true;
