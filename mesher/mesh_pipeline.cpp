@@ -125,7 +125,8 @@ nlohmann::json recombine_json(const RecombineReport& r) {
           {"hex_candidates", r.hex_candidates},
           {"prism_candidates", r.prism_candidates},
           {"prisms_broken", r.prisms_broken},
-          {"flat_tets_taken_in", r.flat_tets_taken_in}};
+          {"flat_tets_taken_in", r.flat_tets_taken_in},
+          {"hexes_among_tets_dropped", r.hexes_among_tets_dropped}};
 }
 
 class Runner {
@@ -203,6 +204,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"boundary_layers", o.boundary_layers},
           {"grid_planar_faces", o.grid_planar_faces},
           {"hex_min_scaled_jacobian", o.hex_min_scaled_jacobian},
+          {"among_tets_min_scaled_jacobian", o.among_tets_min_scaled_jacobian},
           {"pillow_thickness", o.pillow_thickness},
           {"flip_tets", o.flip_tets},
           {"collapse_edges", o.collapse_edges},
@@ -353,6 +355,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       run.stage("recombine" + suffix, [&](StageRecord& rec) {
         RecombineOptions ro;
         ro.min_scaled_jacobian = at.min_sj;
+        ro.among_tets_min_scaled_jacobian = opt.among_tets_min_scaled_jacobian;
         ro.make_hexes = at.hexes;
         ro.make_prisms = at.prisms;
         ro.progress = run.named_fraction();

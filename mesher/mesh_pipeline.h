@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mesher/recombine.h"
 #include "mesh/mesh.h"
 #include "mesher/tetrahedralize.h"
 
@@ -42,6 +43,9 @@ struct PipelineOptions {
   bool grid_planar_faces = false;
   // Hexes and prisms worse than this are left as tets by the recombination.
   double hex_min_scaled_jacobian = 0.3;
+  // Hexes with tets across three or more faces are kept only from this quality up
+  // (RecombineOptions::among_tets_min_scaled_jacobian; at most hex_min_scaled_jacobian: off).
+  double among_tets_min_scaled_jacobian = RecombineOptions{}.among_tets_min_scaled_jacobian;
   // A layer of hexes and prisms along the boundary of the converted mesh (pillow_boundary.h);
   // 0: none, else its thickness as a fraction of the local boundary edge length.
   double pillow_thickness = 0.3;

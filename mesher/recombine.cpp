@@ -76,6 +76,36 @@ std::size_t take_in_flat_tets(RecombineState& st, const ShapeLimits& lim) {
   return taken;
 }
 
+// In the conversion a hex with tets across three or more of its faces takes a template of
+// caps and cores (H4-H9 and their kin), whose worst elements fall far below the hex's own:
+// hip_bone at half size, a hex of 0.30 with tets across five faces gave hexes of 0.044 that no
+// later stage mended. Such hexes below min_sj go back to their tets. That can put tets across
+// their neighbours' faces, so it repeats. Returns the number of hexes given back.
+std::size_t drop_hexes_among_tets(RecombineState& st, double min_sj) {
+  constexpr int kMinTetFaces = 3;
+  std::size_t dropped = 0;
+  for (bool changed = true; changed;) {
+    changed = false;
+    const auto n = static_cast<std::int32_t>(st.elems().size());
+    for (std::int32_t e = 0; e < n; ++e) {
+      const Candidate& c = st.elems()[static_cast<std::size_t>(e)];
+      if (!st.alive(e) || c.type != ElemType::Hex8 || !(c.quality < min_sj)) continue;
+      int tet_faces = 0;
+      for (std::size_t f = 0; f < 6; ++f)
+        for (std::size_t k = 0; k < 2; ++k)
+          if (const std::int32_t o = st.outside(c.halves[2 * f + k]); o >= 0 && st.owner(o) == -1) {
+            ++tet_faces;
+            break;
+          }
+      if (tet_faces < kMinTetFaces) continue;
+      st.kill(e);
+      ++dropped;
+      changed = true;
+    }
+  }
+  return dropped;
+}
+
 }  // namespace
 
 Mesh recombine(const Mesh& tets, const RecombineOptions& opt, RecombineReport* report) {
@@ -117,6 +147,8 @@ Mesh recombine(const Mesh& tets, const RecombineOptions& opt, RecombineReport* r
       if (st.alive(static_cast<std::int32_t>(e)) && st.elems()[e].type == ElemType::Prism6) st.kill(static_cast<std::int32_t>(e));
 
   rep.flat_tets_taken_in = take_in_flat_tets(st, lim);
+  if (opt.among_tets_min_scaled_jacobian > opt.min_scaled_jacobian)
+    rep.hexes_among_tets_dropped = drop_hexes_among_tets(st, opt.among_tets_min_scaled_jacobian);
   progress("recombine: section-4 rules", 0.8);
   rep.prisms_broken = enforce_prism_requirements(st);
   // The mesh is checked by the same rules other code uses; whatever they still find (nothing,

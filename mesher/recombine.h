@@ -15,6 +15,11 @@ namespace hc {
 
 struct RecombineOptions {
   double min_scaled_jacobian = 0.3;  // keep only hexes/prisms at least this good
+  // Hexes with tets across three or more faces (which the conversion fills with caps and cores)
+  // are kept only from this quality up; at most min_scaled_jacobian turns the rule off. On the
+  // samples 0.45 took the runs whose every type reaches 0.2 from 8 to 12 of 18 (0.4: 10), for
+  // 0.1-1.5 points of hex volume (hip_bone default 50.9% -> 49.5%; 0.4: 50.1%).
+  double among_tets_min_scaled_jacobian = 0.45;
   // Largest dihedral angle between the two triangles of a hex or prism quad (either diagonal):
   // bounds the gap a non-conformal quad leaves against its triangles. The paper's inputs reached
   // 46 and 54 degrees; 25 loses a third of the hexes of a lattice jittered by 15% of a cell. The
@@ -36,6 +41,7 @@ struct RecombineReport {
   std::size_t hexes_from_prism_pairs = 0, hexes_from_tet_groups = 0;
   std::size_t rejected_for_requirements = 0;  // candidates dropped to keep section 4 satisfied
   std::size_t hex_candidates = 0, prism_candidates = 0;
+  std::size_t hexes_among_tets_dropped = 0;  // hexes given back to tets (among_tets_min_scaled_jacobian)
   std::size_t flat_tets_taken_in = 0;  // flat tets on a hex quad moved into the hex (see recombine.cpp)
   std::size_t prisms_broken = 0;  // accepted prisms given back to tets (non-conformal quads, chain conflicts)
   double seconds = 0;

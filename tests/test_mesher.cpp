@@ -529,10 +529,12 @@ TEST(PillowBoundary, ALayerThatWouldLowerTheWorstIsRefusedAndTheMeshKept) {
 }
 
 TEST(PillowBoundary, ARefusedLayerIsRescuedByLeavingOutWhatLowersTheWorst) {
-  // femur at the default size: laid whole, the layer would lower a type's worst. Rescued, it
-  // leaves those elements out (167), lowers no type's worst and raises one (hex 0.190 to 0.200).
+  // femur at the default size, its poor hexes among tets kept (which by default go back to tets,
+  // and then the layer needs no rescue): laid whole, the layer would lower a type's worst.
+  // Rescued, it leaves those elements out, lowers no type's worst and raises one.
   PipelineOptions o;
   o.quiet = true;
+  o.among_tets_min_scaled_jacobian = 0;
   const PipelineResult r = mesh_stl(fs::path(HC_SAMPLES) / "femur.stl", {}, o);
   const nlohmann::json* fitted = nullptr;
   const nlohmann::json* layered = nullptr;

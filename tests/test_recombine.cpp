@@ -194,6 +194,61 @@ TEST(Recombine, JitteredLatticeFromTetGen) {
   }
 }
 
+// Hexes of the output with tets across three or more faces (a triangle of a tet on the quad),
+// and below min_sj.
+std::size_t poor_hexes_among_tets(const Mesh& m, double min_sj) {
+  std::set<std::array<std::int32_t, 3>> tet_tris;
+  for (const auto& b : m.blocks)
+    if (b.type == ElemType::Tet4)
+      for (std::size_t i = 0; i < b.size(); ++i) {
+        const auto t = b.element(i);
+        for (int s = 0; s < 4; ++s) {
+          std::array<std::int32_t, 3> k{t[(s + 1) % 4], t[(s + 2) % 4], t[(s + 3) % 4]};
+          std::sort(k.begin(), k.end());
+          tet_tris.insert(k);
+        }
+      }
+  std::size_t poor = 0;
+  for (const auto& b : m.blocks) {
+    if (b.type != ElemType::Hex8) continue;
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      const auto h = b.element(i);
+      if (min_scaled_jacobian(ElemType::Hex8, h, m.nodes) >= min_sj) continue;
+      int tet_faces = 0;
+      for (const auto& f : element_table(ElemType::Hex8).faces) {
+        bool touched = false;
+        for (int skip = 0; skip < 4; ++skip) {
+          std::array<std::int32_t, 3> k{};
+          for (int j = 0, n = 0; j < 4; ++j)
+            if (j != skip) k[static_cast<std::size_t>(n++)] = h[f.v[static_cast<std::size_t>(j)]];
+          std::sort(k.begin(), k.end());
+          touched = touched || tet_tris.count(k) > 0;
+        }
+        tet_faces += touched;
+      }
+      poor += tet_faces >= 3;
+    }
+  }
+  return poor;
+}
+
+TEST(Recombine, PoorHexesAmongTetsAreGivenBack) {
+  // A lattice jittered by 30% of a cell: some hexes of 0.3-0.45 end with tets across three or more
+  // faces, which the conversion would fill with caps and cores far worse than the hex.
+  const Mesh in = jittered_lattice_tets(8, 8, 8, 0.30, 11);
+  RecombineOptions off;
+  off.among_tets_min_scaled_jacobian = 0;
+  RecombineReport rep_off, rep;
+  const Mesh kept = recombined(in, rep_off, off);
+  EXPECT_EQ(rep_off.hexes_among_tets_dropped, 0u);
+  const double bound = RecombineOptions{}.among_tets_min_scaled_jacobian;
+  EXPECT_GT(poor_hexes_among_tets(kept, bound), 0u);
+  const Mesh out = recombined(in, rep);
+  EXPECT_GT(rep.hexes_among_tets_dropped, 0u);
+  EXPECT_EQ(poor_hexes_among_tets(out, bound), 0u);
+  EXPECT_LT(rep.hexes, rep_off.hexes);
+}
+
 TEST(Recombine, FlatTetBetweenTwoHexesIsAbsorbed) {
   // Two cubes stacked; their common face is split one way below and the other way above, with the
   // flat tet on its four nodes between (the face is slightly warped so that it has volume).

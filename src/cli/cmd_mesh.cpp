@@ -48,6 +48,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
     std::string input, stop_after = "conformal", keep, report;
     std::vector<std::string> outputs;
     double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3;
+    double among_tets_min_sj = hc::RecombineOptions{}.among_tets_min_scaled_jacobian;
     bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, face_grid = false;
     int threads = 0;
     std::size_t max_elements = 0;
@@ -74,6 +75,10 @@ hc::cli::Command register_mesh(CLI::App& app) {
       ->check(CLI::Range(0.0, 180.0));
   sub->add_option("--hex-min-sj", a->hex_min_sj,
                   "hexes and prisms with a lower scaled Jacobian are left as tets by the recombination")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sub->add_option("--hex-among-tets-min-sj", a->among_tets_min_sj,
+                  "hexes with tets across three or more faces (which the conversion fills with caps and cores) and a lower scaled Jacobian are left as tets (at most --hex-min-sj: off)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   sub->add_option("--pillow", a->pillow,
@@ -119,6 +124,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.feature_angle_deg = a->feature_angle;
             o.threads = a->threads;
             o.hex_min_scaled_jacobian = a->hex_min_sj;
+            o.among_tets_min_scaled_jacobian = a->among_tets_min_sj;
             o.pillow_thickness = a->pillow;
             o.flip_tets = !a->no_flip;
             o.collapse_edges = !a->no_collapse;
