@@ -13,8 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "mesher/recombine.h"
 #include "mesh/mesh.h"
+#include "mesher/recombine.h"
 #include "mesher/tetrahedralize.h"
 
 namespace hc {
