@@ -708,6 +708,8 @@ std::size_t drop_small_feature_chains(const SM& m, SM::Property_map<ED, bool>& e
 // edge, which the relaxation does not move (housing_t13's 45-degree wedges: worst tet 0.189 ->
 // 0.139 when they were left out).
 std::vector<char> fin_vertices(const SM& m, const SM::Property_map<ED, bool>& feature) {
+  std::vector<K::Vector_3> normal(m.num_faces());
+  for (FD f : m.faces()) normal[f.idx()] = PMP::compute_face_normal(f, m);
   std::vector<char> fin(m.num_vertices(), 0);
   std::vector<K::Vector_3> n;
   for (VD v : m.vertices()) {
@@ -716,7 +718,7 @@ std::vector<char> fin_vertices(const SM& m, const SM::Property_map<ED, bool>& fe
     if (on_feature) continue;
     n.clear();
     for (FD f : CGAL::faces_around_target(m.halfedge(v), m))
-      if (f != SM::null_face()) n.push_back(PMP::compute_face_normal(f, m));
+      if (f != SM::null_face()) n.push_back(normal[f.idx()]);
     if (n.size() > 4) continue;
     for (std::size_t i = 0; i < n.size() && !fin[v.idx()]; ++i)
       for (std::size_t j = 0; j < i; ++j)
