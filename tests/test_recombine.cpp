@@ -2,10 +2,12 @@
 // whose answer is known (structured cubes, a prism) or measured (a jittered lattice from TetGen).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <map>
 #include <set>
 
+#include "convert/apply_templates.h"
 #include "hexdom_requirements.h"
 #include "mesh/element_tables.h"
 #include "mesh/geometry.h"
@@ -194,40 +196,17 @@ TEST(Recombine, JitteredLatticeFromTetGen) {
   }
 }
 
-// Hexes of the output with tets across three or more faces (a triangle of a tet on the quad),
-// and below min_sj.
+// Hexes of the output below min_sj that the conversion would read as having three or more
+// triangular (T) faces: tets across them.
 std::size_t poor_hexes_among_tets(const Mesh& m, double min_sj) {
-  std::set<std::array<std::int32_t, 3>> tet_tris;
-  for (const auto& b : m.blocks)
-    if (b.type == ElemType::Tet4)
-      for (std::size_t i = 0; i < b.size(); ++i) {
-        const auto t = b.element(i);
-        for (int s = 0; s < 4; ++s) {
-          std::array<std::int32_t, 3> k{t[(s + 1) % 4], t[(s + 2) % 4], t[(s + 3) % 4]};
-          std::sort(k.begin(), k.end());
-          tet_tris.insert(k);
-        }
-      }
+  const conv::WorkMesh w = conv::to_work_mesh(m);
+  const conv::FaceAnalysis fa = conv::assign_face_patterns(w);
   std::size_t poor = 0;
-  for (const auto& b : m.blocks) {
-    if (b.type != ElemType::Hex8) continue;
-    for (std::size_t i = 0; i < b.size(); ++i) {
-      const auto h = b.element(i);
-      if (min_scaled_jacobian(ElemType::Hex8, h, m.nodes) >= min_sj) continue;
-      int tet_faces = 0;
-      for (const auto& f : element_table(ElemType::Hex8).faces) {
-        bool touched = false;
-        for (int skip = 0; skip < 4; ++skip) {
-          std::array<std::int32_t, 3> k{};
-          for (int j = 0, n = 0; j < 4; ++j)
-            if (j != skip) k[static_cast<std::size_t>(n++)] = h[f.v[static_cast<std::size_t>(j)]];
-          std::sort(k.begin(), k.end());
-          touched = touched || tet_tris.count(k) > 0;
-        }
-        tet_faces += touched;
-      }
-      poor += tet_faces >= 3;
-    }
+  for (std::size_t c = 0; c < w.cells.size(); ++c) {
+    if (w.cells[c].type != ElemType::Hex8 || min_scaled_jacobian(ElemType::Hex8, w.cells[c].nodes(), w.nodes) >= min_sj)
+      continue;
+    const FacePatterns p = conv::hex_face_patterns(fa, c);
+    poor += std::count(p.begin(), p.end(), FacePattern::Tri) >= 3;
   }
   return poor;
 }

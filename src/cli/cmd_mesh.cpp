@@ -48,7 +48,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
     std::string input, stop_after = "conformal", keep, report;
     std::vector<std::string> outputs;
     double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3;
-    double among_tets_min_sj = hc::RecombineOptions{}.among_tets_min_scaled_jacobian;
+    double among_tets_min_sj = hc::PipelineOptions{}.among_tets_min_scaled_jacobian;
     bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, face_grid = false;
     int threads = 0;
     std::size_t max_elements = 0;
