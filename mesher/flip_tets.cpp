@@ -31,7 +31,7 @@ nlohmann::json FlipReport::to_json() const {
           {"prisms_hexes_changed", prisms_hexes_changed},
           {"joint_patches", joint_patches}, {"joint_improved", joint_improved}, {"boundary_slides", boundary_slides},
           {"tets_before", tets_before}, {"tets_after", tets_after}, {"min_sj_before", min_before},
-          {"min_sj_after", min_after}};
+          {"min_sj_after", min_after}, {"rounds", rounds}};
 }
 
 namespace {
@@ -339,7 +339,10 @@ void flip_tets(Mesh& m, const FlipOptions& opt, FlipReport* report) {
   if (report) *report = rep;
 }
 
-FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
+namespace {
+
+// One round of flip_and_smooth_tets; its progress runs from 0 to 1.
+FlipReport flip_and_smooth_round(Mesh& m, const FlipOptions& opt) {
   // Flips, optimisation and flips again take about 40, 50 and 10% of the time.
   const auto phase = [&](double from, double to) {
     FlipOptions o = opt;
@@ -395,6 +398,63 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
   r.tets_after = second.tets_after;
   r.min_after = second.min_after;
   return r;
+}
+
+// The worst scaled Jacobian of each element type (1 where there is none).
+std::array<double, kNumElemTypes> type_minima(const Mesh& m) {
+  std::array<double, kNumElemTypes> worst;
+  worst.fill(1);
+  for (const ElementBlock& blk : m.blocks) {
+    double& w = worst[static_cast<std::size_t>(blk.type)];
+    for (std::size_t i = 0; i < blk.size(); ++i) w = std::min(w, min_scaled_jacobian(blk.type, blk.element(i), m.nodes));
+  }
+  return worst;
+}
+
+}  // namespace
+
+FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
+  const double below = opt.joint_target > 0 ? opt.joint_target : opt.target;
+  std::array<double, kNumElemTypes> worst = type_minima(m);
+  FlipReport total;
+  for (int round = 0; round < std::max(1, opt.rounds); ++round) {
+    FlipOptions o = opt;
+    if (opt.progress) {  // the first round takes 80% of the bar (most meshes need no other), the others share the rest
+      const int rounds = std::max(1, opt.rounds);
+      const double from = round == 0 ? 0 : 0.8 + 0.2 * (round - 1) / std::max(1, rounds - 1);
+      const double to = round == 0 ? 0.8 : 0.8 + 0.2 * round / std::max(1, rounds - 1);
+      o.progress = [&opt, from, to](double f) { opt.progress(from + (to - from) * f); };
+    }
+    const FlipReport r = flip_and_smooth_round(m, o);
+    if (round == 0) {
+      total = r;
+    } else {
+      total.flips23 += r.flips23;
+      total.edge_removals += r.edge_removals;
+      total.collapses += r.collapses;
+      total.boundary_collapses += r.boundary_collapses;
+      total.prisms_hexes_changed += r.prisms_hexes_changed;
+      total.joint_patches += r.joint_patches;
+      total.joint_improved += r.joint_improved;
+      total.boundary_slides += r.boundary_slides;
+      total.tets_after = r.tets_after;
+      total.min_after = r.min_after;
+    }
+    total.rounds = round + 1;
+    // Another round only while some type's worst is below the joint target and the round just
+    // done raised such a worst: each operation keeps every type's worst, so rounds never harm.
+    const std::array<double, kNumElemTypes> now = type_minima(m);
+    bool below_target = false, raised = false;
+    for (std::size_t t = 0; t < now.size(); ++t) {
+      if (now[t] >= below) continue;
+      below_target = true;
+      raised = raised || now[t] >= worst[t] + opt.min_gain;
+    }
+    worst = now;
+    if (!below_target || !raised) break;
+  }
+  if (opt.progress) opt.progress(1);
+  return total;
 }
 
 }  // namespace hc

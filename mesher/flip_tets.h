@@ -50,7 +50,12 @@ struct FlipOptions {
   double feature_angle_deg = 60;
   const Surface* input = nullptr;  // the surface the boundary stands for (CollapseOptions::input)
   const TriangleSearch* input_search = nullptr;  // over input (CollapseOptions::input_search)
-  // Fraction done, from 0 to 1 (flip_and_smooth_tets); may be empty.
+  // flip_and_smooth_tets: at most this many rounds; another is run while some element type's
+  // worst is below joint_target (target, if 0) and the last round raised such a worst by
+  // min_gain. 2 rounds raised the worst hexes of conrod_linkrod2 and coupling by 0.01-0.02;
+  // the rounds after gain less.
+  int rounds = 3;
+  // Fraction done, from 0 to 1 (flip_and_smooth_tets' first round); may be empty.
   std::function<void(double)> progress;
 };
 
@@ -62,6 +67,7 @@ struct FlipReport {
   std::size_t boundary_slides = 0;  // flip_and_smooth_tets: moves of boundary nodes on the input
   std::size_t tets_before = 0, tets_after = 0;
   double min_before = 0, min_after = 0;  // worst tet scaled Jacobian (1 when there is no tet)
+  int rounds = 0;  // flip_and_smooth_tets: rounds run
   nlohmann::json to_json() const;
 };
 
@@ -74,7 +80,9 @@ void flip_tets(Mesh& m, const FlipOptions& opt = {}, FlipReport* report = nullpt
 // where an element is below the target (improve_nodes: no element around a moved node gets worse
 // than the worst was), then moved together around the elements still below joint_target
 // (optimise_patches), then the boundary nodes slid on the input (slide_boundary), then flip_tets
-// again, which the moved nodes may have opened. The report counts the flips of both rounds.
+// again, which the moved nodes may have opened; all of it again, up to opt.rounds times, while
+// that raises a type's worst that is still below joint_target. The report counts the
+// operations of every round; min_before is the first round's, min_after the last's.
 FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt = {});
 
 }  // namespace hc

@@ -211,6 +211,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"collapse_boundary_move", o.collapse_boundary_move},
           {"joint_moves", o.joint_moves},
           {"slide_boundary", o.slide_boundary},
+          {"flip_rounds", o.flip_rounds},
           {"tetgen_radius_edge", o.tetgen.radius_edge},
           {"tetgen_min_dihedral_deg", o.tetgen.min_dihedral_deg}};
 }
@@ -427,6 +428,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
             fo.collapse = opt.collapse_edges;
             if (!opt.joint_moves) fo.joint_target = 0;
             fo.slide_boundary = opt.slide_boundary;
+            fo.rounds = opt.flip_rounds;
             fo.max_boundary_move = opt.collapse_boundary_move * H;
             fo.feature_angle_deg = opt.feature_angle_deg;
             fo.input = &input;

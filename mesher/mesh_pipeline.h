@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mesh/mesh.h"
+#include "mesher/flip_tets.h"
 #include "mesher/recombine.h"
 #include "mesher/tetrahedralize.h"
 
@@ -62,6 +63,9 @@ struct PipelineOptions {
   // Then the boundary nodes where the boundary is smooth slide on the input surface
   // (FlipOptions::slide_boundary).
   bool slide_boundary = true;
+  // The stage's sequence runs up to this many times while it raises a type's worst that is
+  // still below 0.2 (FlipOptions::rounds).
+  int flip_rounds = FlipOptions{}.rounds;
   TetgenOptions tetgen;
 };
 

@@ -199,6 +199,41 @@ TEST(FlipTets, AJitteredLatticeGetsFewerBadTetsAndNoWorseOne) {
   EXPECT_TRUE(cr.passed()) << format_check_report(cr);
 }
 
+// The whole sequence runs again while some type's worst is still below the joint target and
+// the last round raised it: more rounds never leave a type's worst lower, and they stop at once
+// where nothing is below the target.
+TEST(FlipTets, AnotherRoundRunsOnlyWhileItRaisesAWorstBelowTheTarget) {
+  const Mesh start = jittered_lattice_tets(6, 6, 6, 0.45, 11);
+  const double vol = measure_quality(start).total_volume;
+  const auto below = [](const Mesh& x, double t) {
+    const auto q = element_min_scaled_jacobians(x);
+    return std::count_if(q.begin(), q.end(), [t](double v) { return v < t; });
+  };
+  Mesh one = start, more = start;
+  FlipOptions opt;
+  opt.rounds = 1;
+  const FlipReport r1 = flip_and_smooth_tets(one, opt);
+  EXPECT_EQ(r1.rounds, 1);
+  opt.rounds = 3;
+  const FlipReport r3 = flip_and_smooth_tets(more, opt);
+  std::printf("one round: worst %.4f, %td below 0.2; %d rounds: worst %.4f, %td below 0.2\n", min_sj(one), below(one, 0.2),
+              r3.rounds, min_sj(more), below(more, 0.2));
+  ASSERT_LT(min_sj(one), 0.2);  // the first round leaves some below the target
+  EXPECT_GE(r3.rounds, 2);
+  EXPECT_LE(r3.rounds, 3);
+  EXPECT_GE(min_sj(more), min_sj(one));
+  EXPECT_LT(below(more, 0.2), below(one, 0.2));
+  EXPECT_GE(r3.edge_removals, r1.edge_removals);  // counts add up over the rounds
+  EXPECT_NEAR(r3.min_after, min_sj(more), 1e-15);
+  EXPECT_NEAR(measure_quality(more).total_volume, vol, 1e-9 * vol);
+  const CheckReport cr = check_mesh(more);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+
+  Mesh regular = jittered_lattice_tets(4, 4, 4, 0.0, 11);  // Kuhn tets, 0.41: nothing below 0.2
+  ASSERT_GE(min_sj(regular), 0.2);
+  EXPECT_EQ(flip_and_smooth_tets(regular, opt).rounds, 1);
+}
+
 // With the input surface given, the boundary nodes on the box's flat faces slide on them: the
 // worst elements, which have nodes on the surface, get better than with the boundary held; the
 // nodes stay on their faces, those on the box's edges and corners stay put, and the volume stays.

@@ -782,9 +782,20 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
     EXPECT_NEAR(after["volume"].get<double>(), (*before_flips)["volume"].get<double>(),
                 (boundary_moved ? 1e-3 : 1e-9) * std::abs((*before_flips)["volume"].get<double>()));
     // The contraction's path that moves prism and hex nodes, which the check then vouches for.
-    if (file == "pillow_block_prt2.stl") EXPECT_GT(st["stats"]["prisms_hexes_changed"].get<std::size_t>(), 0u);
+    if (file == "pillow_block_prt2.stl") {
+      EXPECT_GT(st["stats"]["prisms_hexes_changed"].get<std::size_t>(), 0u);
+    }
     for (const auto& [family, worst] : (*before_flips)["min_scaled_jacobian"].items())
       EXPECT_GE(after["min_scaled_jacobian"][family].get<double>(), worst.get<double>()) << family;
+    // More rounds only while some type is still below 0.2.
+    const int rounds = st["stats"]["rounds"].get<int>();
+    EXPECT_GE(rounds, 1);
+    EXPECT_LE(rounds, r.report["options"]["flip_rounds"].get<int>());
+    if (rounds > 1) {  // the first round left a type below 0.2, so it was below before
+      double worst = 1;
+      for (const auto& [family, v] : (*before_flips)["min_scaled_jacobian"].items()) worst = std::min(worst, v.get<double>());
+      EXPECT_LT(worst, 0.2);
+    }
     break;
   }
   EXPECT_TRUE(flipped) << "no flip tets stage in the report";

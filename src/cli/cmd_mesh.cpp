@@ -49,6 +49,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
     std::vector<std::string> outputs;
     double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3;
     double among_tets_min_sj = hc::PipelineOptions{}.among_tets_min_scaled_jacobian;
+    int flip_rounds = hc::PipelineOptions{}.flip_rounds;
     bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, face_grid = false;
     int threads = 0;
     std::size_t max_elements = 0;
@@ -98,6 +99,11 @@ hc::cli::Command register_mesh(CLI::App& app) {
                 "optimise the nodes one at a time only: no joint moves of the nodes around the elements below 0.2");
   sub->add_flag("--no-slide", a->no_slide,
                 "keep the boundary nodes where the fit and the layer put them: none slides on the input surface in the flip stage");
+  sub->add_option("--flip-rounds", a->flip_rounds,
+                  "run the flip stage's flips, contraction and node optimisation up to this many times, while a round "
+                  "raises the worst of an element type still below 0.2")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
   sub->add_option("--threads", a->threads, "threads for the conversion (0 = all cores)")->check(CLI::NonNegativeNumber);
   a->deck.add_to(*sub, "--patch-angle");  // --feature-angle is the surface preparation's
   sub->add_flag("--view", a->view, "open the result in the viewer when meshing ends");
@@ -130,6 +136,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.collapse_edges = !a->no_collapse;
             o.joint_moves = !a->no_joint;
             o.slide_boundary = !a->no_slide;
+            o.flip_rounds = a->flip_rounds;
             o.grid_planar_faces = a->face_grid;
             const std::vector<std::filesystem::path> outputs(a->outputs.begin(), a->outputs.end());
             // .inp outputs of the final mesh become full decks (sets, surfaces, order, analysis),
