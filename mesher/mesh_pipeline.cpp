@@ -18,6 +18,7 @@
 #include "mesh/geometry.h"
 #include "mesher/fit_boundary.h"
 #include "mesher/flip_tets.h"
+#include "mesher/improve_nodes.h"
 #include "mesher/pillow_boundary.h"
 #include "mesher/mesh_size.h"
 #include "mesher/peel_slivers.h"
@@ -52,6 +53,12 @@ StopAfter parse_stop_after(const std::string& s) {
 }
 
 namespace {
+
+// The worst scaled Jacobian of any element (1 for an empty mesh).
+double min_element_quality(const Mesh& m) {
+  const std::vector<double> q = element_min_scaled_jacobians(m);
+  return q.empty() ? 1.0 : *std::min_element(q.begin(), q.end());
+}
 
 double peak_memory_mb() {
   rusage u{};
@@ -212,6 +219,8 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"joint_moves", o.joint_moves},
           {"slide_boundary", o.slide_boundary},
           {"flip_rounds", o.flip_rounds},
+          {"layer_thicknesses_to_retry", o.layer_thicknesses_to_retry},
+          {"layer_retry_below", o.layer_retry_below},
           {"tetgen_radius_edge", o.tetgen.radius_edge},
           {"tetgen_min_dihedral_deg", o.tetgen.min_dihedral_deg}};
 }
@@ -399,47 +408,80 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                              thousands(fr.boundary_nodes - fr.taken_back), thousands(fr.taken_back), fr.min_sj_after);
         });
         conversion_verified.get();
-        if (opt.pillow_thickness > 0) {
-          run.stage("pillow boundary", [&](StageRecord& rec) {
-            PillowOptions po;
-            po.thickness = opt.pillow_thickness;
-            PillowReport pr;
-            unlayered = mesh;
-            try {
-              pillow_boundary(mesh, po, &pr);
-            } catch (const Error& e) {
-              // pillow_boundary leaves the mesh as it was: the mesh without the layer goes on.
-              unlayered.reset();
-              rec.stats["dropped"] = e.what();
-              run.note(std::string("no boundary layer: ") + e.what());
-              return std::string("no layer");
-            }
-            rec.stats = pr.to_json();
-            run.summarize(mesh);
-            return fmt::format("{} hexes and {} prisms along the boundary ({} elements left out), min scaled Jacobian {:.3g}",
-                               thousands(pr.hexes), thousands(pr.prisms), thousands(pr.left_out), pr.min_sj_after);
-          });
+        // The boundary layer and the flips; laid again at other thicknesses while the worst
+        // element is below the target (the worst tets sit where the layer leaves elements out,
+        // in wedges as thin as the layer), and the best mesh is kept.
+        const std::optional<Mesh> fitted = opt.layer_thicknesses_to_retry.empty() ? std::nullopt : std::optional<Mesh>(mesh);
+        const auto lay_and_flip = [&](double thickness, const std::string& suffix) {
+          if (thickness > 0) {
+            run.stage("pillow boundary" + suffix, [&](StageRecord& rec) {
+              PillowOptions po;
+              po.thickness = thickness;
+              PillowReport pr;
+              unlayered = mesh;
+              try {
+                pillow_boundary(mesh, po, &pr);
+              } catch (const Error& e) {
+                // pillow_boundary leaves the mesh as it was: the mesh without the layer goes on.
+                unlayered.reset();
+                rec.stats["dropped"] = e.what();
+                run.note(std::string("no boundary layer: ") + e.what());
+                return std::string("no layer");
+              }
+              rec.stats = pr.to_json();
+              run.summarize(mesh);
+              return fmt::format("{} hexes and {} prisms along the boundary ({} elements left out), min scaled Jacobian {:.3g}",
+                                 thousands(pr.hexes), thousands(pr.prisms), thousands(pr.left_out), pr.min_sj_after);
+            });
+          }
+          if (opt.flip_tets) {
+            run.stage("flip tets" + suffix, [&](StageRecord& rec) {
+              FlipOptions fo;
+              const auto named = run.named_fraction();
+              fo.progress = [named, suffix](double f) { named("flip tets" + suffix, f); };
+              fo.collapse = opt.collapse_edges;
+              if (!opt.joint_moves) fo.joint_target = 0;
+              fo.slide_boundary = opt.slide_boundary;
+              fo.rounds = opt.flip_rounds;
+              fo.max_boundary_move = opt.collapse_boundary_move * H;
+              fo.feature_angle_deg = opt.feature_angle_deg;
+              fo.input = &input;
+              fo.input_search = joined().input_search.get();
+              const FlipReport fr = flip_and_smooth_tets(mesh, fo);
+              rec.stats = fr.to_json();
+              run.summarize(mesh);
+              return fmt::format("{} edge removals, {} face flips, {} edges contracted ({} on the boundary), worst tet {:.3g} -> {:.3g}",
+                                 thousands(fr.edge_removals), thousands(fr.flips23), thousands(fr.collapses),
+                                 thousands(fr.boundary_collapses), fr.min_before, fr.min_after);
+            });
+          }
+        };
+        lay_and_flip(opt.pillow_thickness, "");
+        double worst = min_element_quality(mesh);
+        nlohmann::json layers = nlohmann::json::array({{{"thickness", opt.pillow_thickness}, {"min_scaled_jacobian", worst}}});
+        double chosen = opt.pillow_thickness;
+        for (const double t : opt.layer_thicknesses_to_retry) {
+          if (opt.pillow_thickness <= 0 || worst >= opt.layer_retry_below) break;
+          std::optional<Mesh> kept_unlayered = std::move(unlayered);
+          Mesh kept = std::exchange(mesh, *fitted);
+          run.add_stages(opt.flip_tets ? 2 : 1);
+          lay_and_flip(t, fmt::format(" (layer {:g})", t));
+          const double w = min_element_quality(mesh);
+          layers.push_back({{"thickness", t}, {"min_scaled_jacobian", w}});
+          const bool layer_matters = std::abs(w - worst) >= 0.001;
+          if (w > worst) {
+            worst = w;
+            chosen = t;
+          } else {
+            mesh = std::move(kept);
+            unlayered = std::move(kept_unlayered);
+          }
+          if (!layer_matters) break;  // the worst element is not the layer's: other thicknesses won't help
         }
-        if (opt.flip_tets) {
-          run.stage("flip tets", [&](StageRecord& rec) {
-            FlipOptions fo;
-            const auto named = run.named_fraction();
-            fo.progress = [named](double f) { named("flip tets", f); };
-            fo.collapse = opt.collapse_edges;
-            if (!opt.joint_moves) fo.joint_target = 0;
-            fo.slide_boundary = opt.slide_boundary;
-            fo.rounds = opt.flip_rounds;
-            fo.max_boundary_move = opt.collapse_boundary_move * H;
-            fo.feature_angle_deg = opt.feature_angle_deg;
-            fo.input = &input;
-            fo.input_search = joined().input_search.get();
-            const FlipReport fr = flip_and_smooth_tets(mesh, fo);
-            rec.stats = fr.to_json();
-            run.summarize(mesh);
-            return fmt::format("{} edge removals, {} face flips, {} edges contracted ({} on the boundary), worst tet {:.3g} -> {:.3g}",
-                               thousands(fr.edge_removals), thousands(fr.flips23), thousands(fr.collapses),
-                               thousands(fr.boundary_collapses), fr.min_before, fr.min_after);
-          });
+        if (layers.size() > 1) {
+          report["layer_attempts"] = layers;
+          report["layer_thickness"] = chosen;
+          run.note(fmt::format("boundary layer laid {} times, kept thickness {:g} (worst element {:.3g})", layers.size(), chosen, worst));
         }
         run.keep("conformal.vtu", mesh);
         break;

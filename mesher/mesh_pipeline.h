@@ -66,6 +66,13 @@ struct PipelineOptions {
   // The stage's sequence runs up to this many times while it raises a type's worst that is
   // still below 0.2 (FlipOptions::rounds).
   int flip_rounds = FlipOptions{}.rounds;
+  // While the worst element is below layer_retry_below, the boundary layer and the flips are
+  // done again from the fitted mesh at these thicknesses, in turn, and the best mesh is kept
+  // (the report's layer_attempts); an attempt that moves the worst element by less than 0.001
+  // ends them (the worst element is not the layer's). On the samples 0.2 and 0.45 did best
+  // after 0.3 (the worst tets sit in wedges as thin as the layer, where it leaves elements out).
+  std::vector<double> layer_thicknesses_to_retry = {0.2, 0.45};
+  double layer_retry_below = 0.2;
   TetgenOptions tetgen;
 };
 

@@ -18,6 +18,7 @@
 #include "io/mesh_io.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
+#include "mesher/improve_nodes.h"
 #include "mesher/mesh_pipeline.h"
 #include "mesher/fit_boundary.h"
 #include "mesher/mesh_size.h"
@@ -555,6 +556,44 @@ TEST(PillowBoundary, ARefusedLayerIsRescuedByLeavingOutWhatLowersTheWorst) {
   EXPECT_TRUE(raised);
   const CheckReport cr = check_mesh(r.mesh);
   EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+}
+
+// Below the retry bound the layer and the flips are done again from the fitted mesh at the
+// other thicknesses, in turn, and the mesh whose worst element is best is kept. pillow_block's
+// worst is 0.200 at the default size: a bound of 0.25 makes it try again, 0.2 not.
+TEST(PillowBoundary, ALayerShortOfTheTargetIsLaidAgainAtOtherThicknessesAndTheBestKept) {
+  PipelineOptions o;
+  o.quiet = true;
+  o.layer_retry_below = 0.25;
+  const PipelineResult r = mesh_stl(fs::path(HC_SAMPLES) / "pillow_block_prt2.stl", {}, o);
+  ASSERT_TRUE(r.report.contains("layer_attempts"));
+  const auto& attempts = r.report["layer_attempts"];
+  ASSERT_GE(attempts.size(), 2u);  // fewer than all when one leaves the worst where it was
+  ASSERT_LE(attempts.size(), 1 + o.layer_thicknesses_to_retry.size());
+  EXPECT_DOUBLE_EQ(attempts[0]["thickness"].get<double>(), o.pillow_thickness);
+  double best = -1, chosen = -1;
+  for (const auto& a : attempts) {
+    const double w = a["min_scaled_jacobian"].get<double>();
+    if (w > best) best = w, chosen = a["thickness"].get<double>();
+  }
+  std::printf("worst element per layer thickness:");
+  for (const auto& a : attempts) std::printf(" %g: %.4f", a["thickness"].get<double>(), a["min_scaled_jacobian"].get<double>());
+  std::printf("; kept %g\n", r.report["layer_thickness"].get<double>());
+  EXPECT_DOUBLE_EQ(r.report["layer_thickness"].get<double>(), chosen);
+  const std::vector<double> q = element_min_scaled_jacobians(r.mesh);
+  EXPECT_DOUBLE_EQ(*std::min_element(q.begin(), q.end()), best);  // the kept mesh is that attempt's
+  int flip_stages = 0;
+  for (const auto& st : r.report["stages"])
+    flip_stages += st["name"].get<std::string>().starts_with("flip tets");
+  EXPECT_EQ(flip_stages, static_cast<int>(attempts.size()));
+  const CheckReport cr = check_mesh(r.mesh);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+
+  o.layer_retry_below = 0.2;  // reached the first time: laid once
+  const PipelineResult once = mesh_stl(fs::path(HC_SAMPLES) / "pillow_block_prt2.stl", {}, o);
+  EXPECT_FALSE(once.report.contains("layer_attempts"));
+  EXPECT_DOUBLE_EQ(attempts[0]["min_scaled_jacobian"].get<double>(),
+                   [&] { const auto v = element_min_scaled_jacobians(once.mesh); return *std::min_element(v.begin(), v.end()); }());
 }
 
 TEST(PillowBoundary, MixedElementsStayConformalAndKeepTheirRegions) {

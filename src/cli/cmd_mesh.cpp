@@ -50,7 +50,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
     double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3;
     double among_tets_min_sj = hc::PipelineOptions{}.among_tets_min_scaled_jacobian;
     int flip_rounds = hc::PipelineOptions{}.flip_rounds;
-    bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, face_grid = false;
+    bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, face_grid = false, no_layer_retry = false;
     int threads = 0;
     std::size_t max_elements = 0;
     hc::cli::DeckCliOptions deck;
@@ -99,6 +99,8 @@ hc::cli::Command register_mesh(CLI::App& app) {
                 "optimise the nodes one at a time only: no joint moves of the nodes around the elements below 0.2");
   sub->add_flag("--no-slide", a->no_slide,
                 "keep the boundary nodes where the fit and the layer put them: none slides on the input surface in the flip stage");
+  sub->add_flag("--no-layer-retry", a->no_layer_retry,
+                "lay the boundary layer once: not again at other thicknesses when the worst element is below 0.2");
   sub->add_option("--flip-rounds", a->flip_rounds,
                   "run the flip stage's flips, contraction and node optimisation up to this many times, while a round "
                   "raises the worst of an element type still below 0.2")
@@ -137,6 +139,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.joint_moves = !a->no_joint;
             o.slide_boundary = !a->no_slide;
             o.flip_rounds = a->flip_rounds;
+            if (a->no_layer_retry) o.layer_thicknesses_to_retry.clear();
             o.grid_planar_faces = a->face_grid;
             const std::vector<std::filesystem::path> outputs(a->outputs.begin(), a->outputs.end());
             // .inp outputs of the final mesh become full decks (sets, surfaces, order, analysis),
