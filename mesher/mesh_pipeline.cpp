@@ -410,8 +410,10 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         conversion_verified.get();
         // The boundary layer and the flips; laid again at other thicknesses while the worst
         // element is below the target (the worst tets sit where the layer leaves elements out,
-        // in wedges as thin as the layer), and the best mesh is kept.
-        const std::optional<Mesh> fitted = opt.layer_thicknesses_to_retry.empty() ? std::nullopt : std::optional<Mesh>(mesh);
+        // in wedges as thin as the layer), and the best mesh is kept. The fitted mesh to lay it
+        // again on is unlayered when the layer was taken, else this (so no copy is made for the
+        // runs that need no retry).
+        std::optional<Mesh> refused_base;
         const auto lay_and_flip = [&](double thickness, const std::string& suffix) {
           if (thickness > 0) {
             run.stage("pillow boundary" + suffix, [&](StageRecord& rec) {
@@ -423,6 +425,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                 pillow_boundary(mesh, po, &pr);
               } catch (const Error& e) {
                 // pillow_boundary leaves the mesh as it was: the mesh without the layer goes on.
+                refused_base = std::move(unlayered);
                 unlayered.reset();
                 rec.stats["dropped"] = e.what();
                 run.note(std::string("no boundary layer: ") + e.what());
@@ -463,7 +466,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         for (const double t : opt.layer_thicknesses_to_retry) {
           if (opt.pillow_thickness <= 0 || worst >= opt.layer_retry_below) break;
           std::optional<Mesh> kept_unlayered = std::move(unlayered);
-          Mesh kept = std::exchange(mesh, *fitted);
+          Mesh kept = std::exchange(mesh, kept_unlayered ? *kept_unlayered : *refused_base);
           run.add_stages(opt.flip_tets ? 2 : 1);
           lay_and_flip(t, fmt::format(" (layer {:g})", t));
           const double w = min_element_quality(mesh);

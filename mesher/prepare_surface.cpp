@@ -735,12 +735,12 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
           int refine_levels, const std::function<void(double)>& progress, PrepareReport& r) {
   SM m = original;
   auto ecm = m.add_property_map<ED, bool>("e:feature", false).first;
-  auto vdeg = m.add_property_map<VD, int>("v:feature_degree", 0).first;
-  PMP::detect_sharp_edges(m, feature_angle, ecm, CGAL::parameters::vertex_feature_degree_map(vdeg));
+  PMP::detect_sharp_edges(m, feature_angle, ecm);
   r.dropped_feature_edges = drop_small_feature_chains(m, ecm, target);
+  // Feature degrees of what is kept: a vertex on one chain has two, a corner any other number.
+  auto vdeg = m.add_property_map<VD, int>("v:feature_degree", 0).first;
   auto vcm = m.add_property_map<VD, bool>("v:corner", false).first;
   r.feature_edges = 0;
-  for (VD v : m.vertices()) vdeg[v] = 0;
   for (ED e : m.edges())
     if (ecm[e]) ++r.feature_edges, ++vdeg[m.vertex(e, 0)], ++vdeg[m.vertex(e, 1)];
   r.corners = 0;
