@@ -60,6 +60,26 @@ double min_element_quality(const Mesh& m) {
   return q.empty() ? 1.0 : *std::min_element(q.begin(), q.end());
 }
 
+// The worst element of the mesh that the check stage will write of an attempt: the mesh, else
+// the one before the boundary layer, else the one before the fit, whichever passes the check
+// first (-1 if none does). When the mesh itself passes, the other two are not needed and go.
+double settled_worst(const Mesh& m, std::optional<Mesh>& unlayered, std::optional<Mesh>& unfitted) {
+  if (check_mesh(m).passed()) {
+    unlayered.reset();
+    unfitted.reset();
+    return min_element_quality(m);
+  }
+  for (const std::optional<Mesh>* c : {&unlayered, &unfitted})
+    if (*c && check_mesh(**c).passed()) return min_element_quality(**c);
+  return -1;
+}
+
+// "tets.vtu", "plain" -> "tets.plain.vtu"
+std::string infixed(const std::string& file, const std::string& infix) {
+  const std::size_t dot = file.rfind('.');
+  return file.substr(0, dot) + "." + infix + file.substr(dot);
+}
+
 double peak_memory_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -67,8 +87,12 @@ double peak_memory_mb() {
 }
 
 std::string thousands(std::size_t n) {
-  std::string s = std::to_string(n);
-  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<std::size_t>(i), ",");
+  const std::string digits = std::to_string(n);
+  std::string s;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) s += ',';
+    s += digits[i];
+  }
   return s;
 }
 
@@ -210,6 +234,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"threads", o.threads},
           {"boundary_layers", o.boundary_layers},
           {"grid_planar_faces", o.grid_planar_faces},
+          {"lattice_retry", o.lattice_retry},
           {"hex_min_scaled_jacobian", o.hex_min_scaled_jacobian},
           {"among_tets_min_scaled_jacobian", o.among_tets_min_scaled_jacobian},
           {"pillow_thickness", o.pillow_thickness},
@@ -296,205 +321,268 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     return b;
   };
 
-  std::vector<Vec3> points;
-  run.stage("place points", [&](StageRecord& rec) {
-    PointOptions po;
-    po.spacing = 2 * H;
-    po.layers = opt.boundary_layers;
-    po.progress = run.fraction();
-    // Gridded faces want the lattice's planes on them (a hair inside, so that the plane's points
-    // go): the cells against them are then cubes. Without the grid, half a cell keeps the
-    // plane's points clear of the isotropic triangles.
-    const double gap = opt.grid_planar_faces ? 0.02 : po.surface_separation;
-    po.lattice = surface_lattice(surface, po.spacing, gap * po.spacing, po.align_grid);
-    PlanarGridReport gr;
-    if (opt.grid_planar_faces) grid_planar_faces(surface, *po.lattice, {}, &gr);
-    PointReport pr;
-    points = place_points(surface, po, &pr);
-    rec.stats = pr.to_json();
-    rec.stats["planar_faces"] = gr.to_json();
-    if (gr.faces == 0) return fmt::format("{} interior points", thousands(points.size()));
-    return fmt::format("{} interior points; {} planar faces ({:.0f}% of the area) on the lattice", thousands(points.size()),
-                       gr.faces, 100 * gr.area_fraction);
-  });
-  run.keep("surface.stl", surface);
-
   Mesh mesh;
   std::optional<Mesh> unfitted;   // the converted mesh before fit boundary, in case the fit breaks it
   std::optional<Mesh> unlayered;  // the fitted mesh before the boundary layer, in case the layer breaks it
-  run.stage("tetrahedralize", [&](StageRecord& rec) {
-    TetgenReport tr;
-    mesh = tetrahedralize(surface, points, voids, opt.tetgen, &tr);
-    rec.stats = tetgen_json(tr);
-    if (opt.stop_after != StopAfter::Tets) {
-      // Slivers flat on the surface would spoil what the conversion makes of them; the fit puts
-      // the new boundary back onto the input.
-      PeelReport pr;
-      peel_boundary_slivers(mesh, 0.1, 60, &pr);
-      rec.stats["peeled_slivers"] = pr.peeled;
-      rec.stats["peeled_volume"] = pr.volume_removed;
-    }
-    run.summarize(mesh);
-    return count_line(mesh);
-  });
-  run.keep("tets.vtu", mesh);
+  // The lattice's points, the tets and everything after them, with the planar faces gridded
+  // or not. tag names the attempt's stages, and its --keep files are named after it.
+  const Surface prepared = surface;
+  const auto build = [&](bool face_grid, const std::string& tag) {
+    const auto kept = [&](const std::string& file) { return tag.empty() ? file : infixed(file, "plain"); };
+    std::size_t gridded_faces = 0;
+    std::vector<Vec3> points;
+    run.stage("place points" + tag, [&](StageRecord& rec) {
+      PointOptions po;
+      po.spacing = 2 * H;
+      po.layers = opt.boundary_layers;
+      po.progress = run.fraction();
+      // Gridded faces want the lattice's planes on them (a hair inside, so that the plane's points
+      // go): the cells against them are then cubes. Without the grid, half a cell keeps the
+      // plane's points clear of the isotropic triangles.
+      const double gap = face_grid ? 0.02 : po.surface_separation;
+      po.lattice = surface_lattice(surface, po.spacing, gap * po.spacing, po.align_grid);
+      PlanarGridReport gr;
+      if (face_grid) {
+        grid_planar_faces(surface, *po.lattice, {}, &gr);
+        gridded_faces = gr.faces;
+        // No face to put the planes on (organic parts): the plain lattice.
+        if (gr.faces == 0) po.lattice = surface_lattice(surface, po.spacing, po.surface_separation * po.spacing, po.align_grid);
+      }
+      PointReport pr;
+      points = place_points(surface, po, &pr);
+      rec.stats = pr.to_json();
+      rec.stats["planar_faces"] = gr.to_json();
+      if (gr.faces == 0) return fmt::format("{} interior points", thousands(points.size()));
+      return fmt::format("{} interior points; {} planar faces ({:.0f}% of the area) on the lattice", thousands(points.size()),
+                         gr.faces, 100 * gr.area_fraction);
+    });
+    run.keep(kept("surface.stl"), surface);
 
-  // Recombination and conversion. The conversion refuses hexes its templates cannot fill without
-  // inverting; then recombination is redone stricter (better hexes, then prisms only, then no
-  // recombination: tets alone always convert), so the user always gets a mesh, and the report
-  // says what was given up.
-  if (opt.stop_after != StopAfter::Tets) {
-    const Mesh tets = std::move(mesh);
-    struct Attempt {
-      double min_sj;
-      bool hexes, prisms;
-      const char* what;
-    };
-    const double sj = opt.hex_min_scaled_jacobian;
-    std::vector<Attempt> attempts{{sj, true, true, ""}};
-    if (opt.stop_after == StopAfter::Conformal) {
-      for (double s2 : {0.5, 0.7})
-        if (s2 > sj) attempts.push_back({s2, true, true, "better hexes"});
-      attempts.push_back({std::max(sj, 0.5), false, true, "prisms only"});
-      attempts.push_back({sj, false, false, "tets only"});
-    }
-    for (std::size_t i = 0; i < attempts.size(); ++i) {
-      const Attempt& at = attempts[i];
-      const std::string suffix = i == 0 ? "" : fmt::format(" (retry: {})", at.what);
-      if (i > 0) run.add_stages(2);  // recombine and convert again
-      run.stage("recombine" + suffix, [&](StageRecord& rec) {
-        RecombineOptions ro;
-        ro.min_scaled_jacobian = at.min_sj;
-        ro.among_tets_min_scaled_jacobian = opt.among_tets_min_scaled_jacobian;
-        ro.make_hexes = at.hexes;
-        ro.make_prisms = at.prisms;
-        ro.progress = run.named_fraction();
-        RecombineReport rr;
-        mesh = recombine(tets, ro, &rr);
-        rec.stats = recombine_json(rr);
-        rec.stats["min_scaled_jacobian"] = at.min_sj;
-        run.summarize(mesh);
-        return count_line(mesh);
-      });
-      run.keep("hexdom.vtu", mesh);
-      if (opt.stop_after != StopAfter::Conformal) break;
-      try {
-        run.stage("convert" + suffix, [&](StageRecord& rec) {
-          ConvertOptions co;
-          co.threads = opt.threads;
-          co.verify = false;  // below, alongside the fit
-          co.progress = run.named_fraction();
-          ConvertReport cr;
-          mesh = convert_mesh(mesh, co, &cr);
-          rec.stats = cr.to_json();
+    run.stage("tetrahedralize" + tag, [&](StageRecord& rec) {
+      TetgenReport tr;
+      mesh = tetrahedralize(surface, points, voids, opt.tetgen, &tr);
+      rec.stats = tetgen_json(tr);
+      if (opt.stop_after != StopAfter::Tets) {
+        // Slivers flat on the surface would spoil what the conversion makes of them; the fit puts
+        // the new boundary back onto the input.
+        PeelReport pr;
+        peel_boundary_slivers(mesh, 0.1, 60, &pr);
+        rec.stats["peeled_slivers"] = pr.peeled;
+        rec.stats["peeled_volume"] = pr.volume_removed;
+      }
+      run.summarize(mesh);
+      return count_line(mesh);
+    });
+    run.keep(kept("tets.vtu"), mesh);
+
+    // Recombination and conversion. The conversion refuses hexes its templates cannot fill without
+    // inverting; then recombination is redone stricter (better hexes, then prisms only, then no
+    // recombination: tets alone always convert), so the user always gets a mesh, and the report
+    // says what was given up.
+    if (opt.stop_after != StopAfter::Tets) {
+      const Mesh tets = std::move(mesh);
+      struct Attempt {
+        double min_sj;
+        bool hexes, prisms;
+        const char* what;
+      };
+      const double sj = opt.hex_min_scaled_jacobian;
+      std::vector<Attempt> attempts{{sj, true, true, ""}};
+      if (opt.stop_after == StopAfter::Conformal) {
+        for (double s2 : {0.5, 0.7})
+          if (s2 > sj) attempts.push_back({s2, true, true, "better hexes"});
+        attempts.push_back({std::max(sj, 0.5), false, true, "prisms only"});
+        attempts.push_back({sj, false, false, "tets only"});
+      }
+      for (std::size_t i = 0; i < attempts.size(); ++i) {
+        const Attempt& at = attempts[i];
+        const std::string suffix = tag + (i == 0 ? "" : fmt::format(" (retry: {})", at.what));
+        if (i > 0) run.add_stages(2);  // recombine and convert again
+        run.stage("recombine" + suffix, [&](StageRecord& rec) {
+          RecombineOptions ro;
+          ro.min_scaled_jacobian = at.min_sj;
+          ro.among_tets_min_scaled_jacobian = opt.among_tets_min_scaled_jacobian;
+          ro.make_hexes = at.hexes;
+          ro.make_prisms = at.prisms;
+          ro.progress = run.named_fraction();
+          RecombineReport rr;
+          mesh = recombine(tets, ro, &rr);
+          rec.stats = recombine_json(rr);
+          rec.stats["min_scaled_jacobian"] = at.min_sj;
           run.summarize(mesh);
           return count_line(mesh);
         });
-        unfitted = mesh;
-        // The conversion's own check, alongside the fit (on the core its serial parts leave idle): a
-        // refusal is the conversion's (caught below: the recombination is redone stricter), known
-        // after the fit.
-        std::future<void> conversion_verified =
-            std::async(std::launch::async, [&converted = *unfitted] { verify_conversion(converted); });
-        run.stage("fit boundary", [&](StageRecord& rec) {
-          FitOptions fo;
-          fo.feature_angle_deg = opt.feature_angle_deg;
-          fo.input_search = joined().input_search.get();
-          FitReport fr;
-          fit_boundary(mesh, input, fo, &fr);
-          rec.stats = fr.to_json();
-          run.summarize(mesh);
-          return fmt::format("{} boundary nodes on the input surface ({} moves taken back), min scaled Jacobian {:.3g}",
-                             thousands(fr.boundary_nodes - fr.taken_back), thousands(fr.taken_back), fr.min_sj_after);
-        });
-        conversion_verified.get();
-        // The boundary layer and the flips; laid again at other thicknesses while the worst
-        // element is below the target (the worst tets sit where the layer leaves elements out,
-        // in wedges as thin as the layer), and the best mesh is kept. The fitted mesh to lay it
-        // again on is unlayered when the layer was taken, else this (so no copy is made for the
-        // runs that need no retry).
-        std::optional<Mesh> refused_base;
-        const auto lay_and_flip = [&](double thickness, const std::string& suffix) {
-          if (thickness > 0) {
-            run.stage("pillow boundary" + suffix, [&](StageRecord& rec) {
-              PillowOptions po;
-              po.thickness = thickness;
-              PillowReport pr;
-              unlayered = mesh;
-              try {
-                pillow_boundary(mesh, po, &pr);
-              } catch (const Error& e) {
-                // pillow_boundary leaves the mesh as it was: the mesh without the layer goes on.
-                refused_base = std::move(unlayered);
-                unlayered.reset();
-                rec.stats["dropped"] = e.what();
-                run.note(std::string("no boundary layer: ") + e.what());
-                return std::string("no layer");
-              }
-              rec.stats = pr.to_json();
-              run.summarize(mesh);
-              return fmt::format("{} hexes and {} prisms along the boundary ({} elements left out), min scaled Jacobian {:.3g}",
-                                 thousands(pr.hexes), thousands(pr.prisms), thousands(pr.left_out), pr.min_sj_after);
-            });
+        run.keep(kept("hexdom.vtu"), mesh);
+        if (opt.stop_after != StopAfter::Conformal) break;
+        try {
+          run.stage("convert" + suffix, [&](StageRecord& rec) {
+            ConvertOptions co;
+            co.threads = opt.threads;
+            co.verify = false;  // below, alongside the fit
+            co.progress = run.named_fraction();
+            ConvertReport cr;
+            mesh = convert_mesh(mesh, co, &cr);
+            rec.stats = cr.to_json();
+            run.summarize(mesh);
+            return count_line(mesh);
+          });
+          unfitted = mesh;
+          // The conversion's own check, alongside the fit (on the core its serial parts leave idle): a
+          // refusal is the conversion's (caught below: the recombination is redone stricter), known
+          // after the fit.
+          std::future<void> conversion_verified =
+              std::async(std::launch::async, [&converted = *unfitted] { verify_conversion(converted); });
+          run.stage("fit boundary" + tag, [&](StageRecord& rec) {
+            FitOptions fo;
+            fo.feature_angle_deg = opt.feature_angle_deg;
+            fo.input_search = joined().input_search.get();
+            FitReport fr;
+            fit_boundary(mesh, input, fo, &fr);
+            rec.stats = fr.to_json();
+            run.summarize(mesh);
+            return fmt::format("{} boundary nodes on the input surface ({} moves taken back), min scaled Jacobian {:.3g}",
+                               thousands(fr.boundary_nodes - fr.taken_back), thousands(fr.taken_back), fr.min_sj_after);
+          });
+          conversion_verified.get();
+          // The boundary layer and the flips; laid again at other thicknesses while the worst
+          // element is below the target (the worst tets sit where the layer leaves elements out,
+          // in wedges as thin as the layer), and the best mesh is kept. The fitted mesh to lay it
+          // again on is unlayered when the layer was taken, else this (so no copy is made for the
+          // runs that need no retry).
+          std::optional<Mesh> refused_base;
+          const auto lay_and_flip = [&](double thickness, const std::string& suffix) {
+            if (thickness > 0) {
+              run.stage("pillow boundary" + suffix, [&](StageRecord& rec) {
+                PillowOptions po;
+                po.thickness = thickness;
+                PillowReport pr;
+                unlayered = mesh;
+                try {
+                  pillow_boundary(mesh, po, &pr);
+                } catch (const Error& e) {
+                  // pillow_boundary leaves the mesh as it was: the mesh without the layer goes on.
+                  refused_base = std::move(unlayered);
+                  unlayered.reset();
+                  rec.stats["dropped"] = e.what();
+                  run.note(std::string("no boundary layer: ") + e.what());
+                  return std::string("no layer");
+                }
+                rec.stats = pr.to_json();
+                run.summarize(mesh);
+                return fmt::format("{} hexes and {} prisms along the boundary ({} elements left out), min scaled Jacobian {:.3g}",
+                                   thousands(pr.hexes), thousands(pr.prisms), thousands(pr.left_out), pr.min_sj_after);
+              });
+            }
+            if (opt.flip_tets) {
+              run.stage("flip tets" + suffix, [&](StageRecord& rec) {
+                FlipOptions fo;
+                const auto named = run.named_fraction();
+                fo.progress = [named, suffix](double f) { named("flip tets" + suffix, f); };
+                fo.collapse = opt.collapse_edges;
+                if (!opt.joint_moves) fo.joint_target = 0;
+                fo.slide_boundary = opt.slide_boundary;
+                fo.rounds = opt.flip_rounds;
+                fo.max_boundary_move = opt.collapse_boundary_move * H;
+                fo.feature_angle_deg = opt.feature_angle_deg;
+                fo.input = &input;
+                fo.input_search = joined().input_search.get();
+                const FlipReport fr = flip_and_smooth_tets(mesh, fo);
+                rec.stats = fr.to_json();
+                run.summarize(mesh);
+                return fmt::format("{} edge removals, {} face flips, {} edges contracted ({} on the boundary), worst tet {:.3g} -> {:.3g}",
+                                   thousands(fr.edge_removals), thousands(fr.flips23), thousands(fr.collapses),
+                                   thousands(fr.boundary_collapses), fr.min_before, fr.min_after);
+              });
+            }
+          };
+          lay_and_flip(opt.pillow_thickness, tag);
+          double worst = min_element_quality(mesh);
+          nlohmann::json layers = nlohmann::json::array({{{"thickness", opt.pillow_thickness}, {"min_scaled_jacobian", worst}}});
+          double chosen = opt.pillow_thickness;
+          for (const double t : opt.layer_thicknesses_to_retry) {
+            if (opt.pillow_thickness <= 0 || worst >= opt.layer_retry_below) break;
+            std::optional<Mesh> kept_unlayered = std::move(unlayered);
+            Mesh kept = std::exchange(mesh, kept_unlayered ? *kept_unlayered : *refused_base);
+            run.add_stages(opt.flip_tets ? 2 : 1);
+            lay_and_flip(t, tag + fmt::format(" (layer {:g})", t));
+            const double w = min_element_quality(mesh);
+            layers.push_back({{"thickness", t}, {"min_scaled_jacobian", w}});
+            const bool layer_matters = std::abs(w - worst) >= 0.001;
+            if (w > worst) {
+              worst = w;
+              chosen = t;
+            } else {
+              mesh = std::move(kept);
+              unlayered = std::move(kept_unlayered);
+            }
+            if (!layer_matters) break;  // the worst element is not the layer's: other thicknesses won't help
           }
-          if (opt.flip_tets) {
-            run.stage("flip tets" + suffix, [&](StageRecord& rec) {
-              FlipOptions fo;
-              const auto named = run.named_fraction();
-              fo.progress = [named, suffix](double f) { named("flip tets" + suffix, f); };
-              fo.collapse = opt.collapse_edges;
-              if (!opt.joint_moves) fo.joint_target = 0;
-              fo.slide_boundary = opt.slide_boundary;
-              fo.rounds = opt.flip_rounds;
-              fo.max_boundary_move = opt.collapse_boundary_move * H;
-              fo.feature_angle_deg = opt.feature_angle_deg;
-              fo.input = &input;
-              fo.input_search = joined().input_search.get();
-              const FlipReport fr = flip_and_smooth_tets(mesh, fo);
-              rec.stats = fr.to_json();
-              run.summarize(mesh);
-              return fmt::format("{} edge removals, {} face flips, {} edges contracted ({} on the boundary), worst tet {:.3g} -> {:.3g}",
-                                 thousands(fr.edge_removals), thousands(fr.flips23), thousands(fr.collapses),
-                                 thousands(fr.boundary_collapses), fr.min_before, fr.min_after);
-            });
+          if (layers.size() > 1) {
+            report["layer_attempts"] = layers;
+            report["layer_thickness"] = chosen;
+            run.note(fmt::format("boundary layer laid {} times, kept thickness {:g} (worst element {:.3g})", layers.size(), chosen, worst));
           }
-        };
-        lay_and_flip(opt.pillow_thickness, "");
-        double worst = min_element_quality(mesh);
-        nlohmann::json layers = nlohmann::json::array({{{"thickness", opt.pillow_thickness}, {"min_scaled_jacobian", worst}}});
-        double chosen = opt.pillow_thickness;
-        for (const double t : opt.layer_thicknesses_to_retry) {
-          if (opt.pillow_thickness <= 0 || worst >= opt.layer_retry_below) break;
-          std::optional<Mesh> kept_unlayered = std::move(unlayered);
-          Mesh kept = std::exchange(mesh, kept_unlayered ? *kept_unlayered : *refused_base);
-          run.add_stages(opt.flip_tets ? 2 : 1);
-          lay_and_flip(t, fmt::format(" (layer {:g})", t));
-          const double w = min_element_quality(mesh);
-          layers.push_back({{"thickness", t}, {"min_scaled_jacobian", w}});
-          const bool layer_matters = std::abs(w - worst) >= 0.001;
-          if (w > worst) {
-            worst = w;
-            chosen = t;
-          } else {
-            mesh = std::move(kept);
-            unlayered = std::move(kept_unlayered);
-          }
-          if (!layer_matters) break;  // the worst element is not the layer's: other thicknesses won't help
+          run.keep(kept("conformal.vtu"), mesh);
+          break;
+        } catch (const Error& e) {
+          // The conversion's input is ours, not the user's: its refusal of even the tets alone
+          // is an internal error, not bad input.
+          if (i + 1 == attempts.size() && e.kind() == ErrorKind::BadInput)
+            throw Error(ErrorKind::Internal,
+                        "the conversion refused every recombination of the tet mesh, the tets alone too: " + e.problem(),
+                        e.where(), "this is a bug in hexconform; please report it with the input (another --size may avoid it)");
+          if (i + 1 == attempts.size()) throw;
+          report["retries"].push_back({{"attempt", i + 1}, {"error", e.what()}});
+          run.note(std::string("conversion refused this recombination: ") + e.what());
         }
-        if (layers.size() > 1) {
-          report["layer_attempts"] = layers;
-          report["layer_thickness"] = chosen;
-          run.note(fmt::format("boundary layer laid {} times, kept thickness {:g} (worst element {:.3g})", layers.size(), chosen, worst));
-        }
-        run.keep("conformal.vtu", mesh);
-        break;
-      } catch (const Error& e) {
-        if (i + 1 == attempts.size()) throw;
-        report["retries"].push_back({{"attempt", i + 1}, {"error", e.what()}});
-        run.note(std::string("conversion refused this recombination: ") + e.what());
       }
     }
+    return gridded_faces;
+  };
+  const std::size_t gridded = build(opt.grid_planar_faces, "");
+  // The face grid gives more hexes against the planar faces, but on some parts worse elements
+  // where its grid meets their outline: when its mesh's worst element is short of the target,
+  // the plain lattice is tried too and the mesh whose worst element is better is kept.
+  if (opt.stop_after == StopAfter::Conformal && gridded > 0 && opt.lattice_retry) {
+    const double worst = settled_worst(mesh, unlayered, unfitted);
+    if (worst < opt.layer_retry_below) {
+      constexpr const char* kAttemptKeys[] = {"retries", "layer_attempts", "layer_thickness"};
+      nlohmann::json first_keys = nlohmann::json::object();
+      for (const char* k : kAttemptKeys)
+        if (report.contains(k)) first_keys[k] = std::move(report[k]), report.erase(k);
+      Mesh first = std::move(mesh);
+      std::optional<Mesh> first_unfitted = std::move(unfitted), first_unlayered = std::move(unlayered);
+      Surface first_surface = std::exchange(surface, prepared);
+      unfitted.reset();
+      unlayered.reset();
+      run.add_stages(5 + (opt.pillow_thickness > 0 ? 1 : 0) + (opt.flip_tets ? 1 : 0));
+      build(false, " (plain lattice)");
+      const double w = settled_worst(mesh, unlayered, unfitted);
+      const bool plain = w > worst;
+      report["lattice_attempts"] = {{{"face_grid", true}, {"min_scaled_jacobian", worst}, {"kept", !plain}},
+                                    {{"face_grid", false}, {"min_scaled_jacobian", w}, {"kept", plain}}};
+      if (!plain) {
+        mesh = std::move(first);
+        unfitted = std::move(first_unfitted);
+        unlayered = std::move(first_unlayered);
+        surface = std::move(first_surface);
+        for (const char* k : kAttemptKeys) report.erase(k);
+        for (auto& [k, v] : first_keys.items()) report[k] = std::move(v);
+      }
+      if (plain && !opt.keep_dir.empty()) {
+        // The kept attempt's stages under the usual names, the other's beside them.
+        for (const char* file : {"surface.stl", "tets.vtu", "hexdom.vtu", "conformal.vtu"}) {
+          const std::filesystem::path mine = opt.keep_dir / file, other = opt.keep_dir / infixed(file, "plain");
+          std::error_code ec;
+          if (std::filesystem::exists(mine, ec)) std::filesystem::rename(mine, opt.keep_dir / infixed(file, "face-grid"), ec);
+          if (std::filesystem::exists(other, ec)) std::filesystem::rename(other, mine, ec);
+        }
+      }
+      run.note(fmt::format("the face grid's worst element is {:.3g}, the plain lattice's {:.3g}: kept the {}", worst, w,
+                           plain ? "plain lattice" : "face grid"));
+    }
   }
+  report["face_grid"] = !report.contains("lattice_attempts") ? gridded > 0 : report["lattice_attempts"][0]["kept"].get<bool>();
 
   // The check decides whether the mesh may be written. The hex-dominant intermediate is
   // non-conformal by design: it must only be free of inverted elements and pyramids.

@@ -38,10 +38,13 @@ struct PipelineOptions {
   double feature_angle_deg = 60;
   int threads = 0;  // 0 = all cores
   int boundary_layers = 0;  // offset layers under the surface (place_points.h: none by default)
-  // Planar faces along the lattice's axes are triangulated through its points (grid_planar_faces.h).
-  // Off by default: more hexes reach those faces, but on the samples the worst elements got worse
-  // about as often as better (README, "mesh").
-  bool grid_planar_faces = false;
+  // Planar faces along the lattice's axes are triangulated through its points (grid_planar_faces.h):
+  // more hexes reach those faces. Where that mesh's worst element is below layer_retry_below,
+  // lattice_retry builds the mesh again on the plain lattice and keeps the better of the two
+  // (the report's lattice_attempts): on the samples each of the two reached 0.2 on runs where
+  // the other did not (README, "mesh").
+  bool grid_planar_faces = true;
+  bool lattice_retry = true;
   // Hexes and prisms worse than this are left as tets by the recombination.
   double hex_min_scaled_jacobian = 0.3;
   // Hexes with tets across three or more faces are kept only from this quality up

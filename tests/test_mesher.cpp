@@ -560,10 +560,12 @@ TEST(PillowBoundary, ARefusedLayerIsRescuedByLeavingOutWhatLowersTheWorst) {
 
 // Below the retry bound the layer and the flips are done again from the fitted mesh at the
 // other thicknesses, in turn, and the mesh whose worst element is best is kept. pillow_block's
-// worst is 0.200 at the default size: a bound of 0.25 makes it try again, 0.2 not.
+// worst is 0.200 at the default size on the plain lattice: a bound of 0.25 makes it try again,
+// 0.2 not.
 TEST(PillowBoundary, ALayerShortOfTheTargetIsLaidAgainAtOtherThicknessesAndTheBestKept) {
   PipelineOptions o;
   o.quiet = true;
+  o.grid_planar_faces = false;
   o.layer_retry_below = 0.25;
   const PipelineResult r = mesh_stl(fs::path(HC_SAMPLES) / "pillow_block_prt2.stl", {}, o);
   ASSERT_TRUE(r.report.contains("layer_attempts"));
@@ -773,6 +775,8 @@ TEST(MeshCommand, UsageErrorsExitTwo) {
   EXPECT_EQ(rc, 2);
   run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --pillow 1.5", &rc);
   EXPECT_EQ(rc, 2);
+  run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --face-grid --no-face-grid", &rc);
+  EXPECT_EQ(rc, 2);
   run_capture(std::string(HC_EXE) + " mesh " + tmp("does_not_exist.stl").string() + " -o " + tmp("x.inp").string(), &rc);
   EXPECT_EQ(rc, 2);
 }
@@ -883,8 +887,8 @@ TEST_P(WholePipeline, CoarseOutputIsValidAndReadable) {
 
 INSTANTIATE_TEST_SUITE_P(Samples, WholePipeline, ::testing::ValuesIn(kSamples), sample_name);
 
-// --face-grid: the planar faces of a machined part take the lattice's columns, so more of the
-// hex-dominant mesh is hexes; the output is still valid and read by meshio and gmsh.
+// The face grid (the default): the planar faces of a machined part take the lattice's columns,
+// so more of the hex-dominant mesh is hexes; the output is still valid and read by meshio and gmsh.
 TEST(FaceGrid, MachinedPartGetsMoreHexVolumeAndStaysValid) {
   const auto hex_volume = [](const PipelineResult& r) {
     double v = -1;
@@ -897,9 +901,11 @@ TEST(FaceGrid, MachinedPartGetsMoreHexVolumeAndStaysValid) {
   o.target_elements = 20000;
   o.stop_after = StopAfter::HexDominant;
   const fs::path stl = fs::path(HC_SAMPLES) / "pillow_block_prt2.stl";
+  o.grid_planar_faces = false;
   const PipelineResult plain = mesh_stl(stl, {}, o);
   o.grid_planar_faces = true;
   const PipelineResult gridded = mesh_stl(stl, {}, o);
+  EXPECT_FALSE(gridded.report.contains("lattice_attempts"));  // no quality to judge before the conversion
   std::size_t faces = 0;
   for (const auto& st : gridded.report["stages"])
     if (st["name"] == "place points") faces = st["stats"]["planar_faces"]["faces"].get<std::size_t>();
@@ -909,6 +915,52 @@ TEST(FaceGrid, MachinedPartGetsMoreHexVolumeAndStaysValid) {
   EXPECT_GT(hex_volume(gridded), hex_volume(plain) + 0.03);
   o.stop_after = StopAfter::Conformal;
   verify_sample("pillow_block_prt2.stl", o, "face_grid", false);
+}
+
+// Below the target the mesh is built again on the plain lattice and the better one kept.
+// pillow_block at 20,000 elements (H about 4.3, its thin webs one element thick) is short of
+// 0.2 either way; the bound of 0.3 keeps the test trying the plain lattice should it ever reach
+// 0.2. The layer is laid once, for time.
+TEST(FaceGrid, AMeshShortOfTheTargetIsBuiltAgainOnThePlainLatticeAndTheBetterKept) {
+  PipelineOptions o;
+  o.quiet = true;
+  o.target_elements = 20000;
+  o.layer_thicknesses_to_retry.clear();
+  const fs::path stl = fs::path(HC_SAMPLES) / "pillow_block_prt2.stl";
+  const auto worst = [](const Mesh& m) {
+    const std::vector<double> q = element_min_scaled_jacobians(m);
+    return *std::min_element(q.begin(), q.end());
+  };
+  o.grid_planar_faces = false;
+  const double plain = worst(mesh_stl(stl, {}, o).mesh);
+  o.grid_planar_faces = true;
+  o.lattice_retry = false;
+  const PipelineResult gridded = mesh_stl(stl, {}, o);
+  EXPECT_FALSE(gridded.report.contains("lattice_attempts"));
+  const double grid = worst(gridded.mesh);
+
+  o.lattice_retry = true;
+  o.layer_retry_below = 0.3;
+  o.keep_dir = tmp("lattice_keep");
+  fs::remove_all(o.keep_dir);
+  const PipelineResult r = mesh_stl(stl, {}, o);
+  ASSERT_TRUE(r.report.contains("lattice_attempts"));
+  const auto& attempts = r.report["lattice_attempts"];
+  ASSERT_EQ(attempts.size(), 2u);
+  std::printf("worst element: face grid %.4f, plain lattice %.4f\n", grid, plain);
+  EXPECT_DOUBLE_EQ(attempts[0]["min_scaled_jacobian"].get<double>(), grid);
+  EXPECT_DOUBLE_EQ(attempts[1]["min_scaled_jacobian"].get<double>(), plain);
+  EXPECT_EQ(attempts[1]["kept"].get<bool>(), plain > grid);
+  EXPECT_EQ(r.report["face_grid"].get<bool>(), !(plain > grid));
+  EXPECT_DOUBLE_EQ(worst(r.mesh), std::max(plain, grid));  // the kept mesh is that attempt's
+  int plain_stages = 0;
+  for (const auto& st : r.report["stages"]) plain_stages += st["name"].get<std::string>().ends_with("(plain lattice)");
+  EXPECT_EQ(plain_stages, 7);  // place points, tetrahedralize, recombine, convert, fit, layer, flips
+  // --keep: the kept attempt's stages under the usual names, the other's beside them.
+  EXPECT_TRUE(fs::exists(o.keep_dir / (plain > grid ? "conformal.face-grid.vtu" : "conformal.plain.vtu")));
+  EXPECT_EQ(read_mesh(o.keep_dir / "conformal.vtu").num_elements(), r.mesh.num_elements());
+  const CheckReport cr = check_mesh(r.mesh);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
 }
 
 // Run by tests/scripts/mesher.cmake with HC_FULL=1 (LABELS full); skipped otherwise.

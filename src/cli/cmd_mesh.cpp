@@ -50,7 +50,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
     double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3;
     double among_tets_min_sj = hc::PipelineOptions{}.among_tets_min_scaled_jacobian;
     int flip_rounds = hc::PipelineOptions{}.flip_rounds;
-    bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, face_grid = false, no_layer_retry = false;
+    bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, face_grid = false, no_face_grid = false, no_layer_retry = false;
     int threads = 0;
     std::size_t max_elements = 0;
     hc::cli::DeckCliOptions deck;
@@ -87,9 +87,14 @@ hc::cli::Command register_mesh(CLI::App& app) {
                   "size (0: no layer)")
       ->check(CLI::Range(0.0, 0.9))
       ->capture_default_str();
-  sub->add_flag("--face-grid", a->face_grid,
-                "triangulate the planar faces that face along the lattice's axes through the lattice's points, so that "
-                "hexes reach them (more hexes and fewer elements; the worst elements may get worse)");
+  // By default the planar faces are gridded and, should the worst element then be below 0.2, the
+  // mesh is built again on the plain lattice and the better one kept.
+  auto* face_grid = sub->add_flag("--face-grid", a->face_grid,
+                                  "build on the face grid only: the planar faces that face along the lattice's axes "
+                                  "triangulated through the lattice's points, so that hexes reach them (by default the "
+                                  "plain lattice is tried too when the face grid's worst element is below 0.2)");
+  sub->add_flag("--no-face-grid", a->no_face_grid, "build on the plain lattice only (no planar face gridded)")
+      ->excludes(face_grid);
   sub->add_flag("--no-flip", a->no_flip,
                 "keep the tets as the conversion made them: no flips, no edge contraction and no node optimisation after "
                 "the boundary layer");
@@ -140,7 +145,8 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.slide_boundary = !a->no_slide;
             o.flip_rounds = a->flip_rounds;
             if (a->no_layer_retry) o.layer_thicknesses_to_retry.clear();
-            o.grid_planar_faces = a->face_grid;
+            o.grid_planar_faces = !a->no_face_grid;
+            o.lattice_retry = !a->face_grid && !a->no_face_grid;
             const std::vector<std::filesystem::path> outputs(a->outputs.begin(), a->outputs.end());
             // .inp outputs of the final mesh become full decks (sets, surfaces, order, analysis),
             // written once, below: the pipeline writes the other outputs. Were it to write them
