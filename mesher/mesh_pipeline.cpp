@@ -556,11 +556,19 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       unfitted.reset();
       unlayered.reset();
       run.add_stages(5 + (opt.pillow_thickness > 0 ? 1 : 0) + (opt.flip_tets ? 1 : 0));
-      build(false, " (plain lattice)");
-      const double w = settled_worst(mesh, unlayered, unfitted);
-      const bool plain = w > worst;
+      double w = -1;
+      std::string failed;
+      try {
+        build(false, " (plain lattice)");
+        w = settled_worst(mesh, unlayered, unfitted);
+      } catch (const Error& e) {  // the face grid's mesh is valid: it stands
+        failed = e.what();
+        run.note("the plain lattice failed: " + failed);
+      }
+      const bool plain = failed.empty() && w > worst;
       report["lattice_attempts"] = {{{"face_grid", true}, {"min_scaled_jacobian", worst}, {"kept", !plain}},
                                     {{"face_grid", false}, {"min_scaled_jacobian", w}, {"kept", plain}}};
+      if (!failed.empty()) report["lattice_attempts"][1]["error"] = failed;
       if (!plain) {
         mesh = std::move(first);
         unfitted = std::move(first_unfitted);
