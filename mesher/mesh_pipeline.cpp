@@ -326,7 +326,8 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   std::optional<Mesh> unlayered;  // the fitted mesh before the boundary layer, in case the layer breaks it
   // The lattice's points, the tets and everything after them, with the planar faces gridded
   // or not. tag names the attempt's stages, and its --keep files are named after it.
-  const Surface prepared = surface;
+  const bool may_retry = opt.stop_after == StopAfter::Conformal && opt.grid_planar_faces && opt.lattice_retry;
+  const Surface prepared = may_retry ? surface : Surface{};  // what the plain lattice starts from
   const auto build = [&](bool face_grid, const std::string& tag) {
     const auto kept = [&](const std::string& file) { return tag.empty() ? file : infixed(file, "plain"); };
     std::size_t gridded_faces = 0;
@@ -543,7 +544,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   // The face grid gives more hexes against the planar faces, but on some parts worse elements
   // where its grid meets their outline: when its mesh's worst element is short of the target,
   // the plain lattice is tried too and the mesh whose worst element is better is kept.
-  if (opt.stop_after == StopAfter::Conformal && gridded > 0 && opt.lattice_retry) {
+  if (may_retry && gridded > 0) {
     const double worst = settled_worst(mesh, unlayered, unfitted);
     if (worst < opt.layer_retry_below) {
       constexpr const char* kAttemptKeys[] = {"retries", "layer_attempts", "layer_thickness"};
