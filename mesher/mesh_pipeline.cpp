@@ -62,16 +62,26 @@ double min_element_quality(const Mesh& m) {
 
 // The worst element of the mesh that the check stage will write of an attempt: the mesh, else
 // the one before the boundary layer, else the one before the fit, whichever passes the check
-// first (-1 if none does). When the mesh itself passes, the other two are not needed and go.
-double settled_worst(const Mesh& m, std::optional<Mesh>& unlayered, std::optional<Mesh>& unfitted) {
+// first (-1 if none does); mesh_worst is the mesh's own. When the mesh itself passes, the other
+// two are not needed and go.
+double settled_worst(const Mesh& m, double mesh_worst, std::optional<Mesh>& unlayered, std::optional<Mesh>& unfitted) {
   if (check_mesh(m).passed()) {
     unlayered.reset();
     unfitted.reset();
-    return min_element_quality(m);
+    return mesh_worst;
   }
   for (const std::optional<Mesh>* c : {&unlayered, &unfitted})
     if (*c && check_mesh(**c).passed()) return min_element_quality(**c);
   return -1;
+}
+
+// The stages of one build from the prepared surface: points, tets, recombine, convert, fit,
+// pillow, flip (as far as the options go).
+int attempt_stage_count(const PipelineOptions& opt) {
+  int n = 2;
+  if (opt.stop_after != StopAfter::Tets) ++n;
+  if (opt.stop_after == StopAfter::Conformal) n += 2 + (opt.pillow_thickness > 0 ? 1 : 0) + (opt.flip_tets ? 1 : 0);
+  return n;
 }
 
 // "tets.vtu", "plain" -> "tets.plain.vtu"
@@ -328,9 +338,16 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   // or not. tag names the attempt's stages, and its --keep files are named after it.
   const bool may_retry = opt.stop_after == StopAfter::Conformal && opt.grid_planar_faces && opt.lattice_retry;
   const Surface prepared = may_retry ? surface : Surface{};  // what the plain lattice starts from
-  const auto build = [&](bool face_grid, const std::string& tag) {
-    const auto kept = [&](const std::string& file) { return tag.empty() ? file : infixed(file, "plain"); };
+  // Its report entries (retries, layer attempts) go into own; it returns the faces gridded and
+  // the converted mesh's worst element (-1 before conversion).
+  struct Built {
     std::size_t gridded_faces = 0;
+    double worst = -1;
+  };
+  const auto build = [&](bool face_grid, const std::string& tag, nlohmann::json& own) {
+    const auto kept = [&](const std::string& file) { return tag.empty() ? file : infixed(file, "plain"); };
+    Built built;
+    std::size_t& gridded_faces = built.gridded_faces;
     std::vector<Vec3> points;
     run.stage("place points" + tag, [&](StageRecord& rec) {
       PointOptions po;
@@ -519,11 +536,12 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
             if (!layer_matters) break;  // the worst element is not the layer's: other thicknesses won't help
           }
           if (layers.size() > 1) {
-            report["layer_attempts"] = layers;
-            report["layer_thickness"] = chosen;
+            own["layer_attempts"] = layers;
+            own["layer_thickness"] = chosen;
             run.note(fmt::format("boundary layer laid {} times, kept thickness {:g} (worst element {:.3g})", layers.size(), chosen, worst));
           }
           run.keep(kept("conformal.vtu"), mesh);
+          built.worst = worst;
           break;
         } catch (const Error& e) {
           // The conversion's input is ours, not the user's: its refusal of even the tets alone
@@ -533,35 +551,33 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                         "the conversion refused every recombination of the tet mesh, the tets alone too: " + e.problem(),
                         e.where(), "this is a bug in hexconform; please report it with the input (another --size may avoid it)");
           if (i + 1 == attempts.size()) throw;
-          report["retries"].push_back({{"attempt", i + 1}, {"error", e.what()}});
+          own["retries"].push_back({{"attempt", i + 1}, {"error", e.what()}});
           run.note(std::string("conversion refused this recombination: ") + e.what());
         }
       }
     }
-    return gridded_faces;
+    return built;
   };
-  const std::size_t gridded = build(opt.grid_planar_faces, "");
+  nlohmann::json own;  // the kept attempt's report entries
+  const Built first_built = build(opt.grid_planar_faces, "", own);
+  const std::size_t gridded = first_built.gridded_faces;
   // The face grid gives more hexes against the planar faces, but on some parts worse elements
   // where its grid meets their outline: when its mesh's worst element is short of the target,
   // the plain lattice is tried too and the mesh whose worst element is better is kept.
   if (may_retry && gridded > 0) {
-    const double worst = settled_worst(mesh, unlayered, unfitted);
+    const double worst = settled_worst(mesh, first_built.worst, unlayered, unfitted);
     if (worst < opt.layer_retry_below) {
-      constexpr const char* kAttemptKeys[] = {"retries", "layer_attempts", "layer_thickness"};
-      nlohmann::json first_keys = nlohmann::json::object();
-      for (const char* k : kAttemptKeys)
-        if (report.contains(k)) first_keys[k] = std::move(report[k]), report.erase(k);
       Mesh first = std::move(mesh);
-      std::optional<Mesh> first_unfitted = std::move(unfitted), first_unlayered = std::move(unlayered);
+      std::optional<Mesh> first_unfitted = std::exchange(unfitted, std::nullopt);
+      std::optional<Mesh> first_unlayered = std::exchange(unlayered, std::nullopt);
       Surface first_surface = std::exchange(surface, prepared);
-      unfitted.reset();
-      unlayered.reset();
-      run.add_stages(5 + (opt.pillow_thickness > 0 ? 1 : 0) + (opt.flip_tets ? 1 : 0));
+      nlohmann::json first_own = std::exchange(own, nlohmann::json{});
+      run.add_stages(attempt_stage_count(opt));
       double w = -1;
       std::string failed;
       try {
-        build(false, " (plain lattice)");
-        w = settled_worst(mesh, unlayered, unfitted);
+        const Built plain_built = build(false, " (plain lattice)", own);
+        w = settled_worst(mesh, plain_built.worst, unlayered, unfitted);
       } catch (const Error& e) {  // the face grid's mesh is valid: it stands
         failed = e.what();
         run.note("the plain lattice failed: " + failed);
@@ -575,8 +591,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         unfitted = std::move(first_unfitted);
         unlayered = std::move(first_unlayered);
         surface = std::move(first_surface);
-        for (const char* k : kAttemptKeys) report.erase(k);
-        for (auto& [k, v] : first_keys.items()) report[k] = std::move(v);
+        own = std::move(first_own);
       }
       if (plain && !opt.keep_dir.empty()) {
         // The kept attempt's stages under the usual names, the other's beside them.
@@ -591,6 +606,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                            plain ? "plain lattice" : "face grid"));
     }
   }
+  if (own.is_object()) report.update(own);
   report["face_grid"] = !report.contains("lattice_attempts") ? gridded > 0 : report["lattice_attempts"][0]["kept"].get<bool>();
 
   // The check decides whether the mesh may be written. The hex-dominant intermediate is
@@ -680,11 +696,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
 }
 
 int stage_count(const PipelineOptions& opt, bool read, bool write) {
-  int n = 4 + (read ? 1 : 0) + (write ? 1 : 0);  // prepare, points, tets, check
-  if (opt.stop_after != StopAfter::Tets) ++n;
-  if (opt.stop_after == StopAfter::Conformal)
-    n += 2 + (opt.pillow_thickness > 0 ? 1 : 0) + (opt.flip_tets ? 1 : 0);  // convert, fit, pillow, flip
-  return n;
+  return 2 + (read ? 1 : 0) + (write ? 1 : 0) + attempt_stage_count(opt);  // prepare, check
 }
 
 nlohmann::json stages_json(const std::vector<StageRecord>& stages) {
