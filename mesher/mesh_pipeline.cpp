@@ -84,6 +84,12 @@ int attempt_stage_count(const PipelineOptions& opt) {
   return n;
 }
 
+// A stage name's qualifier with one more item: "", "layer 0.2" -> " (layer 0.2)";
+// " (plain lattice)", "layer 0.2" -> " (plain lattice, layer 0.2)".
+std::string qualified(const std::string& qualifier, const std::string& item) {
+  return qualifier.empty() ? " (" + item + ")" : qualifier.substr(0, qualifier.size() - 1) + ", " + item + ")";
+}
+
 // "tets.vtu", "plain" -> "tets.plain.vtu"
 std::string infixed(const std::string& file, const std::string& infix) {
   const std::size_t dot = file.rfind('.');
@@ -175,21 +181,26 @@ class Runner {
   Runner(const PipelineOptions& opt, int stages) : opt_(opt), progress_(opt.quiet, stages) {}
 
   // Runs f(record) as the named stage; f returns the one-line summary printed after the time.
+  // A stage run again is named with what differs ("pillow boundary (layer 0.2)", see
+  // qualified): the console shows the plain name, so that the times stay in one column, and
+  // puts what differs before the summary.
   template <class F>
   void stage(const std::string& name, F&& f) {
     StageRecord rec;
     rec.name = name;
-    progress_.begin(name);
+    const std::size_t paren = name.find(" (");
+    const std::string which = paren == std::string::npos ? "" : name.substr(paren + 2, name.size() - paren - 3) + ": ";
+    progress_.begin(name.substr(0, paren));
     std::string summary;
     try {
       summary = f(rec);
     } catch (...) {
-      rec.seconds = progress_.end("failed");
+      rec.seconds = progress_.end(which + "failed");
       rec.peak_memory_mb = peak_memory_mb();
       stages_.push_back(std::move(rec));
       throw;
     }
-    rec.seconds = progress_.end(summary);
+    rec.seconds = progress_.end(which + summary);
     rec.peak_memory_mb = peak_memory_mb();
     stages_.push_back(std::move(rec));
   }
@@ -414,7 +425,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       }
       for (std::size_t i = 0; i < attempts.size(); ++i) {
         const Attempt& at = attempts[i];
-        const std::string suffix = tag + (i == 0 ? "" : fmt::format(" (retry: {})", at.what));
+        const std::string suffix = i == 0 ? tag : qualified(tag, fmt::format("retry: {}", at.what));
         if (i > 0) run.add_stages(2);  // recombine and convert again
         run.stage("recombine" + suffix, [&](StageRecord& rec) {
           RecombineOptions ro;
@@ -522,7 +533,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
             std::optional<Mesh> kept_unlayered = std::move(unlayered);
             Mesh kept = std::exchange(mesh, kept_unlayered ? *kept_unlayered : *refused_base);
             run.add_stages(opt.flip_tets ? 2 : 1);
-            lay_and_flip(t, tag + fmt::format(" (layer {:g})", t));
+            lay_and_flip(t, qualified(tag, fmt::format("layer {:g}", t)));
             const double w = min_element_quality(mesh);
             layers.push_back({{"thickness", t}, {"min_scaled_jacobian", w}});
             const bool layer_matters = std::abs(w - worst) >= 0.001;
@@ -573,6 +584,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       Surface first_surface = std::exchange(surface, prepared);
       nlohmann::json first_own = std::exchange(own, nlohmann::json{});
       run.add_stages(attempt_stage_count(opt));
+      run.note((worst < 0 ? std::string("the face grid's mesh fails the check")
+                          : fmt::format("the face grid's worst element is {:.3g}, short of {:g}", worst, opt.layer_retry_below)) +
+               ": building again on the plain lattice");
       double w = -1;
       std::string failed;
       try {
@@ -580,7 +594,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         w = settled_worst(mesh, plain_built.worst, unlayered, unfitted);
       } catch (const Error& e) {  // the face grid's mesh is valid: it stands
         failed = e.what();
-        run.note("the plain lattice failed: " + failed);
+        run.note("the plain lattice failed, the face grid's mesh is kept: " + failed);
       }
       const bool plain = failed.empty() && w > worst;
       report["lattice_attempts"] = {{{"face_grid", true}, {"min_scaled_jacobian", worst}, {"kept", !plain}},
@@ -602,8 +616,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           if (std::filesystem::exists(other, ec)) std::filesystem::rename(other, mine, ec);
         }
       }
-      run.note(fmt::format("the face grid's worst element is {:.3g}, the plain lattice's {:.3g}: kept the {}", worst, w,
-                           plain ? "plain lattice" : "face grid"));
+      if (failed.empty())
+        run.note(fmt::format("the face grid's worst element is {:.3g}, the plain lattice's {:.3g}: kept the {}", worst, w,
+                             plain ? "plain lattice" : "face grid"));
     }
   }
   if (own.is_object()) report.update(own);

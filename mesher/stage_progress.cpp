@@ -11,7 +11,7 @@ namespace {
 constexpr int kBarWidth = 20;
 }
 
-StageProgress::StageProgress(bool quiet, int stages) : quiet_(quiet), stages_(stages) {
+StageProgress::StageProgress(bool quiet, int stages, std::FILE* out) : quiet_(quiet), out_(out), stages_(stages) {
   if (!quiet_) thread_ = std::thread([this] { tick(); });
 }
 
@@ -36,8 +36,9 @@ void StageProgress::begin(const std::string& name) {
   bar_open_ = false;
   running_ = true;
   if (!quiet_) {
-    std::fprintf(stderr, "[%d/%d] %-22s", index_, stages_, name.c_str());
-    std::fflush(stderr);
+    const int digits = static_cast<int>(std::to_string(stages_).size());
+    std::fprintf(out_, "[%*d/%d] %-22s", digits, index_, stages_, name.c_str());
+    std::fflush(out_);
   }
 }
 
@@ -51,16 +52,16 @@ void StageProgress::draw_locked(bool final) {
     bar_open_ = true;
     drawn_ = 0;
     dots_ = fraction_ < 0;
-    std::fputc(dots_ ? ' ' : '[', stderr);
+    std::fputc(dots_ ? ' ' : '[', out_);
   }
   if (dots_) {
-    for (; drawn_ < static_cast<int>(secs); ++drawn_) std::fputc('.', stderr);
+    for (; drawn_ < static_cast<int>(secs); ++drawn_) std::fputc('.', out_);
   } else {
     const int want = final ? kBarWidth : static_cast<int>(std::max(0.0, fraction_.load()) * kBarWidth);
-    for (; drawn_ < want; ++drawn_) std::fputc('#', stderr);
-    if (final) std::fputc(']', stderr);
+    for (; drawn_ < want; ++drawn_) std::fputc('#', out_);
+    if (final) std::fputc(']', out_);
   }
-  std::fflush(stderr);
+  std::fflush(out_);
 }
 
 void StageProgress::tick() {
@@ -76,9 +77,11 @@ double StageProgress::end(const std::string& summary) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   if (!quiet_) {
     draw_locked(true);
-    std::fprintf(stderr, " %8.2f s%s%s\n", secs, summary.empty() ? "" : "  ", summary.c_str());
-    std::fflush(stderr);
+    std::fprintf(out_, " %8.2f s%s%s\n", secs, summary.empty() ? "" : "  ", summary.c_str());
+    for (const std::string& text : held_notes_) std::fprintf(out_, "      note: %s\n", text.c_str());
+    std::fflush(out_);
   }
+  held_notes_.clear();
   running_ = false;
   return secs;
 }
@@ -90,7 +93,13 @@ void StageProgress::add_stages(int n) {
 
 void StageProgress::note(const std::string& text) {
   std::lock_guard lock(mu_);
-  if (!quiet_) std::fprintf(stderr, "      note: %s\n", text.c_str());
+  if (quiet_) return;
+  if (running_) {
+    held_notes_.push_back(text);
+    return;
+  }
+  std::fprintf(out_, "      note: %s\n", text.c_str());
+  std::fflush(out_);
 }
 
 }  // namespace hc

@@ -1,20 +1,23 @@
 // Console progress for the pipeline's named stages: "[3/6] tetrahedralize", a bar that appears
 // once a stage has run for a second (appended to the line, so it reads the same in a terminal
-// and in a log file), and the stage's time and summary at its end. Output goes to stderr.
+// and in a log file), and the stage's time and summary at its end. Output goes to stderr (or
+// the given stream).
 #pragma once
 
 #include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace hc {
 
 class StageProgress {
  public:
-  explicit StageProgress(bool quiet, int stages);
+  explicit StageProgress(bool quiet, int stages, std::FILE* out = stderr);
   ~StageProgress();
   StageProgress(const StageProgress&) = delete;
   StageProgress& operator=(const StageProgress&) = delete;
@@ -26,7 +29,8 @@ class StageProgress {
   double end(const std::string& summary = {});
   // More stages than announced (a retry).
   void add_stages(int n);
-  // A line of its own between stages ("  note: ...").
+  // A line of its own ("      note: ..."); one given while a stage runs waits for the stage's
+  // line to end, so that it does not split that line.
   void note(const std::string& text);
 
  private:
@@ -34,7 +38,9 @@ class StageProgress {
   void draw_locked(bool final);
 
   bool quiet_;
+  std::FILE* out_;
   int stages_, index_ = 0;
+  std::vector<std::string> held_notes_;
   std::string name_;
   std::chrono::steady_clock::time_point start_;
   std::atomic<double> fraction_{-1};

@@ -26,6 +26,7 @@
 #include "mesher/pillow_boundary.h"
 #include "mesher/place_points.h"
 #include "mesher/prepare_surface.h"
+#include "mesher/stage_progress.h"
 #include "mesher/surface_distance.h"
 #include "mesher/tetrahedralize.h"
 #include "mesher/triangle_search.h"
@@ -732,6 +733,53 @@ TEST(MeshCommand, StopAfterTetsWritesACheckedMeshAndAReport) {
   EXPECT_GT(pr.distance_input_to_output, 0);
   EXPECT_NEAR(ps["distance_input_to_output"].get<double>(), pr.distance_input_to_output, 1e-12);
   EXPECT_NEAR(ps["distance_output_to_input"].get<double>(), pr.distance_output_to_input, 1e-12);
+}
+
+// What StageProgress printed to f.
+std::string read_back(std::FILE* f) {
+  std::rewind(f);
+  std::string s;
+  for (int c; (c = std::fgetc(f)) != EOF;) s.push_back(static_cast<char>(c));
+  return s;
+}
+
+TEST(StageProgress, LinesKeepOneColumnAndANoteWaitsForItsStage) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  {
+    StageProgress p(false, 9, f);
+    p.begin("read surface");
+    p.end("12 triangles");
+    p.note("between stages");
+    p.begin("pillow boundary");
+    p.note("given while the stage runs");
+    p.end("layer 0.2: no layer");
+  }
+  const std::string log = read_back(f);
+  std::fclose(f);
+  // The stage's line is whole, its time in the same column as the line before; the note follows.
+  const std::size_t first = log.find('\n'), note = log.find("      note: between stages\n");
+  ASSERT_NE(note, std::string::npos) << log;
+  EXPECT_EQ(note, first + 1) << log;
+  const std::size_t second = log.find("[2/9] pillow boundary"), second_end = log.find('\n', second);
+  ASSERT_NE(second, std::string::npos) << log;
+  EXPECT_EQ(log.substr(second_end + 1), "      note: given while the stage runs\n") << log;
+  EXPECT_EQ(log.find(" s  12 triangles"), log.find(" s  layer 0.2: no layer") - second) << log;
+  EXPECT_NE(log.find("s  layer 0.2: no layer\n"), std::string::npos) << log;
+}
+
+TEST(StageProgress, QuietPrintsNothingNotEvenNotes) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  {
+    StageProgress p(true, 2, f);
+    p.begin("read surface");
+    p.note("held");
+    p.end("done");
+    p.note("after");
+  }
+  EXPECT_EQ(read_back(f), "");
+  std::fclose(f);
 }
 
 TEST(MeshCommand, QuietPrintsNothing) {
