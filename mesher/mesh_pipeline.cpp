@@ -64,15 +64,19 @@ double min_element_quality(const Mesh& m) {
 // the one before the boundary layer, else the one before the fit, whichever passes the check
 // first (-1 if none does); mesh_worst is the mesh's own. When the mesh itself passes, the other
 // two are not needed and go.
-double settled_worst(const Mesh& m, double mesh_worst, std::optional<Mesh>& unlayered, std::optional<Mesh>& unfitted) {
+struct Settled {
+  double worst = -1;
+  const char* fallback = "";  // which mesh, when not the mesh itself: " (without the boundary layer)"
+};
+Settled settled_worst(const Mesh& m, double mesh_worst, std::optional<Mesh>& unlayered, std::optional<Mesh>& unfitted) {
   if (check_mesh(m).passed()) {
     unlayered.reset();
     unfitted.reset();
-    return mesh_worst;
+    return {mesh_worst};
   }
-  for (const std::optional<Mesh>* c : {&unlayered, &unfitted})
-    if (*c && check_mesh(**c).passed()) return min_element_quality(**c);
-  return -1;
+  if (unlayered && check_mesh(*unlayered).passed()) return {min_element_quality(*unlayered), " (without the boundary layer)"};
+  if (unfitted && check_mesh(*unfitted).passed()) return {min_element_quality(*unfitted), " (before the boundary fit)"};
+  return {};
 }
 
 // The stages of one build from the prepared surface: points, tets, recombine, convert, fit,
@@ -267,6 +271,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"flip_rounds", o.flip_rounds},
           {"layer_thicknesses_to_retry", o.layer_thicknesses_to_retry},
           {"layer_retry_below", o.layer_retry_below},
+          {"max_boundary_distance", o.max_boundary_distance},
           {"tetgen_radius_edge", o.tetgen.radius_edge},
           {"tetgen_min_dihedral_deg", o.tetgen.min_dihedral_deg}};
 }
@@ -576,7 +581,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   // where its grid meets their outline: when its mesh's worst element is short of the target,
   // the plain lattice is tried too and the mesh whose worst element is better is kept.
   if (may_retry && gridded > 0) {
-    const double worst = settled_worst(mesh, first_built.worst, unlayered, unfitted);
+    // The mesh that passes the check is the one compared: the layer or the fit may break it.
+    const Settled first_settled = settled_worst(mesh, first_built.worst, unlayered, unfitted);
+    const double worst = first_settled.worst;
     if (worst < opt.layer_retry_below) {
       Mesh first = std::move(mesh);
       std::optional<Mesh> first_unfitted = std::exchange(unfitted, std::nullopt);
@@ -585,13 +592,14 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       nlohmann::json first_own = std::exchange(own, nlohmann::json{});
       run.add_stages(attempt_stage_count(opt));
       run.note((worst < 0 ? std::string("the face grid's mesh fails the check")
-                          : fmt::format("the face grid's worst element is {:.3g}, short of {:g}", worst, opt.layer_retry_below)) +
+                          : fmt::format("the face grid's worst element{} is {:.3g}, short of {:g}", first_settled.fallback, worst,
+                                        opt.layer_retry_below)) +
                ": building again on the plain lattice");
       double w = -1;
       std::string failed;
       try {
         const Built plain_built = build(false, " (plain lattice)", own);
-        w = settled_worst(mesh, plain_built.worst, unlayered, unfitted);
+        w = settled_worst(mesh, plain_built.worst, unlayered, unfitted).worst;
       } catch (const Error& e) {  // the face grid's mesh is valid: it stands
         failed = e.what();
         run.note("the plain lattice failed, the face grid's mesh is kept: " + failed);
@@ -677,6 +685,12 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     const double vin = std::abs(enclosed_volume(input));
     report["volume"] = {{"mesh", q.total_volume}, {"surface", vin}, {"prepared_surface", enclosed_volume(surface)},
                         {"relative_difference", vin > 0 ? (q.total_volume - vin) / vin : 0.0}};
+    // How faithful the boundary is, on the mesh to be written: the input's samples against
+    // the mesh's boundary and back (as the acceptance test measures it).
+    const SurfaceDistance d = hausdorff_distance(input, boundary_surface(mesh), H / 4, joined().input_search.get());
+    const Vec3& far = d.farthest();
+    report["boundary_distance"] = {{"input_to_mesh", d.a_to_b}, {"mesh_to_input", d.b_to_a}, {"max_over_size", d.max() / H},
+                                   {"farthest", {far.x, far.y, far.z}}, {"sample_spacing", H / 4}};
     report["check"] = rec.stats;
     const bool ok = opt.stop_after == StopAfter::HexDominant
                         ? cr.elements > 0 && cr.count(CheckRule::Inverted) == 0 && cr.count(CheckRule::Pyramid) == 0 &&
@@ -687,7 +701,20 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       throw Error(ErrorKind::Validation,
                   "the mesh fails the check, so it was not written:\n" + format_check_report(cr), {},
                   "this is a bug in hexconform; please report it with the input");
-    return std::string(cr.conformal() ? "conformal, no inverted element" : "no inverted element (non-conformal by request)");
+    const std::string where = fmt::format("the boundary is {:.2f} H ({:.3g}) from the input near ({:.4g}, {:.4g}, {:.4g})",
+                                          d.max() / H, d.max(), far.x, far.y, far.z);
+    const char* why = "features narrower than about 2H (thin walls, small steps, tips) are not followed at this size";
+    if (opt.max_boundary_distance > 0 && d.max() > opt.max_boundary_distance * H) {
+      report["check"]["accepted"] = false;
+      throw Error(ErrorKind::Validation,
+                  fmt::format("{}, more than --max-boundary-distance {:g} H, so the mesh was not written: {}", where,
+                              opt.max_boundary_distance, why),
+                  {}, "give a smaller --size, or a larger --max-boundary-distance");
+    }
+    if (d.max() > 0.5 * H) run.note(fmt::format("{}, more than H/2: {}; a smaller --size follows them closer", where, why));
+    return fmt::format("{}; boundary within {:.2f} H of the input",
+                       cr.conformal() ? "conformal, no inverted element" : "no inverted element (non-conformal by request)",
+                       d.max() / H);
   });
 
   if (!outputs.empty()) {

@@ -76,6 +76,10 @@ struct PipelineOptions {
   // after 0.3 (the worst tets sit in wedges as thin as the layer, where it leaves elements out).
   std::vector<double> layer_thicknesses_to_retry = {0.2, 0.45};
   double layer_retry_below = 0.2;
+  // The check measures how far the mesh's boundary lies from the input surface (two-sided,
+  // sampled H/4 apart; the report's boundary_distance) and refuses the mesh (Validation, nothing
+  // written) when that is more than this many H; 0: reported only (a note when above H/2).
+  double max_boundary_distance = 0;
   TetgenOptions tetgen;
 };
 

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "mesh/topology.h"
@@ -46,8 +47,8 @@ SM to_cgal(const Surface& s) {
 
 // Random samples on `from` as CGAL's approximate_Hausdorff_distance takes them, each measured
 // to `to` with a TriangleSearch (CGAL's own tree is slow on CAD inputs' long thin triangles),
-// on every core.
-double one_sided(const SM& from, const Surface& to, double spacing, const TriangleSearch* to_search) {
+// on every core. Returns the farthest sample's distance and position.
+std::pair<double, Vec3> one_sided(const SM& from, const Surface& to, double spacing, const TriangleSearch* to_search) {
   const double area = PMP::area(from);
   const auto n = static_cast<std::size_t>(std::clamp(area / (spacing * spacing), 1000.0, 300000.0));
   std::vector<K::Point_3> pts;
@@ -60,17 +61,18 @@ double one_sided(const SM& from, const Surface& to, double spacing, const Triang
   if (!to_search) own_search = std::make_unique<TriangleSearch>(to, 4 * spacing);
   const TriangleSearch& search = to_search ? *to_search : *own_search;
   constexpr std::size_t kChunk = 4096;
-  std::vector<double> worst(num_chunks(pts.size(), kChunk), 0);
+  std::vector<std::pair<double, Vec3>> worst(num_chunks(pts.size(), kChunk), {-1.0, Vec3{}});
   parallel_chunks(pts.size(), kChunk, [&](std::size_t c, std::size_t b, std::size_t e) {
     std::int64_t hint = -1;
     for (std::size_t i = b; i < e; ++i) {
       const Vec3 p{pts[i].x(), pts[i].y(), pts[i].z()};
       const TriangleSearch::Hit h = search.closest(p, hint);
       hint = h.triangle;
-      worst[c] = std::max(worst[c], dot(h.point - p, h.point - p));
+      if (const double d2 = dot(h.point - p, h.point - p); d2 > worst[c].first) worst[c] = {d2, p};
     }
   });
-  return std::sqrt(*std::max_element(worst.begin(), worst.end()));
+  const auto far = *std::max_element(worst.begin(), worst.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  return {std::sqrt(std::max(far.first, 0.0)), far.second};
 }
 
 }  // namespace
@@ -96,7 +98,9 @@ Surface boundary_surface(const Mesh& m) {
 SurfaceDistance hausdorff_distance(const Surface& a, const Surface& b, double spacing, const TriangleSearch* a_search) {
   if (a.triangles.empty() || b.triangles.empty())
     throw Error(ErrorKind::Internal, "hausdorff_distance needs two non-empty surfaces");
-  return {one_sided(to_cgal(a), b, spacing, nullptr), one_sided(to_cgal(b), a, spacing, a_search)};
+  const auto [ab, a_far] = one_sided(to_cgal(a), b, spacing, nullptr);
+  const auto [ba, b_far] = one_sided(to_cgal(b), a, spacing, a_search);
+  return {ab, ba, a_far, b_far};
 }
 
 }  // namespace hc

@@ -13,7 +13,9 @@ Surface boundary_surface(const Mesh& m);
 struct SurfaceDistance {
   double a_to_b = 0;  // farthest sample of a from b
   double b_to_a = 0;
+  Vec3 a_farthest, b_farthest;  // where those samples lie (on a, on b)
   double max() const { return a_to_b > b_to_a ? a_to_b : b_to_a; }
+  const Vec3& farthest() const { return a_to_b > b_to_a ? a_farthest : b_farthest; }
 };
 
 class TriangleSearch;

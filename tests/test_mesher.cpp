@@ -32,6 +32,7 @@
 #include "mesher/triangle_search.h"
 #include "quality/mesh_quality.h"
 #include "util/error.h"
+#include "box_surface.h"
 
 namespace fs = std::filesystem;
 using namespace hc;
@@ -733,6 +734,51 @@ TEST(MeshCommand, StopAfterTetsWritesACheckedMeshAndAReport) {
   EXPECT_GT(pr.distance_input_to_output, 0);
   EXPECT_NEAR(ps["distance_input_to_output"].get<double>(), pr.distance_input_to_output, 1e-12);
   EXPECT_NEAR(ps["distance_output_to_input"].get<double>(), pr.distance_output_to_input, 1e-12);
+  // The written mesh's boundary against the input, as the acceptance test measures it.
+  const Surface in = read_stl(fs::path(HC_SAMPLES) / "coupling.stl");
+  const SurfaceDistance d = hausdorff_distance(in, boundary_surface(m), 0.04 / 4);
+  const auto& bd = j["boundary_distance"];
+  EXPECT_NEAR(bd["input_to_mesh"].get<double>(), d.a_to_b, 1e-12);
+  EXPECT_NEAR(bd["mesh_to_input"].get<double>(), d.b_to_a, 1e-12);
+  EXPECT_NEAR(bd["max_over_size"].get<double>(), d.max() / 0.04, 1e-9);
+  EXPECT_GT(d.max(), 0);
+  EXPECT_NE(log.find("boundary within"), std::string::npos) << log;
+}
+
+TEST(MeshCommand, ABoundaryFartherThanAskedIsRefusedWithExitOneAndNothingWritten) {
+  const fs::path out = tmp("far.vtu"), rep = tmp("far.json");
+  fs::remove(out);
+  int rc = -1;
+  const std::string log = run_capture(std::string(HC_EXE) + " mesh " + HC_SAMPLES + "/coupling.stl -o " + out.string() +
+                                          " --size 0.04 --stop-after tets --max-boundary-distance 0.01 --report " + rep.string(),
+                                      &rc);
+  EXPECT_EQ(rc, 1) << log;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_NE(log.find("more than --max-boundary-distance 0.01 H"), std::string::npos) << log;
+  std::ifstream f(rep);
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_FALSE(j["check"]["accepted"].get<bool>());
+  const double far = j["boundary_distance"]["max_over_size"].get<double>();
+  EXPECT_GT(far, 0.01);
+  // The same run with the limit above that distance writes the mesh.
+  const std::string ok = run_capture(std::string(HC_EXE) + " mesh " + HC_SAMPLES + "/coupling.stl -o " + out.string() +
+                                         " --size 0.04 --stop-after tets -q --max-boundary-distance " + std::to_string(far + 0.01),
+                                     &rc);
+  EXPECT_EQ(rc, 0) << ok;
+  EXPECT_TRUE(fs::exists(out));
+}
+
+TEST(SurfaceDistance, TheFarthestSampleIsWhereTheSurfacesPartMost) {
+  // A 4-cube with one corner pulled out by 0.3 along its diagonal, against the cube.
+  const Surface bumped = unit_square_box(4, [](Vec3 p) { return p.x == 4 && p.y == 4 && p.z == 4 ? Vec3{4.3, 4.3, 4.3} : p; });
+  const Surface cube = box({0, 0, 0}, {4, 4, 4});
+  const SurfaceDistance d = hausdorff_distance(bumped, cube, 0.02);
+  const double tip = 0.3 * std::sqrt(3.0);
+  EXPECT_LE(d.a_to_b, tip + 1e-9);
+  EXPECT_GT(d.a_to_b, 0.9 * tip);
+  EXPECT_LT(norm(d.a_farthest - Vec3{4.3, 4.3, 4.3}), 0.1 * tip / 0.3);
+  EXPECT_LT(d.b_to_a, d.a_to_b);
+  EXPECT_EQ(norm(d.farthest() - d.a_farthest), 0.0);
 }
 
 // What StageProgress printed to f.
@@ -825,6 +871,8 @@ TEST(MeshCommand, UsageErrorsExitTwo) {
   EXPECT_EQ(rc, 2);
   run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --face-grid --no-face-grid", &rc);
   EXPECT_EQ(rc, 2);
+  run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --max-boundary-distance -0.5", &rc);
+  EXPECT_EQ(rc, 2);
   run_capture(std::string(HC_EXE) + " mesh " + tmp("does_not_exist.stl").string() + " -o " + tmp("x.inp").string(), &rc);
   EXPECT_EQ(rc, 2);
 }
@@ -892,6 +940,7 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
   EXPECT_TRUE(flipped) << "no flip tets stage in the report";
   const double v_in = enclosed_volume(in), v = mesh_volume(r.mesh);
   const SurfaceDistance d = hausdorff_distance(boundary_surface(r.mesh), in, H / 4);
+  EXPECT_NEAR(r.report["boundary_distance"]["max_over_size"].get<double>(), d.max() / H, 1e-9);  // what the user is told
   const QualityReport q = measure_quality(r.mesh);
   const auto min_sj = [&](ElemFamily f) { return q.family(f).count ? q.family(f).min_scaled_jacobian : 1.0; };
   std::printf("%s %s: H %.4g, volume error %+.2f%%, boundary distance %.2f H (mesh->input %.3g, input->mesh %.3g), "

@@ -47,7 +47,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
   struct Args {
     std::string input, stop_after = "conformal", keep, report;
     std::vector<std::string> outputs;
-    double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3;
+    double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3, max_boundary_distance = 0;
     double among_tets_min_sj = hc::PipelineOptions{}.among_tets_min_scaled_jacobian;
     int flip_rounds = hc::PipelineOptions{}.flip_rounds;
     bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, face_grid = false, no_face_grid = false, no_layer_retry = false;
@@ -115,6 +115,10 @@ hc::cli::Command register_mesh(CLI::App& app) {
   a->deck.add_to(*sub, "--patch-angle");  // --feature-angle is the surface preparation's
   sub->add_flag("--view", a->view, "open the result in the viewer when meshing ends");
 
+  sub->add_option("--max-boundary-distance", a->max_boundary_distance,
+                  "refuse the mesh (exit 1, nothing written) when its boundary lies farther than this many H from the "
+                  "input surface (default: only reported, with a note above 0.5)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--max-elements", a->max_elements,
                   "refuse, before meshing, a run predicted (from the volume and --size) to give more elements");
 
@@ -144,6 +148,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.joint_moves = !a->no_joint;
             o.slide_boundary = !a->no_slide;
             o.flip_rounds = a->flip_rounds;
+            o.max_boundary_distance = a->max_boundary_distance;
             if (a->no_layer_retry) o.layer_thicknesses_to_retry.clear();
             o.grid_planar_faces = !a->no_face_grid;
             o.lattice_retry = !a->face_grid && !a->no_face_grid;
