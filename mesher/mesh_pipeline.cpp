@@ -79,6 +79,11 @@ Settled settled_worst(const Mesh& m, double mesh_worst, std::optional<Mesh>& unl
   return {};
 }
 
+// x H: the spacing of the samples that measure the output's distance from the input. H/4, as
+// the acceptance test measures it, took 0.15 s of pillow_block's 1.2 s; H/2 finds within
+// 0.03 H of it on the samples (the farthest spot is a sample's luck either way).
+constexpr double kDistanceSpacing = 0.5;
+
 // The stages of one build from the prepared surface: points, tets, recombine, convert, fit,
 // pillow, flip (as far as the options go).
 int attempt_stage_count(const PipelineOptions& opt) {
@@ -659,7 +664,10 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           }
         }
       });
-    CheckReport cr = check_mesh(mesh);
+    std::vector<ElementFace> boundary;  // the check's, for the distance below
+    CheckOptions with_boundary;
+    with_boundary.boundary = &boundary;
+    CheckReport cr = check_mesh(mesh, with_boundary);
     if (!cr.passed() && (unlayered || unfitted)) drop_pending_outputs();
     if (!cr.passed() && unlayered && check_mesh(*unlayered).passed()) {
       // The boundary layer made the mesh fail (e.g. an inner copy of a node now lies in another
@@ -667,7 +675,8 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       mesh = std::move(*unlayered);
       report["pillow_boundary_dropped"] = format_check_report(cr);
       run.note("the boundary layer broke the mesh; the mesh without it is used");
-      cr = check_mesh(mesh);
+      boundary.clear();
+      cr = check_mesh(mesh, with_boundary);
     }
     if (!cr.passed() && unfitted) {
       // Moving boundary nodes onto the input made the mesh fail (e.g. a node now lies in a
@@ -676,8 +685,18 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       mesh = std::move(*unfitted);
       report["fit_boundary_dropped"] = format_check_report(cr);
       run.note("fitting the boundary to the input broke the mesh; the unfitted mesh is used");
-      cr = check_mesh(mesh);
+      boundary.clear();
+      cr = check_mesh(mesh, with_boundary);
     }
+    // How faithful the boundary is: the input's samples against the mesh's boundary and back,
+    // measured alongside the quality. Not on the non-conformal hex-dominant mesh, whose
+    // unmatched inner faces are boundary faces to the check (its outer boundary is the
+    // prepared surface, measured by that stage).
+    std::future<SurfaceDistance> distance;
+    if (cr.conformal() && !boundary.empty())
+      distance = std::async(std::launch::async, [&input, &m = std::as_const(mesh), &boundary, H, search = joined().input_search.get()] {
+        return hausdorff_distance(input, boundary_surface(m, boundary), kDistanceSpacing * H, search);
+      });
     const QualityReport q = measure_quality(mesh);
     rec.stats = check_to_json(cr);
     report["quality"] = quality_to_json(q);
@@ -685,12 +704,6 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     const double vin = std::abs(enclosed_volume(input));
     report["volume"] = {{"mesh", q.total_volume}, {"surface", vin}, {"prepared_surface", enclosed_volume(surface)},
                         {"relative_difference", vin > 0 ? (q.total_volume - vin) / vin : 0.0}};
-    // How faithful the boundary is, on the mesh to be written: the input's samples against
-    // the mesh's boundary and back (as the acceptance test measures it).
-    const SurfaceDistance d = hausdorff_distance(input, boundary_surface(mesh), H / 4, joined().input_search.get());
-    const Vec3& far = d.farthest();
-    report["boundary_distance"] = {{"input_to_mesh", d.a_to_b}, {"mesh_to_input", d.b_to_a}, {"max_over_size", d.max() / H},
-                                   {"farthest", {far.x, far.y, far.z}}, {"sample_spacing", H / 4}};
     report["check"] = rec.stats;
     const bool ok = opt.stop_after == StopAfter::HexDominant
                         ? cr.elements > 0 && cr.count(CheckRule::Inverted) == 0 && cr.count(CheckRule::Pyramid) == 0 &&
@@ -701,6 +714,12 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       throw Error(ErrorKind::Validation,
                   "the mesh fails the check, so it was not written:\n" + format_check_report(cr), {},
                   "this is a bug in hexconform; please report it with the input");
+    const std::string checked = cr.conformal() ? "conformal, no inverted element" : "no inverted element (non-conformal by request)";
+    if (!distance.valid()) return checked;
+    const SurfaceDistance d = distance.get();
+    const Vec3& far = d.farthest();
+    report["boundary_distance"] = {{"input_to_mesh", d.a_to_b}, {"mesh_to_input", d.b_to_a}, {"max_over_size", d.max() / H},
+                                   {"farthest", {far.x, far.y, far.z}}, {"sample_spacing", kDistanceSpacing * H}};
     const std::string where = fmt::format("the boundary is {:.2f} H ({:.3g}) from the input near ({:.4g}, {:.4g}, {:.4g})",
                                           d.max() / H, d.max(), far.x, far.y, far.z);
     const char* why = "features narrower than about 2H (thin walls, small steps, tips) are not followed at this size";
@@ -712,9 +731,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                   {}, "give a smaller --size, or a larger --max-boundary-distance");
     }
     if (d.max() > 0.5 * H) run.note(fmt::format("{}, more than H/2: {}; a smaller --size follows them closer", where, why));
-    return fmt::format("{}; boundary within {:.2f} H of the input",
-                       cr.conformal() ? "conformal, no inverted element" : "no inverted element (non-conformal by request)",
-                       d.max() / H);
+    return fmt::format("{}; boundary within {:.2f} H of the input", checked, d.max() / H);
   });
 
   if (!outputs.empty()) {

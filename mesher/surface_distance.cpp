@@ -77,7 +77,9 @@ std::pair<double, Vec3> one_sided(const SM& from, const Surface& to, double spac
 
 }  // namespace
 
-Surface boundary_surface(const Mesh& m) {
+Surface boundary_surface(const Mesh& m) { return boundary_surface(m, boundary_faces(m)); }
+
+Surface boundary_surface(const Mesh& m, const std::vector<ElementFace>& faces) {
   Surface s;
   std::vector<std::int32_t> id(m.nodes.size(), -1);
   const auto node = [&](std::int32_t v) {
@@ -88,7 +90,7 @@ Surface boundary_surface(const Mesh& m) {
     }
     return i;
   };
-  for (const ElementFace& f : boundary_faces(m)) {
+  for (const ElementFace& f : faces) {
     s.triangles.push_back({node(f.nodes[0]), node(f.nodes[1]), node(f.nodes[2])});
     if (f.size == 4) s.triangles.push_back({node(f.nodes[0]), node(f.nodes[2]), node(f.nodes[3])});
   }

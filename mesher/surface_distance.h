@@ -2,13 +2,18 @@
 // approximate two-sided Hausdorff distance between two closed triangulated surfaces (CGAL).
 #pragma once
 
+#include <vector>
+
 #include "mesh/mesh.h"
+#include "mesh/topology.h"
 
 namespace hc {
 
 // Boundary faces of a volume mesh (corner nodes only), outward; each quad split into two
 // triangles along its 0-2 diagonal. Vertices are the mesh's nodes used by the boundary.
 Surface boundary_surface(const Mesh& m);
+// The same of the given faces (boundary_faces(m), or CheckOptions::boundary's).
+Surface boundary_surface(const Mesh& m, const std::vector<ElementFace>& faces);
 
 struct SurfaceDistance {
   double a_to_b = 0;  // farthest sample of a from b

@@ -8,6 +8,7 @@
 #include "check/check_mesh.h"
 #include "mesh/element_tables.h"
 #include "mesh/mesh.h"
+#include "mesh/topology.h"
 #include "util/error.h"
 
 using namespace hc;
@@ -305,6 +306,27 @@ TEST(Check, ConformalHexPrismTetMeshPasses) {
   EXPECT_EQ(r.interior_faces, 2u);
   EXPECT_EQ(r.boundary_quads, 5u + 2u);
   EXPECT_EQ(r.boundary_triangles, 1u + 3u);
+}
+
+TEST(Check, TheBoundaryFacesItFindsAreTopologysInItsOrder) {
+  Mesh m;
+  add_box(m, {0, 0, 0}, {1, 1, 1});
+  const auto e = node(m, {2, 0, 0}), f = node(m, {2, 1, 0});
+  m.block(ElemType::Prism6).add({1, 5, e, 2, 6, f});
+  const auto apex = node(m, {1.2, -1, 0.2});
+  m.block(ElemType::Tet4).add({1, e, 5, apex});
+  std::vector<ElementFace> found;
+  CheckOptions opt;
+  opt.boundary = &found;
+  const CheckReport r = check_mesh(m, opt);
+  const std::vector<ElementFace> expected = boundary_faces(m);
+  ASSERT_EQ(found.size(), expected.size());
+  EXPECT_EQ(found.size(), r.boundary_quads + r.boundary_triangles);
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    EXPECT_EQ(found[i].nodes, expected[i].nodes) << i;  // outward, in the same order
+    EXPECT_EQ(found[i].elem.block, expected[i].elem.block) << i;
+    EXPECT_EQ(found[i].elem.index, expected[i].elem.index) << i;
+  }
 }
 
 TEST(Check, CoplanarNeighboursOnAFlatBoundaryPass) {

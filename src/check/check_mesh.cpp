@@ -561,6 +561,7 @@ CheckReport check_mesh(const Mesh& m, const CheckOptions& opt) {
       const bool quad = a->k3 >= 0;
       if (n == 1) {
         (quad ? rep.boundary_quads : rep.boundary_triangles)++;
+        if (opt.boundary) opt.boundary->push_back(face_of(a->src));
         if (opt.geometric) uf.push_back(make_uface(face_of(a->src), gi, elem_of(a->src), m, opt.relative_tolerance));
       } else if (n == 2) {
         ++rep.interior_faces;

@@ -34,6 +34,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "mesh/mesh.h"
+#include "mesh/topology.h"
 
 namespace hc {
 
@@ -68,6 +69,9 @@ struct CheckOptions {
   // The geometric tests (hanging nodes, coincident nodes, coplanar triangle-on-quad); the
   // topological ones always run.
   bool geometric = true;
+  // When set, receives the boundary faces (each face of one element only, outward), which
+  // the check finds anyway: topology.h's boundary_faces without a second pass over the faces.
+  std::vector<ElementFace>* boundary = nullptr;
 };
 
 struct CheckReport {
