@@ -367,13 +367,37 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
       }
     if (r.readvanced != readvanced_before) q_cur.clear();
   }
+  // Polish: the nodes around the elements still below the target are optimised again; every
+  // move raises the minimum around its node, so the mesh minimum never drops.
+  const auto polish = [&] {
+    ImproveOptions po;
+    po.sweeps = opt.polish_sweeps;
+    po.target = opt.polish_target;
+    po.ascent_steps = 1;  // as good as 3 on the samples (femur better), in 3/4 of the time
+    r.polish_moves =
+        improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, po, &q_cur)
+            .moves;
+  };
+  CheckOptions co;
+  co.max_examples = 1u << 20;
+  // Mostly the fitted mesh passes the check: then it is polished and checked once. Else (or if
+  // the polish broke it) the polish is undone and the check's rounds go first.
+  bool settled = false;
+  if (opt.polish_sweeps > 0) {
+    const std::vector<Vec3> before = m.nodes;
+    polish();
+    settled = check_mesh(m, co).passed();
+    if (!settled) {
+      m.nodes = before;
+      q_cur.clear();
+      r.polish_moves = 0;
+    }
+  }
   // The check's geometric rules (a boundary node lying in another element's face where fitted
   // nodes crowd one flat input triangle): the moves of the elements named are taken back. Mixing
   // unfitted and fitted nodes can put an element below its floor again, so the floor is restored
   // after each round (by taking back only).
-  CheckOptions co;
-  co.max_examples = 1u << 20;
-  for (int round = 0; round < 6; ++round) {
+  for (int round = 0; round < 6 && !settled; ++round) {
     const CheckReport cr = check_mesh(m, co);
     if (cr.passed()) break;
     std::vector<std::size_t> back;
@@ -393,18 +417,11 @@ void fit_boundary(Mesh& m, const Surface& surface, const FitOptions& opt, FitRep
     ++r.check_rounds;
     take_back_below_floor(4);
   }
-  // Polish: the nodes around the elements still below the target are optimised again, now that
-  // the floor and the check hold; every move raises the minimum around its node, so the mesh
-  // minimum never drops. A polish that breaks the check is undone as a whole.
-  if (opt.polish_sweeps > 0) {
+  // Polished again now that the floor and the check hold; a polish that breaks the check is
+  // undone as a whole.
+  if (opt.polish_sweeps > 0 && !settled) {
     const std::vector<Vec3> before = m.nodes;
-    ImproveOptions po;
-    po.sweeps = opt.polish_sweeps;
-    po.target = opt.polish_target;
-    po.ascent_steps = 1;  // as good as 3 on the samples (femur better), in 3/4 of the time
-    const ImproveStats ps =
-        improve_nodes(m, movable, [&](std::size_t v, const Vec3& p) { return taken[v] ? m.nodes[v] : constrain(v, p); }, po, &q_cur);
-    r.polish_moves = ps.moves;
+    polish();
     if (!check_mesh(m, co).passed()) {
       m.nodes = before;
       r.polish_undone = true;

@@ -79,10 +79,11 @@ Settled settled_worst(const Mesh& m, double mesh_worst, std::optional<Mesh>& unl
   return {};
 }
 
-// x H: the spacing of the samples that measure the output's distance from the input. H/4, as
-// the acceptance test measures it, took 0.15 s of pillow_block's 1.2 s; H/2 finds within
-// 0.03 H of it on the samples (the farthest spot is a sample's luck either way).
-constexpr double kDistanceSpacing = 0.5;
+// x H: the spacing of the face samples that measure the output's distance from the input (the
+// sampler takes every vertex and samples along the edges too). H/4, as the acceptance test
+// measures it, took 0.15 s of pillow_block's 1.2 s; H, 0.03 s, and within 0.04 H of it on
+// five samples (the farthest spots were input vertices at rims and tips).
+constexpr double kDistanceSpacing = 1.0;
 
 // The stages of one build from the prepared surface: points, tets, recombine, convert, fit,
 // pillow, flip (as far as the options go).

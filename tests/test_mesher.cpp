@@ -736,7 +736,7 @@ TEST(MeshCommand, StopAfterTetsWritesACheckedMeshAndAReport) {
   EXPECT_NEAR(ps["distance_output_to_input"].get<double>(), pr.distance_output_to_input, 1e-12);
   // The written mesh's boundary against the input, as the user is told it.
   const Surface in = read_stl(fs::path(HC_SAMPLES) / "coupling.stl");
-  const SurfaceDistance d = hausdorff_distance(in, boundary_surface(m), 0.04 / 2);  // samples H/2 apart
+  const SurfaceDistance d = hausdorff_distance(in, boundary_surface(m), 0.04);  // samples H apart
   const auto& bd = j["boundary_distance"];
   EXPECT_NEAR(bd["input_to_mesh"].get<double>(), d.a_to_b, 1e-12);
   EXPECT_NEAR(bd["mesh_to_input"].get<double>(), d.b_to_a, 1e-12);
@@ -940,7 +940,7 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
   EXPECT_TRUE(flipped) << "no flip tets stage in the report";
   const double v_in = enclosed_volume(in), v = mesh_volume(r.mesh);
   const SurfaceDistance d = hausdorff_distance(boundary_surface(r.mesh), in, H / 4);
-  // What the user is told (samples H/2 apart) is near this (H/4).
+  // What the user is told (samples H apart) is near this (H/4).
   EXPECT_NEAR(r.report["boundary_distance"]["max_over_size"].get<double>(), d.max() / H, 0.1);
   const QualityReport q = measure_quality(r.mesh);
   const auto min_sj = [&](ElemFamily f) { return q.family(f).count ? q.family(f).min_scaled_jacobian : 1.0; };
