@@ -40,9 +40,11 @@ struct FlipOptions {
   // turned more than slide_max_turn_deg from the node's mean normal) are optimised on the input
   // surface (needs input_search).
   bool slide_boundary = true;
-  // 25: half the smallest crease the surface preparation keeps sharp (60), with a margin; 20
-  // gained less on elephant and femur, 30 and 45 no more.
-  double slide_max_turn_deg = 25;
+  // Below the smallest crease the surface preparation keeps sharp (60). 35 against 25 raised
+  // elephant's worst prism at the default size .177 -> .207 and changed nothing else on the 18
+  // sample runs but hip_bone's worst tet (.210 -> .209); on earlier code 20 gained less on
+  // elephant and femur, 30 and 45 no more.
+  double slide_max_turn_deg = 35;
   // flip_and_smooth_tets: edge contraction after the first flips (collapse_edges.h), with its
   // boundary allowance (0: interior nodes only), feature angle and input surface.
   bool collapse = true;
