@@ -42,8 +42,9 @@ std::size_t count(const CheckReport& r, CheckRule rule) { return r.count(rule); 
 void expect_only(const CheckReport& r, std::initializer_list<CheckRule> rules) {
   for (int k = 0; k < kNumCheckRules; ++k) {
     const auto rule = static_cast<CheckRule>(k);
-    if (std::find(rules.begin(), rules.end(), rule) == rules.end())
+    if (std::find(rules.begin(), rules.end(), rule) == rules.end()) {
       EXPECT_EQ(r.count(rule), 0u) << to_string(rule) << "\n" << format_check_report(r);
+    }
   }
 }
 
@@ -291,15 +292,20 @@ TEST(Check, FoldedTetsHaveTheSameWinding) {
   expect_only(r, {CheckRule::Orientation});
 }
 
-TEST(Check, ConformalHexPrismTetMeshPasses) {
-  // Hex [0,1]^3; a prism whose quad side is the hex's face x = 1 (triangle 1, 5, e at y = 0
-  // swept to 2, 6, f at y = 1); a tet on the prism's end triangle at y = 0, apex at y = -1.
+// Hex [0,1]^3; a prism whose quad side is the hex's face x = 1 (triangle 1, 5, e at y = 0
+// swept to 2, 6, f at y = 1); a tet on the prism's end triangle at y = 0, apex at y = -1.
+Mesh hex_prism_tet() {
   Mesh m;
   add_box(m, {0, 0, 0}, {1, 1, 1});
   const auto e = node(m, {2, 0, 0}), f = node(m, {2, 1, 0});
   m.block(ElemType::Prism6).add({1, 5, e, 2, 6, f});
   const auto apex = node(m, {1.2, -1, 0.2});
   m.block(ElemType::Tet4).add({1, e, 5, apex});
+  return m;
+}
+
+TEST(Check, ConformalHexPrismTetMeshPasses) {
+  const Mesh m = hex_prism_tet();
   const CheckReport r = check_mesh(m);
   EXPECT_TRUE(r.passed()) << format_check_report(r);
   expect_only(r, {});
@@ -309,12 +315,7 @@ TEST(Check, ConformalHexPrismTetMeshPasses) {
 }
 
 TEST(Check, TheBoundaryFacesItFindsAreTopologysInItsOrder) {
-  Mesh m;
-  add_box(m, {0, 0, 0}, {1, 1, 1});
-  const auto e = node(m, {2, 0, 0}), f = node(m, {2, 1, 0});
-  m.block(ElemType::Prism6).add({1, 5, e, 2, 6, f});
-  const auto apex = node(m, {1.2, -1, 0.2});
-  m.block(ElemType::Tet4).add({1, e, 5, apex});
+  const Mesh m = hex_prism_tet();
   std::vector<ElementFace> found;
   CheckOptions opt;
   opt.boundary = &found;

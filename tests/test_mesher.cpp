@@ -781,28 +781,31 @@ TEST(SurfaceDistance, TheFarthestSampleIsWhereTheSurfacesPartMost) {
   EXPECT_EQ(norm(d.farthest() - d.a_farthest), 0.0);
 }
 
-// What StageProgress printed to f.
-std::string read_back(std::FILE* f) {
+// What a StageProgress (quiet or not, of 9 stages) printed while `use` ran it.
+template <class F>
+std::string progress_log(bool quiet, F&& use) {
+  std::FILE* f = std::tmpfile();
+  if (!f) return "no temporary file";
+  {
+    StageProgress p(quiet, 9, f);
+    use(p);
+  }
   std::rewind(f);
   std::string s;
   for (int c; (c = std::fgetc(f)) != EOF;) s.push_back(static_cast<char>(c));
+  std::fclose(f);
   return s;
 }
 
 TEST(StageProgress, LinesKeepOneColumnAndANoteWaitsForItsStage) {
-  std::FILE* f = std::tmpfile();
-  ASSERT_NE(f, nullptr);
-  {
-    StageProgress p(false, 9, f);
+  const std::string log = progress_log(false, [](StageProgress& p) {
     p.begin("read surface");
     p.end("12 triangles");
     p.note("between stages");
     p.begin("pillow boundary");
     p.note("given while the stage runs");
     p.end("layer 0.2: no layer");
-  }
-  const std::string log = read_back(f);
-  std::fclose(f);
+  });
   // The stage's line is whole, its time in the same column as the line before; the note follows.
   const std::size_t first = log.find('\n'), note = log.find("      note: between stages\n");
   ASSERT_NE(note, std::string::npos) << log;
@@ -815,17 +818,13 @@ TEST(StageProgress, LinesKeepOneColumnAndANoteWaitsForItsStage) {
 }
 
 TEST(StageProgress, QuietPrintsNothingNotEvenNotes) {
-  std::FILE* f = std::tmpfile();
-  ASSERT_NE(f, nullptr);
-  {
-    StageProgress p(true, 2, f);
-    p.begin("read surface");
-    p.note("held");
-    p.end("done");
-    p.note("after");
-  }
-  EXPECT_EQ(read_back(f), "");
-  std::fclose(f);
+  EXPECT_EQ(progress_log(true, [](StageProgress& p) {
+              p.begin("read surface");
+              p.note("held");
+              p.end("done");
+              p.note("after");
+            }),
+            "");
 }
 
 TEST(MeshCommand, QuietPrintsNothing) {
