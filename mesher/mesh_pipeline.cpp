@@ -94,10 +94,10 @@ int attempt_stage_count(const PipelineOptions& opt) {
   return n;
 }
 
-// A stage name's qualifier with one more item: "", "layer 0.2" -> " (layer 0.2)";
-// " (plain lattice)", "layer 0.2" -> " (plain lattice, layer 0.2)".
+// A stage's qualifier with one more item: "", "layer 0.2" -> "layer 0.2";
+// "plain lattice", "layer 0.2" -> "plain lattice, layer 0.2".
 std::string qualified(const std::string& qualifier, const std::string& item) {
-  return qualifier.empty() ? " (" + item + ")" : qualifier.substr(0, qualifier.size() - 1) + ", " + item + ")";
+  return qualifier.empty() ? item : qualifier + ", " + item;
 }
 
 // "tets.vtu", "plain" -> "tets.plain.vtu"
@@ -191,16 +191,19 @@ class Runner {
   Runner(const PipelineOptions& opt, int stages) : opt_(opt), progress_(opt.quiet, stages) {}
 
   // Runs f(record) as the named stage; f returns the one-line summary printed after the time.
-  // A stage run again is named with what differs ("pillow boundary (layer 0.2)", see
-  // qualified): the console shows the plain name, so that the times stay in one column, and
-  // puts what differs before the summary.
+  // A stage run again has a qualifier saying what differs ("layer 0.2", see qualified): the
+  // report names it "pillow boundary (layer 0.2)", the console shows the plain name, so that
+  // the times stay in one column, and puts the qualifier before the summary.
   template <class F>
   void stage(const std::string& name, F&& f) {
+    stage(name, "", std::forward<F>(f));
+  }
+  template <class F>
+  void stage(const std::string& name, const std::string& qualifier, F&& f) {
     StageRecord rec;
-    rec.name = name;
-    const std::size_t paren = name.find(" (");
-    const std::string which = paren == std::string::npos ? "" : name.substr(paren + 2, name.size() - paren - 3) + ": ";
-    progress_.begin(name.substr(0, paren));
+    rec.name = qualifier.empty() ? name : name + " (" + qualifier + ")";
+    const std::string which = qualifier.empty() ? "" : qualifier + ": ";
+    progress_.begin(name);
     std::string summary;
     try {
       summary = f(rec);
@@ -357,7 +360,8 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   std::optional<Mesh> unfitted;   // the converted mesh before fit boundary, in case the fit breaks it
   std::optional<Mesh> unlayered;  // the fitted mesh before the boundary layer, in case the layer breaks it
   // The lattice's points, the tets and everything after them, with the planar faces gridded
-  // or not. tag names the attempt's stages, and its --keep files are named after it.
+  // or not. tag qualifies the attempt's stage names ("plain lattice"), and its --keep files are
+  // named after it.
   const bool may_retry = opt.stop_after == StopAfter::Conformal && opt.grid_planar_faces && opt.lattice_retry;
   const Surface prepared = may_retry ? surface : Surface{};  // what the plain lattice starts from
   // Its report entries (retries, layer attempts) go into own; it returns the faces gridded and
@@ -371,7 +375,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     Built built;
     std::size_t& gridded_faces = built.gridded_faces;
     std::vector<Vec3> points;
-    run.stage("place points" + tag, [&](StageRecord& rec) {
+    run.stage("place points", tag, [&](StageRecord& rec) {
       PointOptions po;
       po.spacing = 2 * H;
       po.layers = opt.boundary_layers;
@@ -398,7 +402,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     });
     run.keep(kept("surface.stl"), surface);
 
-    run.stage("tetrahedralize" + tag, [&](StageRecord& rec) {
+    run.stage("tetrahedralize", tag, [&](StageRecord& rec) {
       TetgenReport tr;
       mesh = tetrahedralize(surface, points, voids, opt.tetgen, &tr);
       rec.stats = tetgen_json(tr);
@@ -436,9 +440,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       }
       for (std::size_t i = 0; i < attempts.size(); ++i) {
         const Attempt& at = attempts[i];
-        const std::string suffix = i == 0 ? tag : qualified(tag, fmt::format("retry: {}", at.what));
+        const std::string qualifier = i == 0 ? tag : qualified(tag, fmt::format("retry: {}", at.what));
         if (i > 0) run.add_stages(2);  // recombine and convert again
-        run.stage("recombine" + suffix, [&](StageRecord& rec) {
+        run.stage("recombine", qualifier, [&](StageRecord& rec) {
           RecombineOptions ro;
           ro.min_scaled_jacobian = at.min_sj;
           ro.among_tets_min_scaled_jacobian = opt.among_tets_min_scaled_jacobian;
@@ -455,7 +459,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         run.keep(kept("hexdom.vtu"), mesh);
         if (opt.stop_after != StopAfter::Conformal) break;
         try {
-          run.stage("convert" + suffix, [&](StageRecord& rec) {
+          run.stage("convert", qualifier, [&](StageRecord& rec) {
             ConvertOptions co;
             co.threads = opt.threads;
             co.verify = false;  // below, alongside the fit
@@ -472,7 +476,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           // after the fit.
           std::future<void> conversion_verified =
               std::async(std::launch::async, [&converted = *unfitted] { verify_conversion(converted); });
-          run.stage("fit boundary" + tag, [&](StageRecord& rec) {
+          run.stage("fit boundary", tag, [&](StageRecord& rec) {
             FitOptions fo;
             fo.feature_angle_deg = opt.feature_angle_deg;
             fo.input_search = joined().input_search.get();
@@ -490,9 +494,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           // again on is unlayered when the layer was taken, else this (so no copy is made for the
           // runs that need no retry).
           std::optional<Mesh> refused_base;
-          const auto lay_and_flip = [&](double thickness, const std::string& suffix) {
+          const auto lay_and_flip = [&](double thickness, const std::string& qualifier) {
             if (thickness > 0) {
-              run.stage("pillow boundary" + suffix, [&](StageRecord& rec) {
+              run.stage("pillow boundary", qualifier, [&](StageRecord& rec) {
                 PillowOptions po;
                 po.thickness = thickness;
                 PillowReport pr;
@@ -514,10 +518,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
               });
             }
             if (opt.flip_tets) {
-              run.stage("flip tets" + suffix, [&](StageRecord& rec) {
+              run.stage("flip tets", qualifier, [&](StageRecord& rec) {
                 FlipOptions fo;
-                const auto named = run.named_fraction();
-                fo.progress = [named, suffix](double f) { named("flip tets" + suffix, f); };
+                fo.progress = run.fraction();
                 fo.collapse = opt.collapse_edges;
                 if (!opt.joint_moves) fo.joint_target = 0;
                 fo.slide_boundary = opt.slide_boundary;
@@ -604,7 +607,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       double w = -1;
       std::string failed;
       try {
-        const Built plain_built = build(false, " (plain lattice)", own);
+        const Built plain_built = build(false, "plain lattice", own);
         w = settled_worst(mesh, plain_built.worst, unlayered, unfitted).worst;
       } catch (const Error& e) {  // the face grid's mesh is valid: it stands
         failed = e.what();
@@ -665,19 +668,27 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
           }
         }
       });
-    std::vector<ElementFace> boundary;  // the check's, for the distance below
-    CheckOptions with_boundary;
-    with_boundary.boundary = &boundary;
-    CheckReport cr = check_mesh(mesh, with_boundary);
-    if (!cr.passed() && (unlayered || unfitted)) drop_pending_outputs();
-    if (!cr.passed() && unlayered && check_mesh(*unlayered).passed()) {
-      // The boundary layer made the mesh fail (e.g. an inner copy of a node now lies in another
-      // element's face): the mesh without it is valid, so it is the one written.
-      mesh = std::move(*unlayered);
-      report["pillow_boundary_dropped"] = format_check_report(cr);
-      run.note("the boundary layer broke the mesh; the mesh without it is used");
+    // The check of a mesh, with its boundary faces for the distance below (not on the
+    // hex-dominant mesh, whose distance is not measured).
+    std::vector<ElementFace> boundary;
+    const auto check_with_boundary = [&boundary, hexdom = opt.stop_after == StopAfter::HexDominant](const Mesh& m) {
       boundary.clear();
-      cr = check_mesh(mesh, with_boundary);
+      CheckOptions co;
+      if (!hexdom) co.boundary = &boundary;
+      return check_mesh(m, co);
+    };
+    CheckReport cr = check_with_boundary(mesh);
+    if (!cr.passed() && (unlayered || unfitted)) drop_pending_outputs();
+    if (!cr.passed() && unlayered) {
+      // The boundary layer made the mesh fail (e.g. an inner copy of a node now lies in another
+      // element's face): the mesh without it, if valid, is the one written.
+      CheckReport without_layer = check_with_boundary(*unlayered);
+      if (without_layer.passed()) {
+        mesh = std::move(*unlayered);
+        report["pillow_boundary_dropped"] = format_check_report(cr);
+        run.note("the boundary layer broke the mesh; the mesh without it is used");
+        cr = std::move(without_layer);
+      }
     }
     if (!cr.passed() && unfitted) {
       // Moving boundary nodes onto the input made the mesh fail (e.g. a node now lies in a
@@ -686,8 +697,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       mesh = std::move(*unfitted);
       report["fit_boundary_dropped"] = format_check_report(cr);
       run.note("fitting the boundary to the input broke the mesh; the unfitted mesh is used");
-      boundary.clear();
-      cr = check_mesh(mesh, with_boundary);
+      cr = check_with_boundary(mesh);
     }
     // How faithful the boundary is: the input's samples against the mesh's boundary and back,
     // measured alongside the quality. Not on the non-conformal hex-dominant mesh, whose
