@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <future>
@@ -112,15 +113,36 @@ double peak_memory_mb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // Linux reports kilobytes
 }
 
-std::string thousands(std::size_t n) {
-  const std::string digits = std::to_string(n);
-  std::string s;
-  for (std::size_t i = 0; i < digits.size(); ++i) {
-    if (i > 0 && (digits.size() - i) % 3 == 0) s += ',';
-    s += digits[i];
+// The element with the lowest scaled Jacobian and where it is.
+struct WorstElement {
+  std::int64_t id = -1;  // global, 0-based (hexconform quality's numbering)
+  ElemFamily family = ElemFamily::Hex;
+  double scaled_jacobian = 1;
+  Vec3 at;  // the mean of its nodes
+};
+
+WorstElement worst_element(const Mesh& m, const QualityReport& q) {
+  WorstElement w;
+  for (const FamilyQuality& f : q.families) {
+    if (f.count == 0) continue;
+    if (w.id < 0 || f.min_scaled_jacobian < w.scaled_jacobian)
+      w.id = f.worst_jacobian_element, w.family = f.family, w.scaled_jacobian = f.min_scaled_jacobian;
   }
-  return s;
+  if (w.id < 0) return w;
+  const auto nodes = m.element(m.ref(static_cast<std::size_t>(w.id)));
+  Vec3 sum{0, 0, 0};
+  for (const std::int32_t v : nodes) sum = sum + m.nodes[static_cast<std::size_t>(v)];
+  w.at = (1.0 / static_cast<double>(nodes.size())) * sum;
+  return w;
 }
+
+std::size_t count_below(const Mesh& m, double scaled_jacobian) {
+  const std::vector<double> q = element_min_scaled_jacobians(m);
+  return static_cast<std::size_t>(std::count_if(q.begin(), q.end(), [&](double x) { return x < scaled_jacobian; }));
+}
+
+// "1 element is" / "12 elements are"
+std::string elements_are(std::size_t n) { return thousands(n) + (n == 1 ? " element is" : " elements are"); }
 
 // Counts, volume and the worst scaled Jacobian per family: what each mesh stage reports.
 nlohmann::json mesh_summary(const Mesh& m, const QualityReport& q) {
@@ -281,6 +303,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"layer_thicknesses_to_retry", o.layer_thicknesses_to_retry},
           {"layer_retry_below", o.layer_retry_below},
           {"max_boundary_distance", o.max_boundary_distance},
+          {"min_scaled_jacobian", o.min_scaled_jacobian},
           {"tetgen_radius_edge", o.tetgen.radius_edge},
           {"tetgen_min_dihedral_deg", o.tetgen.min_dihedral_deg}};
 }
@@ -726,23 +749,41 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                   "the mesh fails the check, so it was not written:\n" + format_check_report(cr), {},
                   "this is a bug in hexconform; please report it with the input");
     const std::string checked = cr.conformal() ? "conformal, no inverted element" : "no inverted element (non-conformal by request)";
-    if (!distance.valid()) return checked;
-    const SurfaceDistance d = distance.get();
-    const Vec3& far = d.farthest();
-    report["boundary_distance"] = {{"input_to_mesh", d.a_to_b}, {"mesh_to_input", d.b_to_a}, {"max_over_size", d.max() / H},
-                                   {"farthest", {far.x, far.y, far.z}}, {"sample_spacing", kDistanceSpacing * H}};
-    const std::string where = fmt::format("the boundary is {:.2f} H ({:.3g}) from the input near ({:.4g}, {:.4g}, {:.4g})",
-                                          d.max() / H, d.max(), far.x, far.y, far.z);
-    const char* why = "features narrower than about 2H (thin walls, small steps, tips) are not followed at this size";
-    if (opt.max_boundary_distance > 0 && d.max() > opt.max_boundary_distance * H) {
+    std::string line = checked;
+    if (distance.valid()) {
+      const SurfaceDistance d = distance.get();
+      const Vec3& far = d.farthest();
+      report["boundary_distance"] = {{"input_to_mesh", d.a_to_b}, {"mesh_to_input", d.b_to_a}, {"max_over_size", d.max() / H},
+                                     {"farthest", {far.x, far.y, far.z}}, {"sample_spacing", kDistanceSpacing * H}};
+      const std::string where = fmt::format("the boundary is {:.2f} H ({:.3g}) from the input near ({:.4g}, {:.4g}, {:.4g})",
+                                            d.max() / H, d.max(), far.x, far.y, far.z);
+      const char* why = "features narrower than about 2H (thin walls, small steps, tips) are not followed at this size";
+      if (opt.max_boundary_distance > 0 && d.max() > opt.max_boundary_distance * H) {
+        report["check"]["accepted"] = false;
+        throw Error(ErrorKind::Validation,
+                    fmt::format("{}, more than --max-boundary-distance {:g} H, so the mesh was not written: {}", where,
+                                opt.max_boundary_distance, why),
+                    {}, "give a smaller --size, or a larger --max-boundary-distance");
+      }
+      if (d.max() > 0.5 * H) run.note(fmt::format("{}, more than H/2: {}; a smaller --size follows them closer", where, why));
+      line = fmt::format("{}; boundary within {:.2f} H of the input", checked, d.max() / H);
+    }
+    const WorstElement w = worst_element(mesh, q);
+    if (w.id < 0) return line;
+    const std::string worst = fmt::format("the worst element, {} {} ({:.3f}), is near ({:.4g}, {:.4g}, {:.4g})", to_string(w.family),
+                                          w.id, w.scaled_jacobian, w.at.x, w.at.y, w.at.z);
+    if (w.scaled_jacobian < opt.min_scaled_jacobian) {
       report["check"]["accepted"] = false;
       throw Error(ErrorKind::Validation,
-                  fmt::format("{}, more than --max-boundary-distance {:g} H, so the mesh was not written: {}", where,
-                              opt.max_boundary_distance, why),
-                  {}, "give a smaller --size, or a larger --max-boundary-distance");
+                  fmt::format("{} below scaled Jacobian {:g} (--min-scaled-jacobian), so the mesh was not written; {}",
+                              elements_are(count_below(mesh, opt.min_scaled_jacobian)), opt.min_scaled_jacobian, worst),
+                  {},
+                  "a smaller --size usually raises the worst element; or give a lower --min-scaled-jacobian");
     }
-    if (d.max() > 0.5 * H) run.note(fmt::format("{}, more than H/2: {}; a smaller --size follows them closer", where, why));
-    return fmt::format("{}; boundary within {:.2f} H of the input", checked, d.max() / H);
+    if (opt.stop_after == StopAfter::Conformal && w.scaled_jacobian < 0.2)
+      run.note(fmt::format("{} below scaled Jacobian 0.2; {}: a smaller --size usually raises it",
+                           elements_are(count_below(mesh, 0.2)), worst));
+    return line;
   });
 
   if (!outputs.empty()) {

@@ -77,9 +77,13 @@ struct PipelineOptions {
   std::vector<double> layer_thicknesses_to_retry = {0.2, 0.45};
   double layer_retry_below = 0.2;
   // The check measures how far the mesh's boundary lies from the input surface (two-sided,
-  // sampled H/4 apart; the report's boundary_distance) and refuses the mesh (Validation, nothing
+  // sampled H apart; the report's boundary_distance) and refuses the mesh (Validation, nothing
   // written) when that is more than this many H; 0: reported only (a note when above H/2).
   double max_boundary_distance = 0;
+  // The check refuses the mesh (Validation, nothing written) when an element's scaled Jacobian
+  // is below this; 0: reported only (a note naming the worst element when one of the
+  // conformal mesh is below 0.2, the level of the paper's Table 1).
+  double min_scaled_jacobian = 0;
   TetgenOptions tetgen;
 };
 

@@ -102,4 +102,14 @@ void StageProgress::note(const std::string& text) {
   std::fflush(out_);
 }
 
+std::string thousands(std::size_t n) {
+  const std::string digits = std::to_string(n);
+  std::string s;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) s += ',';
+    s += digits[i];
+  }
+  return s;
+}
+
 }  // namespace hc

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstddef>
 #include <cstdio>
 #include <chrono>
 #include <condition_variable>
@@ -50,5 +51,8 @@ class StageProgress {
   std::condition_variable cv_;
   std::thread thread_;
 };
+
+// 1234567 -> "1,234,567", as counts read on the console.
+std::string thousands(std::size_t n);
 
 }  // namespace hc

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -768,6 +769,40 @@ TEST(MeshCommand, ABoundaryFartherThanAskedIsRefusedWithExitOneAndNothingWritten
   EXPECT_TRUE(fs::exists(out));
 }
 
+TEST(MeshCommand, AnElementWorseThanAskedIsRefusedWithExitOneAndNothingWritten) {
+  const fs::path out = tmp("poor.vtu"), rep = tmp("poor.json");
+  fs::remove(out);
+  const std::string mesh = std::string(HC_EXE) + " mesh " + HC_SAMPLES + "/fandisk.stl -o " + out.string() + " --size 0.06 --no-flip --report " + rep.string();
+  int rc = -1;
+  std::string log = run_capture(mesh + " --min-scaled-jacobian 0.9", &rc);
+  EXPECT_EQ(rc, 1) << log;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_NE(log.find("below scaled Jacobian 0.9 (--min-scaled-jacobian), so the mesh was not written; the worst element"), std::string::npos) << log;
+  std::ifstream f(rep);
+  const auto refused = nlohmann::json::parse(f);
+  EXPECT_FALSE(refused["check"]["accepted"].get<bool>());
+
+  // Below its worst element (without the flips, under 0.2), the mesh is written: a note names
+  // the worst element and the closing line gives each type's worst.
+  log = run_capture(mesh + " --min-scaled-jacobian 0.05", &rc);
+  EXPECT_EQ(rc, 0) << log;
+  EXPECT_TRUE(fs::exists(out));
+  std::ifstream g(rep);
+  const auto j = nlohmann::json::parse(g);
+  EXPECT_TRUE(j["check"]["accepted"].get<bool>());
+  std::string worst, lowest_type;
+  double lowest = 1;
+  for (const char* type : {"hex", "prism", "tet"}) {
+    const auto& f = j["quality"]["families"][type];
+    const double sj = f["min_scaled_jacobian"].get<double>();
+    worst += fmt::format("{}{} {:.3f}", worst.empty() ? "" : ", ", type, sj);
+    if (sj < lowest) lowest = sj, lowest_type = fmt::format("{} {} ({:.3f})", type, f["worst_jacobian_element"].get<long>(), sj);
+  }
+  ASSERT_LT(lowest, 0.2);
+  EXPECT_NE(log.find(" below scaled Jacobian 0.2; the worst element, " + lowest_type + ", is near ("), std::string::npos) << log;
+  EXPECT_NE(log.find(" of the volume; worst scaled Jacobian " + worst + "\n"), std::string::npos) << log;
+}
+
 TEST(SurfaceDistance, TheFarthestSampleIsWhereTheSurfacesPartMost) {
   // A 4-cube with one corner pulled out by 0.3 along its diagonal, against the cube.
   const Surface bumped = unit_square_box(4, [](Vec3 p) { return p.x == 4 && p.y == 4 && p.z == 4 ? Vec3{4.3, 4.3, 4.3} : p; });
@@ -871,6 +906,8 @@ TEST(MeshCommand, UsageErrorsExitTwo) {
   run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --face-grid --no-face-grid", &rc);
   EXPECT_EQ(rc, 2);
   run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --max-boundary-distance -0.5", &rc);
+  EXPECT_EQ(rc, 2);
+  run_capture(std::string(HC_EXE) + " mesh " + stl + " -o " + tmp("x.inp").string() + " --min-scaled-jacobian 1.5", &rc);
   EXPECT_EQ(rc, 2);
   run_capture(std::string(HC_EXE) + " mesh " + tmp("does_not_exist.stl").string() + " -o " + tmp("x.inp").string(), &rc);
   EXPECT_EQ(rc, 2);

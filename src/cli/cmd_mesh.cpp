@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "cli/command.h"
 #include "io/mesh_io.h"
@@ -17,6 +18,7 @@
 #include "io/abaqus_deck.h"
 #include "io/mesh_io.h"
 #include "mesher/mesh_size.h"
+#include "mesher/stage_progress.h"
 #include "util/error.h"
 #ifdef HEXCONFORM_HAVE_VIEWER
 #include "viewer/view_mesh.h"
@@ -42,12 +44,25 @@ void refuse_if_too_large(const std::string& input, double size, std::size_t max_
                                 max_elements));
 }
 
+// What an analyst looks at first: how much is hex and how good each type's worst element is.
+std::string quality_line(const nlohmann::json& report) {
+  std::string counts, worst;
+  for (const auto& [type, f] : report.at("quality").at("families").items()) {
+    const auto n = f.at("count").get<std::size_t>();
+    if (n == 0) continue;
+    counts += fmt::format("{}{} {}{} ({:.1f}%)", counts.empty() ? "" : ", ", hc::thousands(n), type, n == 1 ? "" : type == "hex" ? "es" : "s",
+                          100 * f.at("volume_ratio").get<double>());
+    worst += fmt::format("{}{} {:.3f}", worst.empty() ? "" : ", ", type, f.at("min_scaled_jacobian").get<double>());
+  }
+  return "quality: " + counts + " of the volume; worst scaled Jacobian " + worst;
+}
+
 hc::cli::Command register_mesh(CLI::App& app) {
   auto* sub = app.add_subcommand("mesh", "Mesh a closed STL surface: conformal hex-dominant mesh (hexes, prisms, tets)");
   struct Args {
     std::string input, stop_after = "conformal", keep, report;
     std::vector<std::string> outputs;
-    double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3, max_boundary_distance = 0;
+    double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3, max_boundary_distance = 0, min_sj = 0;
     double among_tets_min_sj = hc::PipelineOptions{}.among_tets_min_scaled_jacobian;
     int flip_rounds = hc::PipelineOptions{}.flip_rounds;
     bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, face_grid = false, no_face_grid = false, no_layer_retry = false;
@@ -119,6 +134,10 @@ hc::cli::Command register_mesh(CLI::App& app) {
                   "refuse the mesh (exit 1, nothing written) when its boundary lies farther than this many H from the "
                   "input surface (default: only reported, with a note above 0.5)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--min-scaled-jacobian", a->min_sj,
+                  "refuse the mesh (exit 1, nothing written) when an element's scaled Jacobian is below this (default: "
+                  "only reported, with a note naming the worst element below 0.2)")
+      ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--max-elements", a->max_elements,
                   "refuse, before meshing, a run predicted (from the volume and --size) to give more elements");
 
@@ -149,6 +168,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.slide_boundary = !a->no_slide;
             o.flip_rounds = a->flip_rounds;
             o.max_boundary_distance = a->max_boundary_distance;
+            o.min_scaled_jacobian = a->min_sj;
             if (a->no_layer_retry) o.layer_thicknesses_to_retry.clear();
             o.grid_planar_faces = !a->no_face_grid;
             o.lattice_retry = !a->face_grid && !a->no_face_grid;
@@ -182,7 +202,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
               std::cerr << " (" << r.mesh.num_elements() << " elements, " << r.mesh.nodes.size()
                         << " nodes)";
               if (!a->report.empty()) std::cerr << "; report " << a->report;
-              std::cerr << "\n";
+              std::cerr << "\n" << quality_line(r.report) << "\n";
             }
 #ifdef HEXCONFORM_HAVE_VIEWER
             if (a->view) return hc::view_mesh(r.mesh, hc::ViewOptions{});
