@@ -660,15 +660,14 @@ TEST_P(PointsAndTets, LatticeTetsFillTheSurfaceExactly) {
   std::vector<Vec3> voids;
   const Surface s = prepare_surface(in, po, &pr, &voids);
   ASSERT_TRUE(pr.remeshed) << pr.remesh_note;
-  // Remeshing fidelity is a target of the mesher issue not met on every sample yet (elephant):
-  // printed here, asserted in the full suite.
+  // The issue's fidelity target (within H/2 of the input) is the output's, asserted on every
+  // sample by FullPipeline: the fit puts the boundary nodes onto the input, so this surface,
+  // built at 2H, only has to be near enough for that (elephant's tip: 0.43 h here, 0.33 H out).
   const double dist = std::max(pr.distance_input_to_output, pr.distance_output_to_input);
   std::printf("%s: remeshed surface within %.3g h of the input, volume %+.2f%%\n", GetParam().file, dist / h,
               100.0 * (pr.volume - pr.input_volume) / pr.input_volume);
-  if (std::getenv("HC_FULL")) {
-    EXPECT_LT(dist, 0.25 * h);
-    EXPECT_NEAR(pr.volume, pr.input_volume, 0.01 * pr.input_volume);
-  }
+  EXPECT_LT(dist, 0.5 * h);
+  EXPECT_NEAR(pr.volume, pr.input_volume, 0.01 * pr.input_volume);
   PointOptions pto;
   pto.spacing = h;
   PointReport ptr;
@@ -988,9 +987,10 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
   if (fidelity) {
     EXPECT_NEAR(v, v_in, 0.01 * v_in) << file;
     EXPECT_LT(d.max(), 0.5 * H) << file << ": mesh->input " << d.a_to_b << ", input->mesh " << d.b_to_a;
-    // The paper's Table 1 level for hexes and prisms.
+    // The paper's Table 1 level, for every type (the issue's target).
     EXPECT_GE(min_sj(ElemFamily::Hex), 0.2) << file;
     EXPECT_GE(min_sj(ElemFamily::Prism), 0.2) << file;
+    EXPECT_GE(min_sj(ElemFamily::Tet), 0.2) << file;
   }
   int rc = -1;
   const std::string cells = run_capture(
