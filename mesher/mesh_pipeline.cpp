@@ -770,6 +770,8 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     }
     const WorstElement w = worst_element(mesh, q);
     if (w.id < 0) return line;
+    report["check"]["worst_element"] = {
+        {"type", to_string(w.family)}, {"id", w.id}, {"scaled_jacobian", w.scaled_jacobian}, {"at", {w.at.x, w.at.y, w.at.z}}};
     const std::string worst = fmt::format("the worst element, {} {} ({:.3f}), is near ({:.4g}, {:.4g}, {:.4g})", to_string(w.family),
                                           w.id, w.scaled_jacobian, w.at.x, w.at.y, w.at.z);
     if (w.scaled_jacobian < opt.min_scaled_jacobian) {

@@ -798,6 +798,8 @@ TEST(MeshCommand, AnElementWorseThanAskedIsRefusedWithExitOneAndNothingWritten) 
     if (sj < lowest) lowest = sj, lowest_type = fmt::format("{} {} ({:.3f})", type, f["worst_jacobian_element"].get<long>(), sj);
   }
   ASSERT_LT(lowest, 0.2);
+  EXPECT_EQ(j["check"]["worst_element"]["scaled_jacobian"].get<double>(), lowest);
+  EXPECT_EQ(j["check"]["worst_element"]["at"].size(), 3u);
   EXPECT_NE(log.find(" below scaled Jacobian 0.2; the worst element, " + lowest_type + ", is near ("), std::string::npos) << log;
   EXPECT_NE(log.find(" of the volume; worst scaled Jacobian " + worst + "\n"), std::string::npos) << log;
 }
