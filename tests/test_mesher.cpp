@@ -745,6 +745,21 @@ TEST(MeshCommand, StopAfterTetsWritesACheckedMeshAndAReport) {
   EXPECT_NE(log.find("boundary within"), std::string::npos) << log;
 }
 
+namespace {
+
+// A mesh run the check refused: exit 1, no output, the message; returns the report, which says so.
+nlohmann::json expect_refused(const std::string& log, int rc, const fs::path& out, const fs::path& report, const std::string& message) {
+  EXPECT_EQ(rc, 1) << log;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_NE(log.find(message), std::string::npos) << log;
+  std::ifstream f(report);
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_FALSE(j["check"]["accepted"].get<bool>());
+  return j;
+}
+
+}  // namespace
+
 TEST(MeshCommand, ABoundaryFartherThanAskedIsRefusedWithExitOneAndNothingWritten) {
   const fs::path out = tmp("far.vtu"), rep = tmp("far.json");
   fs::remove(out);
@@ -752,12 +767,7 @@ TEST(MeshCommand, ABoundaryFartherThanAskedIsRefusedWithExitOneAndNothingWritten
   const std::string log = run_capture(std::string(HC_EXE) + " mesh " + HC_SAMPLES + "/coupling.stl -o " + out.string() +
                                           " --size 0.04 --stop-after tets --max-boundary-distance 0.01 --report " + rep.string(),
                                       &rc);
-  EXPECT_EQ(rc, 1) << log;
-  EXPECT_FALSE(fs::exists(out));
-  EXPECT_NE(log.find("more than --max-boundary-distance 0.01 H"), std::string::npos) << log;
-  std::ifstream f(rep);
-  const auto j = nlohmann::json::parse(f);
-  EXPECT_FALSE(j["check"]["accepted"].get<bool>());
+  const auto j = expect_refused(log, rc, out, rep, "more than --max-boundary-distance 0.01 H");
   const double far = j["boundary_distance"]["max_over_size"].get<double>();
   EXPECT_GT(far, 0.01);
   // The same run with the limit above that distance writes the mesh.
@@ -774,12 +784,7 @@ TEST(MeshCommand, AnElementWorseThanAskedIsRefusedWithExitOneAndNothingWritten) 
   const std::string mesh = std::string(HC_EXE) + " mesh " + HC_SAMPLES + "/fandisk.stl -o " + out.string() + " --size 0.06 --no-flip --report " + rep.string();
   int rc = -1;
   std::string log = run_capture(mesh + " --min-scaled-jacobian 0.9", &rc);
-  EXPECT_EQ(rc, 1) << log;
-  EXPECT_FALSE(fs::exists(out));
-  EXPECT_NE(log.find("below scaled Jacobian 0.9 (--min-scaled-jacobian), so the mesh was not written; the worst element"), std::string::npos) << log;
-  std::ifstream f(rep);
-  const auto refused = nlohmann::json::parse(f);
-  EXPECT_FALSE(refused["check"]["accepted"].get<bool>());
+  expect_refused(log, rc, out, rep, "below scaled Jacobian 0.9 (--min-scaled-jacobian), so the mesh was not written; the worst element");
 
   // Below its worst element (without the flips, under 0.2), the mesh is written: a note names
   // the worst element and the closing line gives each type's worst.
