@@ -18,6 +18,7 @@ add_library(hexconform_mesher STATIC
   improve_nodes.cpp
   optimise_patches.cpp
   peel_slivers.cpp
+  split_edges.cpp
   pillow_boundary.cpp
   flip_tets.cpp
   collapse_edges.cpp

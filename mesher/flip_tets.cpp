@@ -20,6 +20,7 @@
 #include "mesher/flat_hash.h"
 #include "mesher/improve_nodes.h"
 #include "mesher/optimise_patches.h"
+#include "mesher/split_edges.h"
 #include "mesher/triangle_search.h"
 #include "util/error.h"
 
@@ -30,6 +31,7 @@ nlohmann::json FlipReport::to_json() const {
           {"collapses", collapses},     {"boundary_collapses", boundary_collapses},
           {"prisms_hexes_changed", prisms_hexes_changed},
           {"joint_patches", joint_patches}, {"joint_improved", joint_improved}, {"boundary_slides", boundary_slides},
+          {"splits", splits}, {"boundary_splits", boundary_splits},
           {"tets_before", tets_before}, {"tets_after", tets_after}, {"min_sj_before", min_before},
           {"min_sj_after", min_after}, {"rounds", rounds}};
 }
@@ -280,9 +282,13 @@ class TetFlipper {
 // The boundary nodes where the boundary is smooth (every face within max_turn_deg of their mean
 // normal) optimised on the input surface, projected onto it after each trial move: the elements
 // with three or four nodes on the surface can only be mended so. Nodes on sharp edges and
-// corners stay, so the features stay where they are. Returns the moves taken.
+// corners stay, so the features stay where they are. A trial whose closest input point is on a
+// triangle turned more than max_turn_deg from the node's normal is not taken: near a step or
+// in a narrow gap that point is on another sheet of the surface (coupling.stl: a wall's node
+// slid onto the step in front of it, into a boundary face there). Returns the moves taken.
 std::size_t slide_boundary_nodes(Mesh& m, const std::vector<ElementFace>& faces, const std::vector<char>& interior,
-                                 const TriangleSearch& input, double max_turn_deg, ImproveOptions io, std::vector<double>& q) {
+                                 const Surface& surface, const TriangleSearch& input, double max_turn_deg, ImproveOptions io,
+                                 std::vector<double>& q) {
   const auto corner = [&](const ElementFace& f, int k) { return static_cast<std::size_t>(f.nodes[static_cast<std::size_t>(k)]); };
   std::vector<Vec3> normal(faces.size()), normal_sum(m.nodes.size());
   for (std::size_t i = 0; i < faces.size(); ++i) {
@@ -296,7 +302,14 @@ std::size_t slide_boundary_nodes(Mesh& m, const std::vector<ElementFace>& faces,
     for (int k = 0; k < faces[i].size; ++k)
       if (dot(normal[i], normalized(normal_sum[corner(faces[i], k)])) < min_cos) slides[corner(faces[i], k)] = 0;
   io.sweeps = 2;
-  return improve_nodes(m, slides, [&](std::size_t, const Vec3& p) { return input.closest(p).point; }, io, &q).moves;
+  const auto on_input = [&](std::size_t v, const Vec3& p) {
+    const TriangleSearch::Hit hit = input.closest(p);
+    const auto& t = surface.triangles[hit.triangle];
+    const auto at = [&](int k) { return surface.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])]; };
+    if (dot(normalized(cross(at(1) - at(0), at(2) - at(0))), normalized(normal_sum[v])) < min_cos) return m.nodes[v];  // stays
+    return hit.point;
+  };
+  return improve_nodes(m, slides, on_input, io, &q).moves;
 }
 
 }  // namespace
@@ -364,6 +377,16 @@ FlipReport flip_and_smooth_round(Mesh& m, const FlipOptions& opt) {
     co.input_search = opt.input_search;
     collapse_edges(m, co, &cr, &q);
   }
+  SplitReport sr;
+  if (opt.split) {
+    SplitOptions so;
+    so.target = opt.joint_target > 0 ? opt.joint_target : opt.target;
+    so.feature_angle_deg = opt.feature_angle_deg;
+    so.surface = opt.input;
+    so.input = opt.input_search;
+    split_edges(m, so, &sr);
+    if (sr.splits) q.clear();
+  }
   std::vector<char> movable(m.nodes.size(), 1);
   const std::vector<ElementFace> faces = boundary_faces(m);  // the topology stays until the flips below
   for (const ElementFace& f : faces)
@@ -382,7 +405,9 @@ FlipReport flip_and_smooth_round(Mesh& m, const FlipOptions& opt) {
   }
   // After the joint moves, so that no type's worst falls below what they reached.
   const std::size_t slid =
-      opt.slide_boundary && opt.input_search ? slide_boundary_nodes(m, faces, movable, *opt.input_search, opt.slide_max_turn_deg, io, q) : 0;
+      opt.slide_boundary && opt.input && opt.input_search
+          ? slide_boundary_nodes(m, faces, movable, *opt.input, *opt.input_search, opt.slide_max_turn_deg, io, q)
+          : 0;
   if (opt.progress) opt.progress(0.9);
   flip_tets(m, phase(0.9, 1), &second);
   if (opt.progress) opt.progress(1);
@@ -393,6 +418,8 @@ FlipReport flip_and_smooth_round(Mesh& m, const FlipOptions& opt) {
   r.boundary_collapses = cr.boundary_collapses;
   r.prisms_hexes_changed = cr.prisms_hexes_changed;
   r.boundary_slides = slid;
+  r.splits = sr.splits;
+  r.boundary_splits = sr.boundary_splits;
   r.joint_patches = ps.patches;
   r.joint_improved = ps.improved;
   r.tets_after = second.tets_after;
@@ -437,6 +464,8 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
       total.joint_patches += r.joint_patches;
       total.joint_improved += r.joint_improved;
       total.boundary_slides += r.boundary_slides;
+      total.splits += r.splits;
+      total.boundary_splits += r.boundary_splits;
       total.tets_after = r.tets_after;
       total.min_after = r.min_after;
     }

@@ -52,6 +52,9 @@ struct FlipOptions {
   double feature_angle_deg = 60;
   const Surface* input = nullptr;  // the surface the boundary stands for (CollapseOptions::input)
   const TriangleSearch* input_search = nullptr;  // over input (CollapseOptions::input_search)
+  // flip_and_smooth_tets: after the contraction, the edges of the tets below joint_target
+  // (target, if 0) are split where that raises the worst tet around them (split_edges.h).
+  bool split = true;
   // flip_and_smooth_tets: at most this many rounds; another is run while some element type's
   // worst is below joint_target (target, if 0) and the last round raised such a worst by
   // min_gain. 2 rounds raised the worst hexes of conrod_linkrod2 and coupling by 0.01-0.02;
@@ -67,6 +70,7 @@ struct FlipReport {
   std::size_t collapses = 0, boundary_collapses = 0, prisms_hexes_changed = 0;  // flip_and_smooth_tets
   std::size_t joint_patches = 0, joint_improved = 0;  // flip_and_smooth_tets: optimise_patches
   std::size_t boundary_slides = 0;  // flip_and_smooth_tets: moves of boundary nodes on the input
+  std::size_t splits = 0, boundary_splits = 0;  // flip_and_smooth_tets: edges split
   std::size_t tets_before = 0, tets_after = 0;
   double min_before = 0, min_after = 0;  // worst tet scaled Jacobian (1 when there is no tet)
   int rounds = 0;  // flip_and_smooth_tets: rounds run

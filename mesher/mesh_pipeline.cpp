@@ -67,16 +67,16 @@ double min_element_quality(const Mesh& m) {
 // two are not needed and go.
 struct Settled {
   double worst = -1;
-  const char* fallback = "";  // which mesh, when not the mesh itself: " (without the boundary layer)"
+  std::string fallback;  // which mesh, when not the mesh itself: "without the boundary layer"
 };
 Settled settled_worst(const Mesh& m, double mesh_worst, std::optional<Mesh>& unlayered, std::optional<Mesh>& unfitted) {
   if (check_mesh(m).passed()) {
     unlayered.reset();
     unfitted.reset();
-    return {mesh_worst};
+    return {mesh_worst, ""};
   }
-  if (unlayered && check_mesh(*unlayered).passed()) return {min_element_quality(*unlayered), " (without the boundary layer)"};
-  if (unfitted && check_mesh(*unfitted).passed()) return {min_element_quality(*unfitted), " (before the boundary fit)"};
+  if (unlayered && check_mesh(*unlayered).passed()) return {min_element_quality(*unlayered), "without the boundary layer"};
+  if (unfitted && check_mesh(*unfitted).passed()) return {min_element_quality(*unfitted), "before the boundary fit"};
   return {};
 }
 
@@ -299,6 +299,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"collapse_boundary_move", o.collapse_boundary_move},
           {"joint_moves", o.joint_moves},
           {"slide_boundary", o.slide_boundary},
+          {"split_edges", o.split_edges},
           {"flip_rounds", o.flip_rounds},
           {"layer_thicknesses_to_retry", o.layer_thicknesses_to_retry},
           {"layer_retry_below", o.layer_retry_below},
@@ -547,6 +548,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                 fo.collapse = opt.collapse_edges;
                 if (!opt.joint_moves) fo.joint_target = 0;
                 fo.slide_boundary = opt.slide_boundary;
+                fo.split = opt.split_edges;
                 fo.rounds = opt.flip_rounds;
                 fo.max_boundary_move = opt.collapse_boundary_move * H;
                 fo.feature_angle_deg = opt.feature_angle_deg;
@@ -555,9 +557,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                 const FlipReport fr = flip_and_smooth_tets(mesh, fo);
                 rec.stats = fr.to_json();
                 run.summarize(mesh);
-                return fmt::format("{} edge removals, {} face flips, {} edges contracted ({} on the boundary), worst tet {:.3g} -> {:.3g}",
+                return fmt::format("{} edge removals, {} face flips, {} edges contracted ({} on the boundary), {} split, worst tet {:.3g} -> {:.3g}",
                                    thousands(fr.edge_removals), thousands(fr.flips23), thousands(fr.collapses),
-                                   thousands(fr.boundary_collapses), fr.min_before, fr.min_after);
+                                   thousands(fr.boundary_collapses), thousands(fr.splits), fr.min_before, fr.min_after);
               });
             }
           };
@@ -624,14 +626,17 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       nlohmann::json first_own = std::exchange(own, nlohmann::json{});
       run.add_stages(attempt_stage_count(opt));
       run.note((worst < 0 ? std::string("the face grid's mesh fails the check")
-                          : fmt::format("the face grid's worst element{} is {:.3g}, short of {:g}", first_settled.fallback, worst,
+                          : fmt::format("the face grid's worst element{} is {:.3g}, short of {:g}",
+                                        first_settled.fallback.empty() ? "" : " (" + first_settled.fallback + ")", worst,
                                         opt.layer_retry_below)) +
                ": building again on the plain lattice");
       double w = -1;
-      std::string failed;
+      std::string failed, plain_fallback;
       try {
         const Built plain_built = build(false, "plain lattice", own);
-        w = settled_worst(mesh, plain_built.worst, unlayered, unfitted).worst;
+        const Settled plain_settled = settled_worst(mesh, plain_built.worst, unlayered, unfitted);
+        w = plain_settled.worst;
+        plain_fallback = plain_settled.fallback;
       } catch (const Error& e) {  // the face grid's mesh is valid: it stands
         failed = e.what();
         run.note("the plain lattice failed, the face grid's mesh is kept: " + failed);
@@ -640,6 +645,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       report["lattice_attempts"] = {{{"face_grid", true}, {"min_scaled_jacobian", worst}, {"kept", !plain}},
                                     {{"face_grid", false}, {"min_scaled_jacobian", w}, {"kept", plain}}};
       if (!failed.empty()) report["lattice_attempts"][1]["error"] = failed;
+      // Which mesh stood for an attempt whose final mesh failed the check.
+      if (!first_settled.fallback.empty()) report["lattice_attempts"][0]["fallback"] = first_settled.fallback;
+      if (!plain_fallback.empty()) report["lattice_attempts"][1]["fallback"] = plain_fallback;
       if (!plain) {
         mesh = std::move(first);
         unfitted = std::move(first_unfitted);

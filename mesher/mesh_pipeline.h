@@ -66,6 +66,8 @@ struct PipelineOptions {
   // Then the boundary nodes where the boundary is smooth slide on the input surface
   // (FlipOptions::slide_boundary).
   bool slide_boundary = true;
+  // After the contraction, edges of the tets below 0.2 are split (FlipOptions::split).
+  bool split_edges = true;
   // The stage's sequence runs up to this many times while it raises a type's worst that is
   // still below 0.2 (FlipOptions::rounds).
   int flip_rounds = FlipOptions{}.rounds;

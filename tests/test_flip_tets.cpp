@@ -243,7 +243,9 @@ TEST(FlipTets, BoundaryNodesSlideOnTheSmoothSurfaceOnly) {
   const TriangleSearch search(box, 1.0);
   Mesh held = start, slid = start;
   FlipOptions opt;
+  opt.split = false;  // the slides alone (the input would let boundary edges be split too)
   const FlipReport rh = flip_and_smooth_tets(held, opt);
+  opt.input = &box;
   opt.input_search = &search;
   const FlipReport rs = flip_and_smooth_tets(slid, opt);
   EXPECT_EQ(rh.boundary_slides, 0u);

@@ -980,6 +980,20 @@ void verify_sample(const std::string& file, const PipelineOptions& opt, const st
     break;
   }
   EXPECT_TRUE(flipped) << "no flip tets stage in the report";
+  // At the sizes the issue names, the fit, the layer and the flips keep each attempt's mesh
+  // valid: none was given up for the mesh before them (coupling's face grid was, at the default
+  // size, when a node slid onto another sheet of the surface). The coarse coupling's face grid
+  // still is: printed.
+  const bool dropped = r.report.contains("fit_boundary_dropped") || r.report.contains("pillow_boundary_dropped");
+  bool fell_back = false;
+  if (r.report.contains("lattice_attempts"))
+    for (const auto& a : r.report["lattice_attempts"]) fell_back = fell_back || a.contains("fallback");
+  if (dropped || fell_back) std::printf("%s %s: a mesh failed the check and the one before it stood in: %s\n", tag.c_str(), file.c_str(),
+                                        r.report.value("lattice_attempts", nlohmann::json{}).dump().c_str());
+  if (fidelity) {
+    EXPECT_FALSE(dropped) << file;
+    EXPECT_FALSE(fell_back) << file;
+  }
   const double v_in = enclosed_volume(in), v = mesh_volume(r.mesh);
   const SurfaceDistance d = hausdorff_distance(boundary_surface(r.mesh), in, H / 4);
   // What the user is told (samples H apart) is near this (H/4).

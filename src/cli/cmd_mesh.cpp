@@ -65,7 +65,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
     double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3, max_boundary_distance = 0, min_sj = 0;
     double among_tets_min_sj = hc::PipelineOptions{}.among_tets_min_scaled_jacobian;
     int flip_rounds = hc::PipelineOptions{}.flip_rounds;
-    bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, face_grid = false, no_face_grid = false, no_layer_retry = false;
+    bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, no_split = false, face_grid = false, no_face_grid = false, no_layer_retry = false;
     int threads = 0;
     std::size_t max_elements = 0;
     hc::cli::DeckCliOptions deck;
@@ -119,6 +119,8 @@ hc::cli::Command register_mesh(CLI::App& app) {
                 "optimise the nodes one at a time only: no joint moves of the nodes around the elements below 0.2");
   sub->add_flag("--no-slide", a->no_slide,
                 "keep the boundary nodes where the fit and the layer put them: none slides on the input surface in the flip stage");
+  sub->add_flag("--no-split", a->no_split,
+                "split no tet edge in the flip stage: no node is added to mend the tets below 0.2");
   sub->add_flag("--no-layer-retry", a->no_layer_retry,
                 "lay the boundary layer once: not again at other thicknesses when the worst element is below 0.2");
   sub->add_option("--flip-rounds", a->flip_rounds,
@@ -166,6 +168,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.collapse_edges = !a->no_collapse;
             o.joint_moves = !a->no_joint;
             o.slide_boundary = !a->no_slide;
+            o.split_edges = !a->no_split;
             o.flip_rounds = a->flip_rounds;
             o.max_boundary_distance = a->max_boundary_distance;
             o.min_scaled_jacobian = a->min_sj;
