@@ -2,13 +2,12 @@
 // unchanged boundary, the check passes); boundary edges are split only onto the input surface.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <set>
+#include <utility>
+#include <array>
 
+#include "boundary_geometry.h"
 #include "check/check_mesh.h"
 #include "mesh/geometry.h"
-#include "mesh/topology.h"
-#include "mesher/improve_nodes.h"
 #include "mesher/split_edges.h"
 #include "mesher/triangle_search.h"
 #include "quality/mesh_quality.h"
@@ -35,23 +34,15 @@ Mesh sliver_in_five(double eps) {
   return m;
 }
 
-std::set<FaceKey> boundary_keys(const Mesh& m) {
-  std::set<FaceKey> s;
-  for (const ElementFace& f : boundary_faces(m)) s.insert(face_key(f));
-  return s;
-}
-
-double min_sj(const Mesh& m) {
-  const auto q = element_min_scaled_jacobians(m);
-  return *std::min_element(q.begin(), q.end());
-}
+// All the meshes here are tets only.
+double min_sj(const Mesh& m) { return measure_quality(m).family(ElemFamily::Tet).min_scaled_jacobian; }
 
 TEST(SplitEdges, ANodeOnTheSliversLongestEdgeMendsItAndKeepsTheVolumeAndBoundary) {
   Mesh m = sliver_in_five(0.02);
   ASSERT_TRUE(check_mesh(m).passed());
   const double q0 = min_sj(m), v0 = measure_quality(m).total_volume;
   ASSERT_LT(q0, 0.05);
-  const auto boundary = boundary_keys(m);
+  const auto boundary = boundary_geometry(m);
   SplitReport r;
   split_edges(m, {}, &r);
   EXPECT_GE(r.splits, 1u);
@@ -63,7 +54,7 @@ TEST(SplitEdges, ANodeOnTheSliversLongestEdgeMendsItAndKeepsTheVolumeAndBoundary
   EXPECT_EQ(m.nodes.size(), 6u + r.splits);
   EXPECT_GT(min_sj(m), 0.2);
   EXPECT_NEAR(measure_quality(m).total_volume, v0, 1e-12);
-  EXPECT_EQ(boundary_keys(m).size(), boundary.size());
+  EXPECT_EQ(boundary_geometry(m), boundary);  // the same faces, as the new node is inside
   const CheckReport cr = check_mesh(m);
   EXPECT_TRUE(cr.passed()) << format_check_report(cr);
   // Nothing is left below the target to split again.
