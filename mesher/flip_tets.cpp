@@ -304,9 +304,7 @@ std::size_t slide_boundary_nodes(Mesh& m, const std::vector<ElementFace>& faces,
   io.sweeps = 2;
   const auto on_input = [&](std::size_t v, const Vec3& p) {
     const TriangleSearch::Hit hit = input.closest(p);
-    const auto& t = surface.triangles[hit.triangle];
-    const auto at = [&](int k) { return surface.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])]; };
-    if (dot(normalized(cross(at(1) - at(0), at(2) - at(0))), normalized(normal_sum[v])) < min_cos) return m.nodes[v];  // stays
+    if (dot(triangle_normal(surface, hit.triangle), normalized(normal_sum[v])) < min_cos) return m.nodes[v];  // stays
     return hit.point;
   };
   return improve_nodes(m, slides, on_input, io, &q).moves;

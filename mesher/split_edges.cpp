@@ -162,9 +162,7 @@ void split_edges(Mesh& m, const SplitOptions& opt, SplitReport* report) {
       if (open) {
         // Not onto another sheet of the surface (across a narrow gap, or a step's face).
         const TriangleSearch::Hit hit = opt.input->closest(p);
-        const auto& tri = opt.surface->triangles[hit.triangle];
-        const auto at = [&](int k) { return opt.surface->vertices[static_cast<std::size_t>(tri[static_cast<std::size_t>(k)])]; };
-        if (dot(normalized(cross(at(1) - at(0), at(2) - at(0))), normalized(outward[0] + outward[1])) < kMinFacingCosine) continue;
+        if (dot(triangle_normal(*opt.surface, hit.triangle), normalized(outward[0] + outward[1])) < kMinFacingCosine) continue;
         p = hit.point;
       }
       double w = split_min(a, b, mid);

@@ -211,6 +211,12 @@ double tet_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   return triple(b - a, c - a, d - a) / 6.0;
 }
 
+Vec3 triangle_normal(const Surface& s, std::size_t t) {
+  const auto& tri = s.triangles[t];
+  const auto at = [&](int k) -> const Vec3& { return s.vertices[static_cast<std::size_t>(tri[static_cast<std::size_t>(k)])]; };
+  return normalized(cross(at(1) - at(0), at(2) - at(0)));
+}
+
 namespace {
 
 double det3(const Vec3& a, const Vec3& b, const Vec3& c) { return triple(a, b, c); }

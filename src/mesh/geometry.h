@@ -78,4 +78,7 @@ double element_volume(ElemType t, std::span<const std::int32_t> nodes, std::span
 // Signed volume of a tet given its four points.
 double tet_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);
 
+// Unit normal of triangle t of s, by its winding (outward on an outward surface).
+Vec3 triangle_normal(const Surface& s, std::size_t t);
+
 }  // namespace hc
