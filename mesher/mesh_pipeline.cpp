@@ -630,24 +630,23 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                                         first_settled.fallback.empty() ? "" : " (" + first_settled.fallback + ")", worst,
                                         opt.layer_retry_below)) +
                ": building again on the plain lattice");
-      double w = -1;
-      std::string failed, plain_fallback;
+      Settled plain_settled;  // worst -1 if the plain lattice fails
+      std::string failed;
       try {
         const Built plain_built = build(false, "plain lattice", own);
-        const Settled plain_settled = settled_worst(mesh, plain_built.worst, unlayered, unfitted);
-        w = plain_settled.worst;
-        plain_fallback = plain_settled.fallback;
+        plain_settled = settled_worst(mesh, plain_built.worst, unlayered, unfitted);
       } catch (const Error& e) {  // the face grid's mesh is valid: it stands
         failed = e.what();
         run.note("the plain lattice failed, the face grid's mesh is kept: " + failed);
       }
+      const double w = plain_settled.worst;
       const bool plain = failed.empty() && w > worst;
       report["lattice_attempts"] = {{{"face_grid", true}, {"min_scaled_jacobian", worst}, {"kept", !plain}},
                                     {{"face_grid", false}, {"min_scaled_jacobian", w}, {"kept", plain}}};
       if (!failed.empty()) report["lattice_attempts"][1]["error"] = failed;
       // Which mesh stood for an attempt whose final mesh failed the check.
       if (!first_settled.fallback.empty()) report["lattice_attempts"][0]["fallback"] = first_settled.fallback;
-      if (!plain_fallback.empty()) report["lattice_attempts"][1]["fallback"] = plain_fallback;
+      if (!plain_settled.fallback.empty()) report["lattice_attempts"][1]["fallback"] = plain_settled.fallback;
       if (!plain) {
         mesh = std::move(first);
         unfitted = std::move(first_unfitted);

@@ -91,13 +91,16 @@ int ring_is_open(const Mesh& m, const std::vector<ElemRef>& ring, std::int32_t a
 
 void split_edges(Mesh& m, const SplitOptions& opt, SplitReport* report) {
   SplitReport rep;
+  // Each tet's scaled Jacobian, kept up to date through the splits (empty for other blocks).
+  std::vector<std::vector<double>> q(m.blocks.size());
   std::vector<std::pair<double, ElemRef>> poor;
   for (std::uint32_t b = 0; b < m.blocks.size(); ++b) {
     if (m.blocks[b].type != ElemType::Tet4) continue;
+    q[b].resize(m.blocks[b].size());
     for (std::uint32_t i = 0; i < m.blocks[b].size(); ++i) {
-      const double q = tet_sj(tet_of(m, {b, i}), m.nodes);
-      rep.min_tet_before = std::min(rep.min_tet_before, q);
-      if (q < opt.target) poor.push_back({q, {b, i}});
+      q[b][i] = tet_sj(tet_of(m, {b, i}), m.nodes);
+      rep.min_tet_before = std::min(rep.min_tet_before, q[b][i]);
+      if (q[b][i] < opt.target) poor.push_back({q[b][i], {b, i}});
     }
   }
   rep.min_tet_after = rep.min_tet_before;
@@ -130,9 +133,8 @@ void split_edges(Mesh& m, const SplitOptions& opt, SplitReport* report) {
     return w;
   };
   for (const auto& [q0, t] : poor) {
+    if (q[t.block][t.index] >= opt.target) continue;  // an earlier split mended it
     const auto tet = tet_of(m, t);
-    const double now = tet_sj(tet, m.nodes);
-    if (now >= opt.target) continue;  // an earlier split mended it
     struct Best {
       double gain = 0;
       std::int32_t a = -1, b = -1;
@@ -152,7 +154,7 @@ void split_edges(Mesh& m, const SplitOptions& opt, SplitReport* report) {
       double before = 1;
       int below_before = 0;
       for (const ElemRef r : ring) {
-        const double x = tet_sj(tet_of(m, r), m.nodes);
+        const double x = q[r.block][r.index];
         before = std::min(before, x);
         below_before += x < opt.target;
       }
@@ -204,6 +206,8 @@ void split_edges(Mesh& m, const SplitOptions& opt, SplitReport* report) {
       std::copy(kept.begin(), kept.end(), blk.element(r.index).begin());
       const ElemRef added{r.block, static_cast<std::uint32_t>(blk.size())};
       blk.add(half, blk.region.empty() ? -1 : blk.region[r.index]);
+      q[r.block][r.index] = tet_sj(kept, m.nodes);
+      q[r.block].push_back(tet_sj(half, m.nodes));
       auto& b_elems = node_elems[static_cast<std::size_t>(best.b)];
       *std::find(b_elems.begin(), b_elems.end(), r) = added;
       for (const auto v : half)
@@ -214,9 +218,8 @@ void split_edges(Mesh& m, const SplitOptions& opt, SplitReport* report) {
     if (best.boundary) ++rep.boundary_splits;
   }
   rep.min_tet_after = 1;
-  for (const ElementBlock& blk : m.blocks)
-    if (blk.type == ElemType::Tet4)
-      for (std::size_t i = 0; i < blk.size(); ++i) rep.min_tet_after = std::min(rep.min_tet_after, min_scaled_jacobian(ElemType::Tet4, blk.element(i), m.nodes));
+  for (const auto& block_q : q)
+    for (const double x : block_q) rep.min_tet_after = std::min(rep.min_tet_after, x);
   if (report) *report = rep;
 }
 
