@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mesh/boundary_patches.h"
+#include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
 #include "mesher/collapse_edges.h"
@@ -28,6 +29,7 @@ namespace hc {
 
 nlohmann::json FlipReport::to_json() const {
   return {{"candidates", candidates},   {"flips23", flips23},       {"edge_removals", edge_removals},
+          {"boundary_edge_removals", boundary_edge_removals},
           {"collapses", collapses},     {"boundary_collapses", boundary_collapses},
           {"prisms_hexes_changed", prisms_hexes_changed},
           {"joint_patches", joint_patches}, {"joint_improved", joint_improved}, {"boundary_slides", boundary_slides},
@@ -59,15 +61,18 @@ std::array<std::int32_t, 3> face_opposite(const Tet& t, int k) {
 class TetFlipper {
  public:
   // tets: about how many tets there will be (each face is shared by about two).
-  TetFlipper(const std::vector<Vec3>& xyz, const FlipOptions& opt, std::size_t tets)
-      : xyz_(xyz), opt_(opt), faces_(2 * tets + 16) {}
+  // held: the triangles of the other elements (a tet face among them is no boundary face);
+  // fixed_edges: the other elements' edges. Both are needed only for boundary edge removal.
+  TetFlipper(const std::vector<Vec3>& xyz, const FlipOptions& opt, std::size_t tets, const FlatIndex<3>* held = nullptr,
+             const FlatIndex<2>* fixed_edges = nullptr)
+      : xyz_(xyz), opt_(opt), faces_(2 * tets + 16), held_(held), fixed_edges_(fixed_edges), edges_(tets + 16) {}
   TetFlipper(const TetFlipper&) = delete;
 
   std::vector<Tet> tets;
   std::vector<std::int32_t> region;
   std::vector<char> alive;
   std::vector<double> q;
-  std::size_t flips23 = 0, edge_removals = 0;
+  std::size_t flips23 = 0, edge_removals = 0, boundary_edge_removals = 0;
 
   double quality(const Tet& t) const { return min_scaled_jacobian(ElemType::Tet4, std::span<const std::int32_t>(t), xyz_); }
 
@@ -77,6 +82,7 @@ class TetFlipper {
     region.push_back(reg);
     alive.push_back(1);
     q.push_back(quality(t));
+    count_edges(t, +1);
     for (int k = 0; k < 4; ++k) {
       const auto f = face_opposite(t, k);
       bool inserted = false;
@@ -126,6 +132,7 @@ class TetFlipper {
   void remove(std::int32_t id) {
     alive[id] = 0;
     const Tet& t = tets[id];
+    count_edges(t, -1);
     for (int k = 0; k < 4; ++k) {
       const auto f = face_opposite(t, k);
       auto& s = slots_[static_cast<std::size_t>(*faces_.find(face_key3(f[0], f[1], f[2])))];
@@ -134,10 +141,36 @@ class TetFlipper {
     }
   }
 
+  // The tets of this block using each edge (for boundary edge removal: a new boundary edge
+  // must be no edge yet, else the boundary would pinch there).
+  void count_edges(const Tet& t, int by) {
+    if (!held_) return;
+    static constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+    for (const auto& e : kEdges) {
+      const std::array<std::int32_t, 2> ab{t[static_cast<std::size_t>(e[0])], t[static_cast<std::size_t>(e[1])]};
+      edges_.get(sorted_key<2>(ab.begin()), 0) += by;
+    }
+  }
+  bool is_edge(std::int32_t a, std::int32_t b) const {
+    const std::array<std::int32_t, 2> ab{a, b};
+    const NodeKey<2> k = sorted_key<2>(ab.begin());
+    const std::int32_t* n = edges_.find(k);
+    return (n && *n > 0) || (fixed_edges_ && fixed_edges_->find(k));
+  }
+  // A face of one tet of this block that no other element holds.
+  bool on_boundary(std::int32_t a, std::int32_t b, std::int32_t c) const {
+    const NodeKey<3> k = face_key3(a, b, c);
+    const std::int32_t* at = faces_.find(k);
+    if (!at || held_->find(k)) return false;
+    const auto& sl = slots_[static_cast<std::size_t>(*at)];
+    return sl[0] >= 0 && sl[1] < 0;
+  }
+
   struct Candidate {
     double gain = 0, new_min = -kInf;
     std::vector<std::int32_t> old;
     std::vector<Tet> made;
+    bool boundary = false;
   };
 
   // The best flip that removes tet t, applied; false when none raises the local minimum.
@@ -146,8 +179,11 @@ class TetFlipper {
     const Tet tt = tets[t];
     for (int k = 0; k < 4; ++k) try_face_flip(t, k, best);
     static constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
-    for (const auto& e : kEdges)
+    for (const auto& e : kEdges) {
       try_edge_removal(t, tt[static_cast<std::size_t>(e[0])], tt[static_cast<std::size_t>(e[1])], best);
+      if (held_ && opt_.input_search)
+        try_boundary_edge_removal(t, tt[static_cast<std::size_t>(e[0])], tt[static_cast<std::size_t>(e[1])], best);
+    }
     if (best.old.empty() || best.gain < opt_.min_gain) return false;
     const std::int32_t reg = region[best.old.front()];
     for (const std::int32_t o : best.old) remove(o);
@@ -155,7 +191,7 @@ class TetFlipper {
       add(n, reg);
       for (const std::int32_t v : n) touched_[static_cast<std::size_t>(v)] = 1;
     }
-    (best.old.size() == 2 ? flips23 : edge_removals)++;
+    (best.boundary ? boundary_edge_removals : best.old.size() == 2 ? flips23 : edge_removals)++;
     return true;
   }
 
@@ -215,6 +251,77 @@ class TetFlipper {
     }
     const int n = static_cast<int>(ring.size());
     if (n < 3 || static_cast<int>(ring_tets.size()) != n) return;
+    triangulate_ring(p, s, ring, ring_tets, old_min, false, best);
+  }
+
+  // Boundary edge removal: edge (p, s) on the boundary, with only tets of t's region around it
+  // from one boundary face (p, s, r0) to the other (p, s, rn). The two faces are a quad nearly
+  // flat on the boundary (within FlipOptions::boundary_max_turn_deg); removing the edge swaps
+  // the quad's diagonal to (r0, rn), so the boundary keeps its nodes and stays on the input
+  // (the new diagonal's middle checked against it). The ring polygon r0..rn is triangulated as
+  // for an interior edge; its side (rn, r0) gives the two new boundary faces.
+  void try_boundary_edge_removal(std::int32_t t, std::int32_t p, std::int32_t s, Candidate& best) const {
+    std::int32_t r0 = -1, r1 = -1;
+    for (const std::int32_t v : tets[t])
+      if (v != p && v != s) (r0 < 0 ? r0 : r1) = v;
+    // Walks from t across (p, s, from) to the boundary, the nodes after from in walk order; false
+    // if the walk meets another element or another region, closes (an interior edge) or is long.
+    const auto walk = [&](std::int32_t from, std::int32_t other, std::vector<std::int32_t>& nodes, std::vector<std::int32_t>& ring_tets) {
+      std::int32_t cur = t, last = from, before = other;
+      for (;;) {
+        const std::int32_t next = across(p, s, last, cur);
+        if (next < 0) return on_boundary(p, s, last);
+        if (region[next] != region[t] || next == t) return false;
+        std::int32_t w = -1;
+        for (const std::int32_t v : tets[next])
+          if (v != p && v != s && v != last) w = v;
+        if (w < 0 || w == before) return false;
+        ring_tets.push_back(next);
+        nodes.push_back(w);
+        if (static_cast<int>(nodes.size()) + 2 > opt_.max_ring) return false;
+        before = last, last = w, cur = next;
+      }
+    };
+    std::vector<std::int32_t> ahead, back, tets_ahead, tets_back;
+    if (!walk(r1, r0, ahead, tets_ahead) || !walk(r0, r1, back, tets_back)) return;
+    std::vector<std::int32_t> ring(back.rbegin(), back.rend()), ring_tets(tets_back.rbegin(), tets_back.rend());
+    ring.push_back(r0);
+    ring.push_back(r1);
+    ring.insert(ring.end(), ahead.begin(), ahead.end());
+    ring_tets.push_back(t);
+    ring_tets.insert(ring_tets.end(), tets_ahead.begin(), tets_ahead.end());
+    const int n = static_cast<int>(ring.size());
+    // Two ring nodes (t alone around the edge, with two boundary faces) would remove t without a
+    // replacement: the peel of the tets stage, which gained nothing here.
+    if (n < 3 || n > opt_.max_ring) return;
+    const std::int32_t a = ring.front(), b = ring.back();
+    if (is_edge(a, b)) return;
+    // The quad (p, a, s, b): its two faces' outward normals (away from the ring's next node).
+    const auto outward = [&](std::int32_t r, std::int32_t inner) {
+      const Vec3& x = xyz_[static_cast<std::size_t>(p)];
+      Vec3 nrm = cross(xyz_[static_cast<std::size_t>(s)] - x, xyz_[static_cast<std::size_t>(r)] - x);
+      if (dot(nrm, xyz_[static_cast<std::size_t>(inner)] - x) > 0) nrm = nrm * -1.0;
+      return normalized(nrm);
+    };
+    const double turn_cos = std::cos(opt_.boundary_max_turn_deg * std::numbers::pi / 180);
+    if (dot(outward(a, ring[1]), outward(b, ring[static_cast<std::size_t>(n - 2)])) < turn_cos) return;
+    // The new diagonal stays on the input as closely as the old one (or within 2% of its length).
+    const Vec3 mid_new = (xyz_[static_cast<std::size_t>(a)] + xyz_[static_cast<std::size_t>(b)]) * 0.5;
+    const Vec3 mid_old = (xyz_[static_cast<std::size_t>(p)] + xyz_[static_cast<std::size_t>(s)]) * 0.5;
+    const double d_new = norm(opt_.input_search->closest(mid_new).point - mid_new);
+    const double d_old = norm(opt_.input_search->closest(mid_old).point - mid_old);
+    if (d_new > std::max(d_old, 0.02 * norm(xyz_[static_cast<std::size_t>(a)] - xyz_[static_cast<std::size_t>(b)]))) return;
+    double old_min = kInf;
+    for (const std::int32_t r : ring_tets) old_min = std::min(old_min, q[r]);
+    triangulate_ring(p, s, ring, ring_tets, old_min, true, best);
+  }
+
+  // The best triangulation of the ring polygon around edge (p, s), each triangle joined to p
+  // and s, as best when it raises the worst of ring_tets (old_min) more than best does.
+  void triangulate_ring(std::int32_t p, std::int32_t s, const std::vector<std::int32_t>& ring,
+                        const std::vector<std::int32_t>& ring_tets, double old_min, bool boundary, Candidate& best) const {
+    const int n = static_cast<int>(ring.size());
+    const std::int32_t r0 = ring[0], r1 = ring[1];
     // The old tets are (p, s, r_i, r_i+1) with one orientation; it decides which apex goes with
     // which winding of the ring triangles.
     const Vec3& xp = xyz_[static_cast<std::size_t>(p)];
@@ -259,6 +366,7 @@ class TetFlipper {
     c.gain = gain;
     c.new_min = val[0][n - 1];
     c.old = ring_tets;
+    c.boundary = boundary;
     std::vector<std::pair<int, int>> stack{{0, n - 1}};
     while (!stack.empty()) {
       const auto [i, j] = stack.back();
@@ -275,6 +383,9 @@ class TetFlipper {
   const std::vector<Vec3>& xyz_;
   const FlipOptions& opt_;
   FlatIndex<3> faces_;  // face -> its index in slots_
+  const FlatIndex<3>* held_;         // triangles of the other elements (boundary edge removal only)
+  const FlatIndex<2>* fixed_edges_;  // edges of the other elements
+  FlatIndex<2> edges_;               // edge -> how many of this block's tets use it (with held_)
   std::vector<std::array<std::int32_t, 2>> slots_;  // the (up to) two tets on each face, -1 for none
   std::vector<char> touched_;  // per node: used by a tet a flip of this pass made
 };
@@ -319,7 +430,26 @@ void flip_tets(Mesh& m, const FlipOptions& opt, FlipReport* report) {
   for (ElementBlock& blk : m.blocks) {
     if (blk.type != ElemType::Tet4) continue;
     const std::size_t n0 = blk.size();
-    TetFlipper fl(m.nodes, opt, n0);
+    // The other elements' triangles and edges, for the boundary edge removal (which needs the
+    // input to stay on).
+    FlatIndex<3> held;
+    FlatIndex<2> fixed_edges;
+    const bool boundary = opt.input_search && opt.boundary_max_turn_deg > 0;
+    if (boundary)
+      for (const ElementBlock& other : m.blocks) {
+        if (&other == &blk) continue;
+        for (std::size_t i = 0; i < other.size(); ++i) {
+          const auto e = other.element(i);
+          const ElementTable& tab = element_table(other.type);
+          for (const LocalFace& f : tab.faces)
+            if (f.size == 3) held.get(face_key3(e[f.v[0]], e[f.v[1]], e[f.v[2]]), 0);
+          for (const auto& ed : tab.edges) {
+            const std::array<std::int32_t, 2> ab{e[ed[0]], e[ed[1]]};
+            fixed_edges.get(sorted_key<2>(ab.begin()), 0);
+          }
+        }
+      }
+    TetFlipper fl(m.nodes, opt, n0, boundary ? &held : nullptr, boundary ? &fixed_edges : nullptr);
     for (std::size_t i = 0; i < n0; ++i) {
       const auto e = blk.element(i);
       fl.add(Tet{e[0], e[1], e[2], e[3]}, blk.region.empty() ? -1 : blk.region[i]);
@@ -336,6 +466,7 @@ void flip_tets(Mesh& m, const FlipOptions& opt, FlipReport* report) {
       if (fl.pass(p == 0 ? first_pass : std::function<void(std::size_t, std::size_t)>{}) == 0) break;
     rep.flips23 += fl.flips23;
     rep.edge_removals += fl.edge_removals;
+    rep.boundary_edge_removals += fl.boundary_edge_removals;
     rep.tets_before += n0;
     ElementBlock out;
     out.type = ElemType::Tet4;
@@ -412,6 +543,7 @@ FlipReport flip_and_smooth_round(Mesh& m, const FlipOptions& opt) {
   FlipReport r = first;
   r.flips23 += second.flips23;
   r.edge_removals += second.edge_removals;
+  r.boundary_edge_removals += second.boundary_edge_removals;
   r.collapses = cr.collapses;
   r.boundary_collapses = cr.boundary_collapses;
   r.prisms_hexes_changed = cr.prisms_hexes_changed;
@@ -456,6 +588,7 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
     } else {
       total.flips23 += r.flips23;
       total.edge_removals += r.edge_removals;
+      total.boundary_edge_removals += r.boundary_edge_removals;
       total.collapses += r.collapses;
       total.boundary_collapses += r.boundary_collapses;
       total.prisms_hexes_changed += r.prisms_hexes_changed;

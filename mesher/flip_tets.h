@@ -6,9 +6,11 @@
 //
 // Why: node optimisation cannot mend a sliver whose four nodes are nearly coplanar and held
 // (on the surface, or pinned by their other elements); replacing the tets can. Only faces and
-// edges with tets on every side change, so every boundary face and every face a tet shares with
-// a prism stays: the mesh stays conformal, with the same boundary and volume, and no quad touches
-// a triangle.
+// edges with tets on every side change, so every face a tet shares with a prism stays: the mesh
+// stays conformal and no quad touches a triangle. The boundary stays too, but for the boundary
+// edge removal (given the input surface): two boundary triangles nearly flat to each other have
+// their quad's diagonal swapped, when the new one stays on the input; the boundary keeps its
+// nodes, and the volume changes by the flat tet between the two diagonals.
 #pragma once
 
 #include <cstddef>
@@ -29,6 +31,10 @@ struct FlipOptions {
   // Edges with more tets around them than this are not removed (6 and 7 gained nothing).
   int max_ring = 5;
   int passes = 4;
+  // Boundary edges are removed too (the diagonal of the quad of their two boundary faces
+  // swapped) where those faces turn less than this (degrees) and the new diagonal stays on the
+  // input as closely as the old (needs input_search); 0: the boundary stays as it is.
+  double boundary_max_turn_deg = 20;
   // A flip must raise the worst scaled Jacobian of the tets it replaces by at least this.
   double min_gain = 1e-3;
   // flip_and_smooth_tets: node optimisation sweeps between its two rounds of flips.
@@ -67,6 +73,7 @@ struct FlipOptions {
 struct FlipReport {
   std::size_t candidates = 0;  // tets below the target at the start
   std::size_t flips23 = 0, edge_removals = 0;
+  std::size_t boundary_edge_removals = 0;  // swaps of a boundary quad's diagonal (boundary_max_turn_deg)
   std::size_t collapses = 0, boundary_collapses = 0, prisms_hexes_changed = 0;  // flip_and_smooth_tets
   std::size_t joint_patches = 0, joint_improved = 0;  // flip_and_smooth_tets: optimise_patches
   std::size_t boundary_slides = 0;  // flip_and_smooth_tets: moves of boundary nodes on the input

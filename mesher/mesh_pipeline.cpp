@@ -65,18 +65,41 @@ double min_element_quality(const Mesh& m) {
 // the one before the boundary layer, else the one before the fit, whichever passes the check
 // first (-1 if none does); mesh_worst is the mesh's own. When the mesh itself passes, the other
 // two are not needed and go.
+// The number of element types whose worst is below target.
+int types_below(const Mesh& m, double target) {
+  int n = 0;
+  for (ElemType t : {ElemType::Hex8, ElemType::Prism6, ElemType::Tet4, ElemType::Pyramid5}) {
+    bool below = false;
+    for (const ElementBlock& blk : m.blocks)
+      for (std::size_t i = 0; blk.type == t && i < blk.size() && !below; ++i)
+        below = min_scaled_jacobian(t, blk.element(i), m.nodes) < target;
+    n += below;
+  }
+  return n;
+}
+
+std::string types_are(int n) { return n == 1 ? "1 element type" : fmt::format("{} element types", n); }
+
+// Also the number of element types whose worst is below target (kNumElemTypes if none passes).
 struct Settled {
   double worst = -1;
+  int types_below = kNumElemTypes;
   std::string fallback;  // which mesh, when not the mesh itself: "without the boundary layer"
+  // The better of two attempts: fewer types below the target (the level is per type),
+  // then the better worst element.
+  bool better_than(const Settled& o) const {
+    return types_below != o.types_below ? types_below < o.types_below : worst > o.worst;
+  }
 };
-Settled settled_worst(const Mesh& m, double mesh_worst, std::optional<Mesh>& unlayered, std::optional<Mesh>& unfitted) {
+Settled settled_worst(const Mesh& m, double mesh_worst, std::optional<Mesh>& unlayered, std::optional<Mesh>& unfitted,
+                      double target) {
   if (check_mesh(m).passed()) {
     unlayered.reset();
     unfitted.reset();
-    return {mesh_worst, ""};
+    return {mesh_worst, types_below(m, target), ""};
   }
-  if (unlayered && check_mesh(*unlayered).passed()) return {min_element_quality(*unlayered), "without the boundary layer"};
-  if (unfitted && check_mesh(*unfitted).passed()) return {min_element_quality(*unfitted), "before the boundary fit"};
+  for (const auto& [before, what] : {std::pair{&unlayered, "without the boundary layer"}, std::pair{&unfitted, "before the boundary fit"}})
+    if (*before && check_mesh(**before).passed()) return {min_element_quality(**before), types_below(**before, target), what};
   return {};
 }
 
@@ -300,6 +323,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"joint_moves", o.joint_moves},
           {"slide_boundary", o.slide_boundary},
           {"split_edges", o.split_edges},
+          {"boundary_edge_removal", o.boundary_edge_removal},
           {"flip_rounds", o.flip_rounds},
           {"layer_thicknesses_to_retry", o.layer_thicknesses_to_retry},
           {"layer_retry_below", o.layer_retry_below},
@@ -549,6 +573,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                 if (!opt.joint_moves) fo.joint_target = 0;
                 fo.slide_boundary = opt.slide_boundary;
                 fo.split = opt.split_edges;
+                if (!opt.boundary_edge_removal) fo.boundary_max_turn_deg = 0;
                 fo.rounds = opt.flip_rounds;
                 fo.max_boundary_move = opt.collapse_boundary_move * H;
                 fo.feature_angle_deg = opt.feature_angle_deg;
@@ -557,8 +582,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                 const FlipReport fr = flip_and_smooth_tets(mesh, fo);
                 rec.stats = fr.to_json();
                 run.summarize(mesh);
-                return fmt::format("{} edge removals, {} face flips, {} edges contracted ({} on the boundary), {} split, worst tet {:.3g} -> {:.3g}",
-                                   thousands(fr.edge_removals), thousands(fr.flips23), thousands(fr.collapses),
+                return fmt::format("{} edge removals ({} on the boundary), {} face flips, {} edges contracted ({} on the boundary), {} split, worst tet {:.3g} -> {:.3g}",
+                                   thousands(fr.edge_removals + fr.boundary_edge_removals), thousands(fr.boundary_edge_removals),
+                                   thousands(fr.flips23), thousands(fr.collapses),
                                    thousands(fr.boundary_collapses), thousands(fr.splits), fr.min_before, fr.min_after);
               });
             }
@@ -616,7 +642,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   // the plain lattice is tried too and the mesh whose worst element is better is kept.
   if (may_retry && gridded > 0) {
     // The mesh that passes the check is the one compared: the layer or the fit may break it.
-    const Settled first_settled = settled_worst(mesh, first_built.worst, unlayered, unfitted);
+    const Settled first_settled = settled_worst(mesh, first_built.worst, unlayered, unfitted, opt.layer_retry_below);
     const double worst = first_settled.worst;
     if (worst < opt.layer_retry_below) {
       Mesh first = std::move(mesh);
@@ -634,15 +660,16 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       std::string failed;
       try {
         const Built plain_built = build(false, "plain lattice", own);
-        plain_settled = settled_worst(mesh, plain_built.worst, unlayered, unfitted);
+        plain_settled = settled_worst(mesh, plain_built.worst, unlayered, unfitted, opt.layer_retry_below);
       } catch (const Error& e) {  // the face grid's mesh is valid: it stands
         failed = e.what();
         run.note("the plain lattice failed, the face grid's mesh is kept: " + failed);
       }
       const double w = plain_settled.worst;
-      const bool plain = failed.empty() && w > worst;
-      report["lattice_attempts"] = {{{"face_grid", true}, {"min_scaled_jacobian", worst}, {"kept", !plain}},
-                                    {{"face_grid", false}, {"min_scaled_jacobian", w}, {"kept", plain}}};
+      const bool plain = failed.empty() && plain_settled.better_than(first_settled);
+      report["lattice_attempts"] = {
+          {{"face_grid", true}, {"min_scaled_jacobian", worst}, {"types_below_target", first_settled.types_below}, {"kept", !plain}},
+          {{"face_grid", false}, {"min_scaled_jacobian", w}, {"types_below_target", plain_settled.types_below}, {"kept", plain}}};
       if (!failed.empty()) report["lattice_attempts"][1]["error"] = failed;
       // Which mesh stood for an attempt whose final mesh failed the check.
       if (!first_settled.fallback.empty()) report["lattice_attempts"][0]["fallback"] = first_settled.fallback;
@@ -664,8 +691,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
         }
       }
       if (failed.empty())
-        run.note(fmt::format("the face grid's worst element is {:.3g}, the plain lattice's {:.3g}: kept the {}", worst, w,
-                             plain ? "plain lattice" : "face grid"));
+        run.note(fmt::format("the face grid's worst element is {:.3g} ({} below {:g}), the plain lattice's {:.3g} ({} below it): kept the {}",
+                             worst, types_are(first_settled.types_below), opt.layer_retry_below, w,
+                             types_are(plain_settled.types_below), plain ? "plain lattice" : "face grid"));
     }
   }
   if (own.is_object()) report.update(own);

@@ -68,6 +68,8 @@ struct PipelineOptions {
   bool slide_boundary = true;
   // After the contraction, edges of the tets below 0.2 are split (FlipOptions::split).
   bool split_edges = true;
+  // Its flips also swap the diagonals of flat boundary quads (FlipOptions::boundary_max_turn_deg).
+  bool boundary_edge_removal = true;
   // The stage's sequence runs up to this many times while it raises a type's worst that is
   // still below 0.2 (FlipOptions::rounds).
   int flip_rounds = FlipOptions{}.rounds;

@@ -1,14 +1,17 @@
 // flip_tets: edge removal and 2-3 flips on tiny inline meshes (exact counts, volume, unchanged
-// boundary, conformity with a neighbouring prism, regions kept apart) and on a jittered TetGen
-// lattice (fewer bad tets, never a worse one, same boundary).
+// boundary, conformity with a neighbouring prism, regions kept apart), boundary edge removal
+// (a flat boundary quad's diagonal swapped, only on the input and only between tets), and on a
+// jittered TetGen lattice (fewer bad tets, never a worse one, same boundary).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
+#include <numbers>
 #include <set>
 
 #include "boundary_geometry.h"
+#include "positive_tet.h"
 #include "check/check_mesh.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
@@ -165,6 +168,113 @@ TEST(FlipTets, AFaceSharedWithAPrismStaysConformal) {
   EXPECT_TRUE(cr.passed()) << format_check_report(cr);
 }
 
+// The kite p a s b in z = 0 (long diagonal p s, short a b) under apex c: the tets (p, s, a, c)
+// and (p, s, c, b) around the boundary edge p s. b is raised by b_z.
+constexpr std::int32_t kKiteP = 0, kKiteS = 1, kKiteA = 2, kKiteB = 3, kKiteC = 4;
+Mesh kite_under_apex(double b_z = 0) {
+  Mesh m;
+  m.nodes = {{-1, 0, 0}, {1, 0, 0}, {0, -0.4, 0}, {0, 0.4, b_z}, {0, 0, 0.6}};
+  add_positive_tet(m, {kKiteP, kKiteS, kKiteA, kKiteC});
+  add_positive_tet(m, {kKiteP, kKiteS, kKiteC, kKiteB});
+  return m;
+}
+
+// The input: the plane z = lift, or two planes rising at slope from it along the x axis (a
+// crease along p s).
+Surface floor_under_kite(double slope = 0, double lift = 0) {
+  Surface s;
+  const double y = 3 * slope + lift, x = lift;
+  s.vertices = {{-3, -3, y}, {3, -3, y}, {3, 0, x}, {-3, 0, x}, {3, 3, y}, {-3, 3, y}};
+  s.triangles = {{0, 2, 1}, {0, 3, 2}, {3, 4, 2}, {3, 5, 4}};
+  return s;
+}
+
+FaceKey key_of(std::int32_t a, std::int32_t b, std::int32_t c) {
+  ElementFace f;
+  f.size = 3;
+  f.nodes = {a, b, c, -1};
+  return face_key(f);
+}
+
+TEST(FlipTets, AFlatBoundaryQuadSwapsItsLongDiagonalWhenTheInputIsThere) {
+  Mesh m = kite_under_apex();
+  const Surface input = floor_under_kite();
+  const TriangleSearch search(input, 1.0);
+  const double vol = measure_quality(m).total_volume, q0 = min_sj(m);
+  FlipOptions opt = eager();
+  opt.input_search = &search;
+  FlipReport r;
+  flip_tets(m, opt, &r);
+  EXPECT_EQ(r.boundary_edge_removals, 1u);
+  EXPECT_EQ(r.edge_removals + r.flips23, 0u);
+  ASSERT_EQ(m.num_elements(ElemType::Tet4), 2u);
+  const auto after = boundary_keys(m);
+  EXPECT_TRUE(after.count(key_of(kKiteP, kKiteA, kKiteB)) && after.count(key_of(kKiteS, kKiteA, kKiteB)));
+  EXPECT_FALSE(after.count(key_of(kKiteP, kKiteS, kKiteA)) || after.count(key_of(kKiteP, kKiteS, kKiteB)));
+  EXPECT_EQ(after.size(), 6u);
+  EXPECT_NEAR(measure_quality(m).total_volume, vol, 1e-12);  // the quad is flat
+  std::printf("worst tet %.3f -> %.3f\n", q0, min_sj(m));
+  EXPECT_GT(min_sj(m), q0 + 0.1);
+  const CheckReport cr = check_mesh(m);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+
+  // Without the input to check against, the boundary stays.
+  Mesh held = kite_under_apex();
+  const auto before = boundary_keys(held);
+  flip_tets(held, eager(), &r);
+  EXPECT_EQ(r.boundary_edge_removals, 0u);
+  EXPECT_EQ(boundary_keys(held), before);
+}
+
+TEST(FlipTets, ABoundaryQuadKeepsItsDiagonalWhenFoldedOffTheInputOrHeldByAPrism) {
+  FlipOptions opt = eager();
+  FlipReport r;
+  // Folded: b raised, the quad's two faces 51 degrees apart. The input 2 above (as where the
+  // fit took its moves back): the new diagonal is no farther from it than the old.
+  {
+    Mesh m = kite_under_apex(0.5);
+    const Surface input = floor_under_kite(0, 2);
+    const TriangleSearch search(input, 1.0);
+    opt.input_search = &search;
+    const auto before = boundary_keys(m);
+    flip_tets(m, opt, &r);
+    EXPECT_EQ(r.boundary_edge_removals, 0u);
+    EXPECT_EQ(boundary_keys(m), before);
+  }
+  // On a crease of the input along p s (faces 16 degrees apart, under the 20 allowed): the new
+  // diagonal a b would leave the input by 0.05, the old one lies on it.
+  {
+    Mesh m = kite_under_apex();
+    const double slope = std::tan(8 * std::numbers::pi / 180);
+    m.nodes[kKiteA].z = m.nodes[kKiteB].z = 0.4 * slope;
+    const Surface input = floor_under_kite(slope);
+    const TriangleSearch search(input, 1.0);
+    opt.input_search = &search;
+    const auto before = boundary_keys(m);
+    flip_tets(m, opt, &r);
+    EXPECT_EQ(r.boundary_edge_removals, 0u);
+    EXPECT_EQ(boundary_keys(m), before);
+  }
+  // A prism under the face (p, s, b): that face is no boundary face, the edge not a boundary edge.
+  {
+    Mesh m = kite_under_apex();
+    const Surface input = floor_under_kite();
+    const TriangleSearch search(input, 1.0);
+    opt.input_search = &search;
+    const auto base = static_cast<std::int32_t>(m.nodes.size());
+    for (const std::int32_t v : {kKiteP, kKiteS, kKiteB}) m.nodes.push_back(m.nodes[static_cast<std::size_t>(v)] + Vec3{0, 0, -0.5});
+    auto& pb = m.block(ElemType::Prism6);
+    pb.add({kKiteP, kKiteS, kKiteB, base, base + 1, base + 2});
+    if (min_scaled_jacobian(ElemType::Prism6, pb.element(0), m.nodes) < 0) pb.conn = {kKiteP, kKiteB, kKiteS, base, base + 2, base + 1};
+    ASSERT_TRUE(check_mesh(m).passed());
+    const auto before = boundary_keys(m);
+    flip_tets(m, opt, &r);
+    EXPECT_EQ(r.boundary_edge_removals, 0u);
+    EXPECT_EQ(boundary_keys(m), before);
+    EXPECT_TRUE(check_mesh(m).passed());
+  }
+}
+
 TEST(FlipTets, AJitteredLatticeGetsFewerBadTetsAndNoWorseOne) {
   Mesh m = jittered_lattice_tets(6, 6, 6, 0.45, 11);
   const auto before = boundary_geometry(m);  // interior nodes may go: ids change
@@ -243,7 +353,8 @@ TEST(FlipTets, BoundaryNodesSlideOnTheSmoothSurfaceOnly) {
   const TriangleSearch search(box, 1.0);
   Mesh held = start, slid = start;
   FlipOptions opt;
-  opt.split = false;  // the slides alone (the input would let boundary edges be split too)
+  opt.split = false;  // the slides alone (the input would let boundary edges be split and swapped too)
+  opt.boundary_max_turn_deg = 0;
   const FlipReport rh = flip_and_smooth_tets(held, opt);
   opt.input = &box;
   opt.input_search = &search;

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "positive_tet.h"
 #include "check/check_mesh.h"
 #include "io/mesh_io.h"
 #include "mesh/geometry.h"
@@ -434,10 +435,7 @@ TEST(PeelSlivers, AFlatTetOnTwoSurfaceTrianglesIsRemoved) {
   // Two tets under the square A B C D (D raised a little) and a sliver on top of it.
   Mesh m;
   m.nodes = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0.02}, {0.5, 0.5, -1}};  // A B C D P
-  const auto add = [&](std::array<std::int32_t, 4> t) {
-    if (tet_volume(m.nodes[t[0]], m.nodes[t[1]], m.nodes[t[2]], m.nodes[t[3]]) < 0) std::swap(t[2], t[3]);
-    m.block(ElemType::Tet4).add(t);
-  };
+  const auto add = [&](std::array<std::int32_t, 4> t) { add_positive_tet(m, t); };
   add({0, 1, 2, 4});
   add({0, 2, 3, 4});
   const double below = mesh_volume(m);
@@ -462,10 +460,7 @@ TEST(PeelSlivers, AFlatCapIsKeptForItsRemovalWouldFoldTheBoundary) {
   // it would put ABC and ABD on the surface, folded onto each other.
   Mesh m;
   m.nodes = {{0, 0, 0}, {1, 0, 0}, {0.5, 1, 0}, {0.5, 0.3, 0.02}, {0.5, -0.3, -1}, {0.5, -0.2, 0.5}};  // A B C D P Q
-  const auto add = [&](std::array<std::int32_t, 4> t) {
-    if (tet_volume(m.nodes[t[0]], m.nodes[t[1]], m.nodes[t[2]], m.nodes[t[3]]) < 0) std::swap(t[2], t[3]);
-    m.block(ElemType::Tet4).add(t);
-  };
+  const auto add = [&](std::array<std::int32_t, 4> t) { add_positive_tet(m, t); };
   add({0, 1, 2, 3});  // the cap
   add({0, 1, 3, 5});
   add({0, 1, 5, 4});
@@ -807,6 +802,33 @@ TEST(MeshCommand, AnElementWorseThanAskedIsRefusedWithExitOneAndNothingWritten) 
   EXPECT_EQ(j["check"]["worst_element"]["at"].size(), 3u);
   EXPECT_NE(log.find(" below scaled Jacobian 0.2; the worst element, " + lowest_type + ", is near ("), std::string::npos) << log;
   EXPECT_NE(log.find(" of the volume; worst scaled Jacobian " + worst + "\n"), std::string::npos) << log;
+}
+
+TEST(MeshCommand, BoundaryEdgeRemovalsAreCountedAndTurnedOffByNoBoundarySwap) {
+  const fs::path out = tmp("swap.vtu"), rep = tmp("swap.json");
+  const std::string mesh = std::string(HC_EXE) + " mesh " + HC_SAMPLES + "/pillow_block_prt2.stl -o " + out.string() +
+                           " --size 8 --report " + rep.string();
+  const auto removals = [&](bool& option) {
+    std::ifstream g(rep);
+    const auto j = nlohmann::json::parse(g);
+    option = j["options"]["boundary_edge_removal"].get<bool>();
+    std::size_t n = 0;
+    for (const auto& st : j["stages"])
+      if (st["name"].get<std::string>().starts_with("flip tets")) n += st["stats"]["boundary_edge_removals"].get<std::size_t>();
+    return n;
+  };
+  int rc = -1;
+  std::string log = run_capture(mesh, &rc);
+  ASSERT_EQ(rc, 0) << log;
+  bool on = false;
+  const std::size_t swapped = removals(on);
+  EXPECT_TRUE(on);
+  EXPECT_GT(swapped, 0u);  // 93 on 2026-12-24
+  EXPECT_NE(log.find(" on the boundary), "), std::string::npos) << log;
+  log = run_capture(mesh + " --no-boundary-swap", &rc);
+  ASSERT_EQ(rc, 0) << log;
+  EXPECT_EQ(removals(on), 0u);
+  EXPECT_FALSE(on);
 }
 
 TEST(SurfaceDistance, TheFarthestSampleIsWhereTheSurfacesPartMost) {

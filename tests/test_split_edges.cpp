@@ -6,6 +6,7 @@
 #include <array>
 
 #include "boundary_geometry.h"
+#include "positive_tet.h"
 #include "check/check_mesh.h"
 #include "mesh/geometry.h"
 #include "mesher/split_edges.h"
@@ -22,10 +23,7 @@ using namespace hc;
 Mesh sliver_in_five(double eps) {
   Mesh m;
   m.nodes = {{0, 0, 0}, {1, 1, 0}, {1, 0, eps}, {0, 1, eps}, {0.5, 0.5, 1}, {0.5, 0.5, -1}};  // a b c d P Q
-  const auto add = [&](std::array<std::int32_t, 4> t) {
-    if (tet_volume(m.nodes[t[0]], m.nodes[t[1]], m.nodes[t[2]], m.nodes[t[3]]) < 0) std::swap(t[2], t[3]);
-    m.block(ElemType::Tet4).add(t);
-  };
+  const auto add = [&](std::array<std::int32_t, 4> t) { add_positive_tet(m, t); };
   add({0, 1, 2, 3});  // the sliver
   add({2, 3, 0, 4});
   add({2, 3, 1, 4});
