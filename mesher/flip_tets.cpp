@@ -60,12 +60,12 @@ std::array<std::int32_t, 3> face_opposite(const Tet& t, int k) {
 // The tets of one block with the faces they share; tets are replaced, never moved, so ids stay.
 class TetFlipper {
  public:
-  // tets: about how many tets there will be (each face is shared by about two).
-  // held: the triangles of the other elements (a tet face among them is no boundary face);
-  // fixed_edges: the other elements' edges. Both are needed only for boundary edge removal.
-  TetFlipper(const std::vector<Vec3>& xyz, const FlipOptions& opt, std::size_t tets, const FlatIndex<3>* held = nullptr,
-             const FlatIndex<2>* fixed_edges = nullptr)
-      : xyz_(xyz), opt_(opt), faces_(2 * tets + 16), held_(held), fixed_edges_(fixed_edges), edges_(tets + 16) {}
+  // tets: about how many tets there will be (each face is shared by about two). others: the
+  // mesh's other blocks, for boundary edge removal (done when given and opt.input_search is).
+  TetFlipper(const std::vector<Vec3>& xyz, const FlipOptions& opt, std::size_t tets,
+             std::vector<const ElementBlock*> others = {}, bool boundary = false)
+      : xyz_(xyz), opt_(opt), faces_(2 * tets + 16), others_(std::move(others)),
+        boundary_(boundary && opt.input_search && opt.boundary_max_turn_deg > 0) {}
   TetFlipper(const TetFlipper&) = delete;
 
   std::vector<Tet> tets;
@@ -82,7 +82,6 @@ class TetFlipper {
     region.push_back(reg);
     alive.push_back(1);
     q.push_back(quality(t));
-    count_edges(t, +1);
     for (int k = 0; k < 4; ++k) {
       const auto f = face_opposite(t, k);
       bool inserted = false;
@@ -132,7 +131,6 @@ class TetFlipper {
   void remove(std::int32_t id) {
     alive[id] = 0;
     const Tet& t = tets[id];
-    count_edges(t, -1);
     for (int k = 0; k < 4; ++k) {
       const auto f = face_opposite(t, k);
       auto& s = slots_[static_cast<std::size_t>(*faces_.find(face_key3(f[0], f[1], f[2])))];
@@ -141,29 +139,65 @@ class TetFlipper {
     }
   }
 
-  // The tets of this block using each edge (for boundary edge removal: a new boundary edge
-  // must be no edge yet, else the boundary would pinch there).
-  void count_edges(const Tet& t, int by) {
-    if (!held_) return;
-    static constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
-    for (const auto& e : kEdges) {
-      const std::array<std::int32_t, 2> ab{t[static_cast<std::size_t>(e[0])], t[static_cast<std::size_t>(e[1])]};
-      edges_.get(sorted_key<2>(ab.begin()), 0) += by;
-    }
+  // What boundary edge removal asks of the elements around a node, indexed when one first gets
+  // that far: the other blocks' elements and this block's tets at each node (tets made since
+  // are scanned). A node-to-element index: hashing every element's edges cost a third of the
+  // stage on pillow_block_prt2.
+  void index() {
+    if (indexed_) return;
+    indexed_ = true;
+    const std::size_t nn = xyz_.size();
+    other_start_.assign(nn + 1, 0);
+    tet_start_.assign(nn + 1, 0);
+    const auto count = [&](std::span<const std::int32_t> nodes, std::vector<std::uint32_t>& start) {
+      for (const std::int32_t v : nodes) ++start[static_cast<std::size_t>(v) + 1];
+    };
+    for (const ElementBlock* o : others_)
+      for (std::size_t i = 0; i < o->size(); ++i) count(o->element(i), other_start_);
+    indexed_tets_ = tets.size();
+    for (std::size_t i = 0; i < indexed_tets_; ++i)
+      if (alive[i]) count(tets[i], tet_start_);
+    for (std::size_t v = 0; v < nn; ++v) other_start_[v + 1] += other_start_[v], tet_start_[v + 1] += tet_start_[v];
+    other_at_.resize(other_start_.back());
+    tet_at_.resize(tet_start_.back());
+    std::vector<std::uint32_t> fill(other_start_.begin(), other_start_.end() - 1);
+    for (std::uint32_t b = 0; b < others_.size(); ++b)
+      for (std::size_t i = 0; i < others_[b]->size(); ++i)
+        for (const std::int32_t v : others_[b]->element(i)) other_at_[fill[static_cast<std::size_t>(v)]++] = {b, static_cast<std::uint32_t>(i)};
+    fill.assign(tet_start_.begin(), tet_start_.end() - 1);
+    for (std::size_t i = 0; i < indexed_tets_; ++i)
+      if (alive[i])
+        for (const std::int32_t v : tets[i]) tet_at_[fill[static_cast<std::size_t>(v)]++] = static_cast<std::int32_t>(i);
   }
-  bool is_edge(std::int32_t a, std::int32_t b) const {
-    const std::array<std::int32_t, 2> ab{a, b};
-    const NodeKey<2> k = sorted_key<2>(ab.begin());
-    const std::int32_t* n = edges_.find(k);
-    return (n && *n > 0) || (fixed_edges_ && fixed_edges_->find(k));
-  }
-  // A face of one tet of this block that no other element holds.
-  bool on_boundary(std::int32_t a, std::int32_t b, std::int32_t c) const {
+  // Whether an element of another block has the triangle (a, b, c) as a face.
+  bool held(std::int32_t a, std::int32_t b, std::int32_t c) const {
     const NodeKey<3> k = face_key3(a, b, c);
-    const std::int32_t* at = faces_.find(k);
-    if (!at || held_->find(k)) return false;
-    const auto& sl = slots_[static_cast<std::size_t>(*at)];
-    return sl[0] >= 0 && sl[1] < 0;
+    for (auto i = other_start_[static_cast<std::size_t>(a)]; i < other_start_[static_cast<std::size_t>(a) + 1]; ++i) {
+      const ElementBlock& o = *others_[other_at_[i].first];
+      const auto e = o.element(other_at_[i].second);
+      for (const LocalFace& f : element_table(o.type).faces)
+        if (f.size == 3 && face_key3(e[f.v[0]], e[f.v[1]], e[f.v[2]]) == k) return true;
+    }
+    return false;
+  }
+  // Whether (a, b) is an edge of any element.
+  bool is_edge(std::int32_t a, std::int32_t b) const {
+    const auto ua = static_cast<std::size_t>(a);
+    for (auto i = other_start_[ua]; i < other_start_[ua + 1]; ++i) {
+      const ElementBlock& o = *others_[other_at_[i].first];
+      const auto e = o.element(other_at_[i].second);
+      for (const auto& ed : element_table(o.type).edges)
+        if ((e[ed[0]] == a && e[ed[1]] == b) || (e[ed[0]] == b && e[ed[1]] == a)) return true;
+    }
+    const auto has = [&](std::int32_t t) {  // any two nodes of a tet are an edge of it
+      return alive[t] && std::find(tets[t].begin(), tets[t].end(), a) != tets[t].end() &&
+             std::find(tets[t].begin(), tets[t].end(), b) != tets[t].end();
+    };
+    for (auto i = tet_start_[ua]; i < tet_start_[ua + 1]; ++i)
+      if (has(tet_at_[i])) return true;
+    for (std::size_t t = indexed_tets_; t < tets.size(); ++t)
+      if (has(static_cast<std::int32_t>(t))) return true;
+    return false;
   }
 
   struct Candidate {
@@ -181,7 +215,7 @@ class TetFlipper {
     static constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
     for (const auto& e : kEdges) {
       try_edge_removal(t, tt[static_cast<std::size_t>(e[0])], tt[static_cast<std::size_t>(e[1])], best);
-      if (held_ && opt_.input_search)
+      if (boundary_)
         try_boundary_edge_removal(t, tt[static_cast<std::size_t>(e[0])], tt[static_cast<std::size_t>(e[1])], best);
     }
     if (best.old.empty() || best.gain < opt_.min_gain) return false;
@@ -260,17 +294,18 @@ class TetFlipper {
   // the quad's diagonal to (r0, rn), so the boundary keeps its nodes and stays on the input
   // (the new diagonal's middle checked against it). The ring polygon r0..rn is triangulated as
   // for an interior edge; its side (rn, r0) gives the two new boundary faces.
-  void try_boundary_edge_removal(std::int32_t t, std::int32_t p, std::int32_t s, Candidate& best) const {
+  void try_boundary_edge_removal(std::int32_t t, std::int32_t p, std::int32_t s, Candidate& best) {
     std::int32_t r0 = -1, r1 = -1;
     for (const std::int32_t v : tets[t])
       if (v != p && v != s) (r0 < 0 ? r0 : r1) = v;
-    // Walks from t across (p, s, from) to the boundary, the nodes after from in walk order; false
-    // if the walk meets another element or another region, closes (an interior edge) or is long.
+    // Walks from t across (p, s, from) to a face of one tet, the nodes after from in walk order;
+    // false if the walk meets another region, closes (an interior edge) or is long. Whether that
+    // face is on the boundary (no other element on it) is known once index() has run, below.
     const auto walk = [&](std::int32_t from, std::int32_t other, std::vector<std::int32_t>& nodes, std::vector<std::int32_t>& ring_tets) {
       std::int32_t cur = t, last = from, before = other;
       for (;;) {
         const std::int32_t next = across(p, s, last, cur);
-        if (next < 0) return on_boundary(p, s, last);
+        if (next < 0) return true;
         if (region[next] != region[t] || next == t) return false;
         std::int32_t w = -1;
         for (const std::int32_t v : tets[next])
@@ -282,9 +317,11 @@ class TetFlipper {
         before = last, last = w, cur = next;
       }
     };
-    std::vector<std::int32_t> ahead, back, tets_ahead, tets_back;
+    auto& [ahead, back, tets_ahead, tets_back, ring, ring_tets] = walks_;  // reused: this runs for every poor tet's edges
+    for (auto* v : {&ahead, &back, &tets_ahead, &tets_back}) v->clear();
     if (!walk(r1, r0, ahead, tets_ahead) || !walk(r0, r1, back, tets_back)) return;
-    std::vector<std::int32_t> ring(back.rbegin(), back.rend()), ring_tets(tets_back.rbegin(), tets_back.rend());
+    ring.assign(back.rbegin(), back.rend());
+    ring_tets.assign(tets_back.rbegin(), tets_back.rend());
     ring.push_back(r0);
     ring.push_back(r1);
     ring.insert(ring.end(), ahead.begin(), ahead.end());
@@ -295,7 +332,6 @@ class TetFlipper {
     // replacement: the peel of the tets stage, which gained nothing here.
     if (n < 3 || n > opt_.max_ring) return;
     const std::int32_t a = ring.front(), b = ring.back();
-    if (is_edge(a, b)) return;
     // The quad (p, a, s, b): its two faces' outward normals (away from the ring's next node).
     const auto outward = [&](std::int32_t r, std::int32_t inner) {
       const Vec3& x = xyz_[static_cast<std::size_t>(p)];
@@ -305,15 +341,21 @@ class TetFlipper {
     };
     const double turn_cos = std::cos(opt_.boundary_max_turn_deg * std::numbers::pi / 180);
     if (dot(outward(a, ring[1]), outward(b, ring[static_cast<std::size_t>(n - 2)])) < turn_cos) return;
+    double old_min = kInf;
+    for (const std::int32_t r : ring_tets) old_min = std::min(old_min, q[r]);
+    Candidate c;
+    c.gain = best.gain;
+    triangulate_ring(p, s, ring, ring_tets, old_min, true, c);
+    if (c.old.empty()) return;  // no better than best
     // The new diagonal stays on the input as closely as the old one (or within 2% of its length).
     const Vec3 mid_new = (xyz_[static_cast<std::size_t>(a)] + xyz_[static_cast<std::size_t>(b)]) * 0.5;
     const Vec3 mid_old = (xyz_[static_cast<std::size_t>(p)] + xyz_[static_cast<std::size_t>(s)]) * 0.5;
     const double d_new = norm(opt_.input_search->closest(mid_new).point - mid_new);
     const double d_old = norm(opt_.input_search->closest(mid_old).point - mid_old);
     if (d_new > std::max(d_old, 0.02 * norm(xyz_[static_cast<std::size_t>(a)] - xyz_[static_cast<std::size_t>(b)]))) return;
-    double old_min = kInf;
-    for (const std::int32_t r : ring_tets) old_min = std::min(old_min, q[r]);
-    triangulate_ring(p, s, ring, ring_tets, old_min, true, best);
+    index();
+    if (held(p, s, a) || held(p, s, b) || is_edge(a, b)) return;
+    best = std::move(c);
   }
 
   // The best triangulation of the ring polygon around edge (p, s), each triangle joined to p
@@ -383,9 +425,15 @@ class TetFlipper {
   const std::vector<Vec3>& xyz_;
   const FlipOptions& opt_;
   FlatIndex<3> faces_;  // face -> its index in slots_
-  const FlatIndex<3>* held_;         // triangles of the other elements (boundary edge removal only)
-  const FlatIndex<2>* fixed_edges_;  // edges of the other elements
-  FlatIndex<2> edges_;               // edge -> how many of this block's tets use it (with held_)
+  // Boundary edge removal: the other blocks, whether to do it, and what index() builds.
+  std::vector<const ElementBlock*> others_;
+  bool boundary_;
+  bool indexed_ = false;
+  std::vector<std::uint32_t> other_start_, tet_start_;  // per node, into other_at_ and tet_at_
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> other_at_;  // (index into others_, element)
+  std::vector<std::int32_t> tet_at_;
+  std::size_t indexed_tets_ = 0;  // tets made after index() are scanned
+  std::array<std::vector<std::int32_t>, 6> walks_;  // try_boundary_edge_removal's rings
   std::vector<std::array<std::int32_t, 2>> slots_;  // the (up to) two tets on each face, -1 for none
   std::vector<char> touched_;  // per node: used by a tet a flip of this pass made
 };
@@ -430,26 +478,10 @@ void flip_tets(Mesh& m, const FlipOptions& opt, FlipReport* report) {
   for (ElementBlock& blk : m.blocks) {
     if (blk.type != ElemType::Tet4) continue;
     const std::size_t n0 = blk.size();
-    // The other elements' triangles and edges, for the boundary edge removal (which needs the
-    // input to stay on).
-    FlatIndex<3> held;
-    FlatIndex<2> fixed_edges;
-    const bool boundary = opt.input_search && opt.boundary_max_turn_deg > 0;
-    if (boundary)
-      for (const ElementBlock& other : m.blocks) {
-        if (&other == &blk) continue;
-        for (std::size_t i = 0; i < other.size(); ++i) {
-          const auto e = other.element(i);
-          const ElementTable& tab = element_table(other.type);
-          for (const LocalFace& f : tab.faces)
-            if (f.size == 3) held.get(face_key3(e[f.v[0]], e[f.v[1]], e[f.v[2]]), 0);
-          for (const auto& ed : tab.edges) {
-            const std::array<std::int32_t, 2> ab{e[ed[0]], e[ed[1]]};
-            fixed_edges.get(sorted_key<2>(ab.begin()), 0);
-          }
-        }
-      }
-    TetFlipper fl(m.nodes, opt, n0, boundary ? &held : nullptr, boundary ? &fixed_edges : nullptr);
+    std::vector<const ElementBlock*> others;
+    for (const ElementBlock& other : m.blocks)
+      if (&other != &blk) others.push_back(&other);
+    TetFlipper fl(m.nodes, opt, n0, std::move(others), true);
     for (std::size_t i = 0; i < n0; ++i) {
       const auto e = blk.element(i);
       fl.add(Tet{e[0], e[1], e[2], e[3]}, blk.region.empty() ? -1 : blk.region[i]);
