@@ -85,6 +85,10 @@ struct Settled {
   double worst = -1;
   int types_below = kNumElemTypes;
   std::string fallback;  // which mesh, when not the mesh itself: "without the boundary layer"
+  // The mesh's own check, when it passed, with its boundary faces: the check stage's, as long as
+  // the mesh does not change before it (a second check took 0.09 s of pillow_block_prt2's 1.3 s).
+  std::optional<CheckReport> check;
+  std::vector<ElementFace> boundary;
   // The better of two attempts: fewer types below the target (the level is per type),
   // then the better worst element.
   bool better_than(const Settled& o) const {
@@ -93,14 +97,28 @@ struct Settled {
 };
 Settled settled_worst(const Mesh& m, double mesh_worst, std::optional<Mesh>& unlayered, std::optional<Mesh>& unfitted,
                       double target) {
-  if (check_mesh(m).passed()) {
+  // No type is below the target when the worst element is not.
+  const auto types = [target](const Mesh& x, double worst) { return worst >= target ? 0 : types_below(x, target); };
+  Settled s;
+  CheckOptions co;
+  co.boundary = &s.boundary;
+  if (CheckReport cr = check_mesh(m, co); cr.passed()) {
     unlayered.reset();
     unfitted.reset();
-    return {mesh_worst, types_below(m, target), ""};
+    s.worst = mesh_worst;
+    s.types_below = types(m, mesh_worst);
+    s.check = std::move(cr);
+    return s;
   }
+  s.boundary.clear();
   for (const auto& [before, what] : {std::pair{&unlayered, "without the boundary layer"}, std::pair{&unfitted, "before the boundary fit"}})
-    if (*before && check_mesh(**before).passed()) return {min_element_quality(**before), types_below(**before, target), what};
-  return {};
+    if (*before && check_mesh(**before).passed()) {
+      s.worst = min_element_quality(**before);
+      s.types_below = types(**before, s.worst);
+      s.fallback = what;
+      return s;
+    }
+  return s;
 }
 
 // x H: the spacing of the face samples that measure the output's distance from the input (the
@@ -640,11 +658,16 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   // The face grid gives more hexes against the planar faces, but on some parts worse elements
   // where its grid meets their outline: when its mesh's worst element is short of the target,
   // the plain lattice is tried too and the mesh whose worst element is better is kept.
+  std::optional<CheckReport> prechecked;  // the kept mesh's check, when it was made here
+  std::vector<ElementFace> prechecked_boundary;
   if (may_retry && gridded > 0) {
     // The mesh that passes the check is the one compared: the layer or the fit may break it.
-    const Settled first_settled = settled_worst(mesh, first_built.worst, unlayered, unfitted, opt.layer_retry_below);
+    Settled first_settled = settled_worst(mesh, first_built.worst, unlayered, unfitted, opt.layer_retry_below);
     const double worst = first_settled.worst;
-    if (worst < opt.layer_retry_below) {
+    if (worst >= opt.layer_retry_below) {
+      prechecked = std::move(first_settled.check);
+      prechecked_boundary = std::move(first_settled.boundary);
+    } else {
       Mesh first = std::move(mesh);
       std::optional<Mesh> first_unfitted = std::exchange(unfitted, std::nullopt);
       std::optional<Mesh> first_unlayered = std::exchange(unlayered, std::nullopt);
@@ -674,6 +697,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       // Which mesh stood for an attempt whose final mesh failed the check.
       if (!first_settled.fallback.empty()) report["lattice_attempts"][0]["fallback"] = first_settled.fallback;
       if (!plain_settled.fallback.empty()) report["lattice_attempts"][1]["fallback"] = plain_settled.fallback;
+      Settled& kept = plain ? plain_settled : first_settled;
+      prechecked = std::move(kept.check);
+      prechecked_boundary = std::move(kept.boundary);
       if (!plain) {
         mesh = std::move(first);
         unfitted = std::move(first_unfitted);
@@ -735,7 +761,13 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
       if (!hexdom) co.boundary = &boundary;
       return check_mesh(m, co);
     };
-    CheckReport cr = check_with_boundary(mesh);
+    CheckReport cr;
+    if (prechecked) {  // the lattice attempts checked the mesh; it has not changed since
+      cr = std::move(*prechecked);
+      boundary = std::move(prechecked_boundary);
+    } else {
+      cr = check_with_boundary(mesh);
+    }
     if (!cr.passed() && (unlayered || unfitted)) drop_pending_outputs();
     if (!cr.passed() && unlayered) {
       // The boundary layer made the mesh fail (e.g. an inner copy of a node now lies in another
