@@ -61,11 +61,10 @@ std::array<std::int32_t, 3> face_opposite(const Tet& t, int k) {
 class TetFlipper {
  public:
   // tets: about how many tets there will be (each face is shared by about two). others: the
-  // mesh's other blocks, for boundary edge removal (done when given and opt.input_search is).
-  TetFlipper(const std::vector<Vec3>& xyz, const FlipOptions& opt, std::size_t tets,
-             std::vector<const ElementBlock*> others = {}, bool boundary = false)
+  // mesh's other blocks, for boundary edge removal (done when opt.input_search is given).
+  TetFlipper(const std::vector<Vec3>& xyz, const FlipOptions& opt, std::size_t tets, std::vector<const ElementBlock*> others)
       : xyz_(xyz), opt_(opt), faces_(2 * tets + 16), others_(std::move(others)),
-        boundary_(boundary && opt.input_search && opt.boundary_max_turn_deg > 0) {}
+        boundary_(opt.input_search && opt.boundary_max_turn_deg > 0) {}
   TetFlipper(const TetFlipper&) = delete;
 
   std::vector<Tet> tets;
@@ -481,7 +480,7 @@ void flip_tets(Mesh& m, const FlipOptions& opt, FlipReport* report) {
     std::vector<const ElementBlock*> others;
     for (const ElementBlock& other : m.blocks)
       if (&other != &blk) others.push_back(&other);
-    TetFlipper fl(m.nodes, opt, n0, std::move(others), true);
+    TetFlipper fl(m.nodes, opt, n0, std::move(others));
     for (std::size_t i = 0; i < n0; ++i) {
       const auto e = blk.element(i);
       fl.add(Tet{e[0], e[1], e[2], e[3]}, blk.region.empty() ? -1 : blk.region[i]);
@@ -587,17 +586,6 @@ FlipReport flip_and_smooth_round(Mesh& m, const FlipOptions& opt) {
   r.tets_after = second.tets_after;
   r.min_after = second.min_after;
   return r;
-}
-
-// The worst scaled Jacobian of each element type (1 where there is none).
-std::array<double, kNumElemTypes> type_minima(const Mesh& m) {
-  std::array<double, kNumElemTypes> worst;
-  worst.fill(1);
-  for (const ElementBlock& blk : m.blocks) {
-    double& w = worst[static_cast<std::size_t>(blk.type)];
-    for (std::size_t i = 0; i < blk.size(); ++i) w = std::min(w, min_scaled_jacobian(blk.type, blk.element(i), m.nodes));
-  }
-  return worst;
 }
 
 }  // namespace

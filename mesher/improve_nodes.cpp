@@ -49,6 +49,16 @@ std::vector<double> min_scaled_jacobians(const std::vector<Elem>& els, const std
 
 std::vector<double> element_min_scaled_jacobians(const Mesh& m) { return min_scaled_jacobians(flatten(m), m.nodes); }
 
+std::array<double, kNumElemTypes> type_minima(const Mesh& m) {
+  std::array<double, kNumElemTypes> worst;
+  worst.fill(1);
+  for (const ElementBlock& blk : m.blocks) {
+    double& w = worst[static_cast<std::size_t>(blk.type)];
+    for (std::size_t i = 0; i < blk.size(); ++i) w = std::min(w, min_scaled_jacobian(blk.type, blk.element(i), m.nodes));
+  }
+  return worst;
+}
+
 namespace {
 
 // One corner folded into a running minimum exactly as min_scaled_jacobian_below does it, so

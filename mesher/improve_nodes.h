@@ -5,6 +5,7 @@
 // single node can do it. Nodes on a surface stay on it through a caller-given constraint.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <vector>
@@ -48,5 +49,8 @@ ImproveStats improve_nodes(Mesh& m, const std::vector<char>& movable, const Node
 
 // Minimum scaled Jacobian of each element (global id order).
 std::vector<double> element_min_scaled_jacobians(const Mesh& m);
+
+// The worst scaled Jacobian of each element type (1 where there is none).
+std::array<double, kNumElemTypes> type_minima(const Mesh& m);
 
 }  // namespace hc

@@ -61,26 +61,19 @@ double min_element_quality(const Mesh& m) {
   return q.empty() ? 1.0 : *std::min_element(q.begin(), q.end());
 }
 
-// The worst element of the mesh that the check stage will write of an attempt: the mesh, else
-// the one before the boundary layer, else the one before the fit, whichever passes the check
-// first (-1 if none does); mesh_worst is the mesh's own. When the mesh itself passes, the other
-// two are not needed and go.
 // The number of element types whose worst is below target.
 int types_below(const Mesh& m, double target) {
-  int n = 0;
-  for (ElemType t : {ElemType::Hex8, ElemType::Prism6, ElemType::Tet4, ElemType::Pyramid5}) {
-    bool below = false;
-    for (const ElementBlock& blk : m.blocks)
-      for (std::size_t i = 0; blk.type == t && i < blk.size() && !below; ++i)
-        below = min_scaled_jacobian(t, blk.element(i), m.nodes) < target;
-    n += below;
-  }
-  return n;
+  const auto worst = type_minima(m);
+  return static_cast<int>(std::count_if(worst.begin(), worst.end(), [target](double w) { return w < target; }));
 }
 
 std::string types_are(int n) { return n == 1 ? "1 element type" : fmt::format("{} element types", n); }
 
-// Also the number of element types whose worst is below target (kNumElemTypes if none passes).
+// The worst element of the mesh that the check stage will write of an attempt: the mesh, else
+// the one before the boundary layer, else the one before the fit, whichever passes the check
+// first (-1 if none does); mesh_worst is the mesh's own. When the mesh itself passes, the other
+// two are not needed and go. Also the number of element types whose worst is below target
+// (kNumElemTypes if none passes).
 struct Settled {
   double worst = -1;
   int types_below = kNumElemTypes;
@@ -657,7 +650,8 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   const std::size_t gridded = first_built.gridded_faces;
   // The face grid gives more hexes against the planar faces, but on some parts worse elements
   // where its grid meets their outline: when its mesh's worst element is short of the target,
-  // the plain lattice is tried too and the mesh whose worst element is better is kept.
+  // the plain lattice is tried too and the mesh with fewer element types short of it is kept (on
+  // a tie, the one whose worst element is better).
   std::optional<CheckReport> prechecked;  // the kept mesh's check, when it was made here
   std::vector<ElementFace> prechecked_boundary;
   if (may_retry && gridded > 0) {
