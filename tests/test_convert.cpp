@@ -355,8 +355,10 @@ TEST(Convert, TetCentreRemovalByFlips) {
       EXPECT_GT(with.min_sj, 0.0);
       verify(with, "with centre");
       const TetSplit without = split_without_centre(fan, x, 0.2, with.min_sj);
-      if (one_diagonal) EXPECT_EQ(without.count, 8) << "code " << code;
-      if (one_diagonal) ++on_diagonal;
+      if (one_diagonal) {
+        EXPECT_EQ(without.count, 8) << "code " << code;
+        ++on_diagonal;
+      }
       if (without.count == 8) {
         ++feasible;
         EXPECT_GE(without.min_sj, std::min(0.2, with.min_sj));
@@ -536,7 +538,9 @@ TEST(Convert, SmoothingNeverLowersTheMinimumAndKeepsVolume) {
   const Mesh b = convert_mesh(m, {}, &r1);
   EXPECT_EQ(conformity_problem(b), "");
   for (int k : {0, 2, 3})
-    if (r0.output.elements[k]) EXPECT_GE(r1.output.min_sj[k] + 1e-12, std::min({r0.output.min_sj[0], r0.output.min_sj[2], r0.output.min_sj[3]}));
+    if (r0.output.elements[k]) {
+      EXPECT_GE(r1.output.min_sj[k] + 1e-12, std::min({r0.output.min_sj[0], r0.output.min_sj[2], r0.output.min_sj[3]}));
+    }
   EXPECT_NEAR(volume(b), volume(a), 1e-9 * volume(a));
   EXPECT_GT(r1.smooth_moves, 0u);
 }

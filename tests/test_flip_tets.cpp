@@ -227,51 +227,39 @@ TEST(FlipTets, AFlatBoundaryQuadSwapsItsLongDiagonalWhenTheInputIsThere) {
 }
 
 TEST(FlipTets, ABoundaryQuadKeepsItsDiagonalWhenFoldedOffTheInputOrHeldByAPrism) {
-  FlipOptions opt = eager();
-  FlipReport r;
-  // Folded: b raised, the quad's two faces 51 degrees apart. The input 2 above (as where the
-  // fit took its moves back): the new diagonal is no farther from it than the old.
-  {
-    Mesh m = kite_under_apex(0.5);
-    const Surface input = floor_under_kite(0, 2);
+  // Flips m against the input: no boundary edge may be removed, the boundary stays.
+  const auto expect_no_swap = [](Mesh m, const Surface& input) {
     const TriangleSearch search(input, 1.0);
+    FlipOptions opt = eager();
     opt.input_search = &search;
     const auto before = boundary_keys(m);
+    FlipReport r;
     flip_tets(m, opt, &r);
     EXPECT_EQ(r.boundary_edge_removals, 0u);
     EXPECT_EQ(boundary_keys(m), before);
-  }
+    return m;
+  };
+  // Folded: b raised, the quad's two faces 51 degrees apart. The input 2 above (as where the
+  // fit took its moves back): the new diagonal is no farther from it than the old.
+  expect_no_swap(kite_under_apex(0.5), floor_under_kite(0, 2));
   // On a crease of the input along p s (faces 16 degrees apart, under the 20 allowed): the new
   // diagonal a b would leave the input by 0.05, the old one lies on it.
   {
     Mesh m = kite_under_apex();
     const double slope = std::tan(8 * std::numbers::pi / 180);
     m.nodes[kKiteA].z = m.nodes[kKiteB].z = 0.4 * slope;
-    const Surface input = floor_under_kite(slope);
-    const TriangleSearch search(input, 1.0);
-    opt.input_search = &search;
-    const auto before = boundary_keys(m);
-    flip_tets(m, opt, &r);
-    EXPECT_EQ(r.boundary_edge_removals, 0u);
-    EXPECT_EQ(boundary_keys(m), before);
+    expect_no_swap(m, floor_under_kite(slope));
   }
   // A prism under the face (p, s, b): that face is no boundary face, the edge not a boundary edge.
   {
     Mesh m = kite_under_apex();
-    const Surface input = floor_under_kite();
-    const TriangleSearch search(input, 1.0);
-    opt.input_search = &search;
     const auto base = static_cast<std::int32_t>(m.nodes.size());
     for (const std::int32_t v : {kKiteP, kKiteS, kKiteB}) m.nodes.push_back(m.nodes[static_cast<std::size_t>(v)] + Vec3{0, 0, -0.5});
     auto& pb = m.block(ElemType::Prism6);
     pb.add({kKiteP, kKiteS, kKiteB, base, base + 1, base + 2});
     if (min_scaled_jacobian(ElemType::Prism6, pb.element(0), m.nodes) < 0) pb.conn = {kKiteP, kKiteB, kKiteS, base, base + 2, base + 1};
     ASSERT_TRUE(check_mesh(m).passed());
-    const auto before = boundary_keys(m);
-    flip_tets(m, opt, &r);
-    EXPECT_EQ(r.boundary_edge_removals, 0u);
-    EXPECT_EQ(boundary_keys(m), before);
-    EXPECT_TRUE(check_mesh(m).passed());
+    EXPECT_TRUE(check_mesh(expect_no_swap(m, floor_under_kite())).passed());
   }
 }
 

@@ -324,9 +324,15 @@ TEST(InteriorJacobian, AgreesWithDenseSamplingOnRandomDistortedElements) {
     const double f = interior(ElemType::Hex8, p), dense = dense_hex_min(p);
     // Negative somewhere on the lattice: the function says folded. Folded per the function: the
     // true minimum is at most a hair above zero (the subdivision's resolution).
-    if (dense < 0) EXPECT_LE(f, 0) << trial;
-    if (f <= 0) EXPECT_LT(dense, 1e-3) << trial;
-    if (f > 0) EXPECT_GE(f, dense - 1e-12) << trial;  // a sampled value
+    if (dense < 0) {
+      EXPECT_LE(f, 0) << trial;
+    }
+    if (f <= 0) {
+      EXPECT_LT(dense, 1e-3) << trial;
+    }
+    if (f > 0) {  // a sampled value
+      EXPECT_GE(f, dense - 1e-12) << trial;
+    }
     (f > 0 ? valid_hexes : folded_hexes) += 1;
   }
   std::cout << "[ interior ] hexes positive at the corners: " << valid_hexes << " valid, " << folded_hexes << " folded\n";
@@ -388,7 +394,9 @@ TEST(ScaledJacobian, BoundedMinimumIsBitIdenticalToTheFullOne) {
       for (double f : {1.0, 1 - 1e-12, 1 - 1e-10, 1 - 1e-8, 1 - 1e-6}) {
         const ScaledJacobianBound bound(v * f);
         const bool cert = bound.certifies(triple(a, b, d), norm2(a), norm2(b), norm2(d));
-        if (cert) EXPECT_GT(v, v * f) << trial << " corner " << c;
+        if (cert) {
+          EXPECT_GT(v, v * f) << trial << " corner " << c;
+        }
         certified_close += cert && f == 1 - 1e-8;
       }
     }
