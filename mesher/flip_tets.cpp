@@ -213,9 +213,11 @@ class TetFlipper {
     for (int k = 0; k < 4; ++k) try_face_flip(t, k, best);
     static constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
     for (const auto& e : kEdges) {
-      try_edge_removal(t, tt[static_cast<std::size_t>(e[0])], tt[static_cast<std::size_t>(e[1])], best);
-      if (boundary_)
-        try_boundary_edge_removal(t, tt[static_cast<std::size_t>(e[0])], tt[static_cast<std::size_t>(e[1])], best);
+      const std::int32_t p = tt[static_cast<std::size_t>(e[0])], s = tt[static_cast<std::size_t>(e[1])];
+      bool closed = false;
+      if (!ring_around(t, p, s, ring_, ring_tets_, closed)) continue;
+      if (closed) try_edge_removal(p, s, ring_, ring_tets_, best);
+      else if (boundary_) try_boundary_edge_removal(p, s, ring_, ring_tets_, best);
     }
     if (best.old.empty() || best.gain < opt_.min_gain) return false;
     const std::int32_t reg = region[best.old.front()];
@@ -257,79 +259,75 @@ class TetFlipper {
     }
   }
 
-  // Edge removal: the ring of tets around edge (p, s) through tet t, when every face around the
-  // edge has a tet on both sides (an interior edge with only tets around it), replaced by the
-  // best triangulation of the ring polygon, each triangle joined to p and to s.
-  void try_edge_removal(std::int32_t t, std::int32_t p, std::int32_t s, Candidate& best) const {
-    // Ring nodes r0, r1, ... and tets t0 = t (holding r0, r1), t1 (r1, r2), ...
+  // The ring of tets around edge (p, s) of tet t, all of t's region: nodes r_0, r_1, ... and
+  // tets (p, s, r_i, r_i+1). closed: the tets go all the way round (an inner edge with only tets
+  // around it: as many tets as nodes); else the ring runs between two faces (p, s, r_0) and
+  // (p, s, r_n) that have one tet each (one tet fewer than nodes). false when another region
+  // is met or the ring would have more than max_ring nodes.
+  bool ring_around(std::int32_t t, std::int32_t p, std::int32_t s, std::vector<std::int32_t>& ring,
+                   std::vector<std::int32_t>& ring_tets, bool& closed) const {
     std::int32_t r0 = -1, r1 = -1;
     for (const std::int32_t v : tets[t])
       if (v != p && v != s) (r0 < 0 ? r0 : r1) = v;
-    std::vector<std::int32_t> ring{r0, r1}, ring_tets{t};
-    double old_min = q[t];
-    for (std::int32_t cur = t;;) {
-      const std::int32_t next = across(p, s, ring.back(), cur);
-      if (next < 0 || region[next] != region[t]) return;
-      if (next == t) break;
+    ring.assign({r0, r1});
+    ring_tets.assign({t});
+    // The ring node of tet u other than p, s and `from`.
+    const auto apex = [&](std::int32_t u, std::int32_t from) {
       std::int32_t w = -1;
-      for (const std::int32_t v : tets[next])
-        if (v != p && v != s && v != ring.back()) w = v;
-      if (w < 0) return;
+      for (const std::int32_t v : tets[u])
+        if (v != p && v != s && v != from) w = v;
+      return w;
+    };
+    closed = true;
+    for (std::int32_t cur = t;;) {  // on from r1: round to r0, or to a face of one tet
+      const std::int32_t next = across(p, s, ring.back(), cur);
+      if (next < 0) break;
+      if (region[next] != region[t]) return false;
+      if (next == t) return true;
+      const std::int32_t w = apex(next, ring.back());
+      if (w < 0) return false;
       ring_tets.push_back(next);
-      old_min = std::min(old_min, q[next]);
-      cur = next;
-      if (w == r0) break;
-      if (static_cast<int>(ring.size()) >= opt_.max_ring) return;
+      if (w == r0) return true;
+      if (static_cast<int>(ring.size()) >= opt_.max_ring) return false;
       ring.push_back(w);
+      cur = next;
     }
+    closed = false;
+    for (std::int32_t cur = t;;) {  // back from r0 to the other face of one tet
+      const std::int32_t next = across(p, s, ring.front(), cur);
+      if (next < 0) return true;
+      if (region[next] != region[t]) return false;
+      const std::int32_t w = apex(next, ring.front());
+      if (w < 0 || static_cast<int>(ring.size()) >= opt_.max_ring) return false;
+      ring.insert(ring.begin(), w);
+      ring_tets.insert(ring_tets.begin(), next);
+      cur = next;
+    }
+  }
+
+  // Edge removal: a closed ring (ring_around) replaced by the best triangulation of the ring
+  // polygon, each triangle joined to p and to s.
+  void try_edge_removal(std::int32_t p, std::int32_t s, const std::vector<std::int32_t>& ring,
+                        const std::vector<std::int32_t>& ring_tets, Candidate& best) const {
     const int n = static_cast<int>(ring.size());
     if (n < 3 || static_cast<int>(ring_tets.size()) != n) return;
+    double old_min = kInf;
+    for (const std::int32_t r : ring_tets) old_min = std::min(old_min, q[r]);
     triangulate_ring(p, s, ring, ring_tets, old_min, false, best);
   }
 
-  // Boundary edge removal: edge (p, s) on the boundary, with only tets of t's region around it
-  // from one boundary face (p, s, r0) to the other (p, s, rn). The two faces are a quad nearly
-  // flat on the boundary (within FlipOptions::boundary_max_turn_deg); removing the edge swaps
-  // the quad's diagonal to (r0, rn), so the boundary keeps its nodes and stays on the input
-  // (the new diagonal's middle checked against it). The ring polygon r0..rn is triangulated as
-  // for an interior edge; its side (rn, r0) gives the two new boundary faces.
-  void try_boundary_edge_removal(std::int32_t t, std::int32_t p, std::int32_t s, Candidate& best) {
-    std::int32_t r0 = -1, r1 = -1;
-    for (const std::int32_t v : tets[t])
-      if (v != p && v != s) (r0 < 0 ? r0 : r1) = v;
-    // Walks from t across (p, s, from) to a face of one tet, the nodes after from in walk order;
-    // false if the walk meets another region, closes (an interior edge) or is long. Whether that
-    // face is on the boundary (no other element on it) is known once index() has run, below.
-    const auto walk = [&](std::int32_t from, std::int32_t other, std::vector<std::int32_t>& nodes, std::vector<std::int32_t>& ring_tets) {
-      std::int32_t cur = t, last = from, before = other;
-      for (;;) {
-        const std::int32_t next = across(p, s, last, cur);
-        if (next < 0) return true;
-        if (region[next] != region[t] || next == t) return false;
-        std::int32_t w = -1;
-        for (const std::int32_t v : tets[next])
-          if (v != p && v != s && v != last) w = v;
-        if (w < 0 || w == before) return false;
-        ring_tets.push_back(next);
-        nodes.push_back(w);
-        if (static_cast<int>(nodes.size()) + 2 > opt_.max_ring) return false;
-        before = last, last = w, cur = next;
-      }
-    };
-    auto& [ahead, back, tets_ahead, tets_back, ring, ring_tets] = walks_;  // reused: this runs for every poor tet's edges
-    for (auto* v : {&ahead, &back, &tets_ahead, &tets_back}) v->clear();
-    if (!walk(r1, r0, ahead, tets_ahead) || !walk(r0, r1, back, tets_back)) return;
-    ring.assign(back.rbegin(), back.rend());
-    ring_tets.assign(tets_back.rbegin(), tets_back.rend());
-    ring.push_back(r0);
-    ring.push_back(r1);
-    ring.insert(ring.end(), ahead.begin(), ahead.end());
-    ring_tets.push_back(t);
-    ring_tets.insert(ring_tets.end(), tets_ahead.begin(), tets_ahead.end());
+  // Boundary edge removal: an open ring (ring_around) whose end faces (p, s, r0) and (p, s, rn)
+  // are on the boundary. The two faces are a quad nearly flat on the boundary (within
+  // FlipOptions::boundary_max_turn_deg); removing the edge swaps the quad's diagonal to (r0, rn),
+  // so the boundary keeps its nodes and stays on the input (the new diagonal's middle checked
+  // against it). The ring polygon r0..rn is triangulated as for an inner edge; its side (rn, r0)
+  // gives the two new boundary faces.
+  void try_boundary_edge_removal(std::int32_t p, std::int32_t s, const std::vector<std::int32_t>& ring,
+                                 const std::vector<std::int32_t>& ring_tets, Candidate& best) {
     const int n = static_cast<int>(ring.size());
-    // Two ring nodes (t alone around the edge, with two boundary faces) would remove t without a
-    // replacement: the peel of the tets stage, which gained nothing here.
-    if (n < 3 || n > opt_.max_ring) return;
+    // Two ring nodes (one tet alone around the edge, with two boundary faces) would remove it
+    // without a replacement: the peel of the tets stage, which gained nothing here.
+    if (n < 3) return;
     const std::int32_t a = ring.front(), b = ring.back();
     // The quad (p, a, s, b): its two faces' outward normals (away from the ring's next node).
     const auto outward = [&](std::int32_t r, std::int32_t inner) {
@@ -338,8 +336,7 @@ class TetFlipper {
       if (dot(nrm, xyz_[static_cast<std::size_t>(inner)] - x) > 0) nrm = nrm * -1.0;
       return normalized(nrm);
     };
-    const double turn_cos = std::cos(opt_.boundary_max_turn_deg * std::numbers::pi / 180);
-    if (dot(outward(a, ring[1]), outward(b, ring[static_cast<std::size_t>(n - 2)])) < turn_cos) return;
+    if (dot(outward(a, ring[1]), outward(b, ring[static_cast<std::size_t>(n - 2)])) < turn_cos_) return;
     double old_min = kInf;
     for (const std::int32_t r : ring_tets) old_min = std::min(old_min, q[r]);
     Candidate c;
@@ -432,7 +429,8 @@ class TetFlipper {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> other_at_;  // (index into others_, element)
   std::vector<std::int32_t> tet_at_;
   std::size_t indexed_tets_ = 0;  // tets made after index() are scanned
-  std::array<std::vector<std::int32_t>, 6> walks_;  // try_boundary_edge_removal's rings
+  const double turn_cos_ = std::cos(opt_.boundary_max_turn_deg * std::numbers::pi / 180);
+  std::vector<std::int32_t> ring_, ring_tets_;  // ring_around's, reused: it runs for every poor tet's edges
   std::vector<std::array<std::int32_t, 2>> slots_;  // the (up to) two tets on each face, -1 for none
   std::vector<char> touched_;  // per node: used by a tet a flip of this pass made
 };
