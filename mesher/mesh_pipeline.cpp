@@ -365,17 +365,22 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   std::vector<Vec3> voids;
   double H = opt.size;
   double distance_spacing = 0;
+  double input_volume = 0;  // what the input encloses once repaired
   run.stage("prepare surface", [&](StageRecord& rec) {
     PrepareOptions po;
     po.repair = opt.repair;
     po.feature_angle_deg = opt.feature_angle_deg;
     po.measure_distance = false;  // below, in the background
     po.progress = run.fraction();
-    if (H == 0) H = default_mesh_size(input, opt.target_elements);
-    po.target_edge = 2 * H;
+    // The default size from the volume as repaired (an outward-facing void would count twice).
+    if (H == 0)
+      po.target_edge_for = [&](const Surface& checked) { return 2 * (H = default_mesh_size(checked, opt.target_elements)); };
+    else
+      po.target_edge = 2 * H;
     PrepareReport pr;
     surface = prepare_surface(input, po, &pr, &voids);
     distance_spacing = pr.distance_spacing;
+    input_volume = pr.input_volume;
     rec.stats = pr.to_json();
     if (pr.remeshed) rec.stats["distance_input_to_output"] = rec.stats["distance_output_to_input"] = nullptr;
     rec.stats["size"] = H;
@@ -795,8 +800,9 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
     const QualityReport q = measure_quality(mesh);
     rec.stats = check_to_json(cr);
     report["quality"] = quality_to_json(q);
-    // Against the input: what the user's STL encloses, not the remeshed surface.
-    const double vin = std::abs(enclosed_volume(input));
+    // Against the input: what the user's STL encloses (after orientation repairs: a void facing
+    // outward would add its volume), not the remeshed surface.
+    const double vin = input_volume;
     report["volume"] = {{"mesh", q.total_volume}, {"surface", vin}, {"prepared_surface", enclosed_volume(surface)},
                         {"relative_difference", vin > 0 ? (q.total_volume - vin) / vin : 0.0}};
     report["check"] = rec.stats;

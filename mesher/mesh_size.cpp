@@ -8,11 +8,11 @@
 
 namespace hc {
 
-double enclosed_volume(const Surface& s) {
+double enclosed_volume(const Surface& s, const Vec3& apex) {
   double v = 0;
   for (const auto& t : s.triangles)
-    v += triple(s.vertices[static_cast<std::size_t>(t[0])], s.vertices[static_cast<std::size_t>(t[1])],
-                s.vertices[static_cast<std::size_t>(t[2])]);
+    v += triple(s.vertices[static_cast<std::size_t>(t[0])] - apex, s.vertices[static_cast<std::size_t>(t[1])] - apex,
+                s.vertices[static_cast<std::size_t>(t[2])] - apex);
   return v / 6.0;
 }
 

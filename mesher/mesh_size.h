@@ -17,7 +17,8 @@ inline constexpr double kElementsPerCubicSize = 10.0;
 // smallest bounding-box extent so thin solids still get elements across. s: closed (either orientation).
 double default_mesh_size(const Surface& s, std::size_t target_elements = 100000);
 
-// Signed volume enclosed by a closed surface (positive when outward oriented).
-double enclosed_volume(const Surface& s);
+// Signed volume enclosed by a closed surface (positive when outward oriented), summed as cones
+// from `apex` (any point gives the same volume; one near the part keeps more digits).
+double enclosed_volume(const Surface& s, const Vec3& apex = {});
 
 }  // namespace hc

@@ -21,6 +21,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <numeric>
@@ -361,66 +362,100 @@ void fill_holes(SM& m, double max_perimeter, PrepareReport& r) {
          "close the surface in its source (the repair fills only holes shorter than 10% of the bounding-box diagonal)");
 }
 
-// Component orientation: a component nested inside an odd number of others bounds a void and
-// must face inward; all others must face outward.
-void check_components(Surface& s, const std::vector<std::int64_t>& ids, bool repair, PrepareReport& r,
-                      std::vector<Vec3>* void_points) {
+// The connected components of a closed surface and how deeply each is nested inside the
+// others (a component nested inside an odd number of others bounds a void).
+struct NestedComponents {
+  std::vector<std::vector<std::size_t>> tris;  // triangle ids per component
+  std::vector<int> depth;
+};
+
+NestedComponents nested_components(const Surface& s) {
   SM m = to_cgal(s);
   auto fcc = m.add_property_map<FD, std::size_t>("f:cc").first;
   const std::size_t nc = PMP::connected_components(m, fcc);
-  r.components = nc;
-  std::vector<std::vector<std::size_t>> tris(nc);
-  for (FD f : m.faces()) tris[fcc[f]].push_back(f.idx());
-  std::vector<double> vol(nc);
-  for (std::size_t c = 0; c < nc; ++c) vol[c] = signed_volume(s, tris[c]);
-
-  std::vector<int> depth(nc, 0);
-  if (nc > 1) {
-    for (std::size_t c = 0; c < nc; ++c) {
-      Surface sc;
-      sc.vertices = s.vertices;
-      for (std::size_t t : tris[c]) sc.triangles.push_back(s.triangles[t]);
-      SM mc = to_cgal(sc);
-      CGAL::Side_of_triangle_mesh<SM, K> inside(mc);
-      for (std::size_t d = 0; d < nc; ++d) {
-        if (d == c) continue;
-        const Vec3& p = s.vertices[static_cast<std::size_t>(s.triangles[tris[d][0]][0])];
-        if (inside(Point(p.x, p.y, p.z)) == CGAL::ON_BOUNDED_SIDE) ++depth[d];
-      }
+  NestedComponents c;
+  c.tris.resize(nc);
+  for (FD f : m.faces()) c.tris[fcc[f]].push_back(f.idx());
+  c.depth.assign(nc, 0);
+  if (nc < 2) return c;
+  for (std::size_t a = 0; a < nc; ++a) {
+    Surface sa;
+    sa.vertices = s.vertices;
+    for (std::size_t t : c.tris[a]) sa.triangles.push_back(s.triangles[t]);
+    SM ma = to_cgal(sa);
+    CGAL::Side_of_triangle_mesh<SM, K> inside(ma);
+    for (std::size_t b = 0; b < nc; ++b) {
+      if (b == a) continue;
+      const Vec3& p = s.vertices[static_cast<std::size_t>(s.triangles[c.tris[b][0]][0])];
+      if (inside(Point(p.x, p.y, p.z)) == CGAL::ON_BOUNDED_SIDE) ++c.depth[b];
     }
   }
+  return c;
+}
+
+// Component orientation: a component that bounds a void must face inward; all others must face
+// outward.
+void check_components(Surface& s, const std::vector<std::int64_t>& ids, bool repair, PrepareReport& r) {
+  const NestedComponents nc = nested_components(s);
+  r.components = nc.tris.size();
   std::vector<std::string> ex;
   std::size_t wrong = 0;
-  for (std::size_t c = 0; c < nc; ++c) {
-    const bool want_positive = depth[c] % 2 == 0;
-    if ((vol[c] > 0) == want_positive) continue;
+  for (std::size_t c = 0; c < nc.tris.size(); ++c) {
+    const bool want_positive = nc.depth[c] % 2 == 0;
+    if (nc.depth[c] % 2 != 0) ++r.voids;
+    if ((signed_volume(s, nc.tris[c]) > 0) == want_positive) continue;
     ++wrong;
     if (ex.size() < kExamples)
-      ex.push_back(fmt::format("the component with {} ({} triangles) {}", triangle_text(s, tris[c][0], ids), tris[c].size(),
+      ex.push_back(fmt::format("the component with {} ({} triangles) {}", triangle_text(s, nc.tris[c][0], ids), nc.tris[c].size(),
                                want_positive ? "has its normals pointing inward" : "bounds a void but faces outward"));
     if (repair)
-      for (std::size_t t : tris[c]) flip(s.triangles[t]);
+      for (std::size_t t : nc.tris[c]) flip(s.triangles[t]);
   }
   if (wrong && !repair) fail("is not outward oriented", wrong, ex, kRepairHint);
-  for (std::size_t c = 0; c < nc; ++c) {
-    if (depth[c] % 2 == 0) continue;
-    ++r.voids;
-    if (!void_points) continue;
-    // Just off the largest triangle, on the side its normal points to (into the void).
-    std::size_t best = tris[c][0];
+}
+
+using FaceTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<SM>>>;
+
+// One point inside each void of s (closed, oriented, voids facing inward), for TetGen's hole
+// list: halfway between the void's largest triangle and the first surface the ray along that
+// triangle's normal meets. Taken from the surface TetGen meshes: a point just off the input's
+// triangle can lie outside the remeshed void, whose chords cut inside a curved one, and TetGen
+// would then empty the solid instead (a spherical shell came out as its hollow).
+std::vector<Vec3> void_seeds(const Surface& s) {
+  const NestedComponents nc = nested_components(s);
+  std::vector<Vec3> seeds;
+  SM m;
+  std::unique_ptr<FaceTree> tree;
+  std::unique_ptr<CGAL::Side_of_triangle_mesh<SM, K>> side;
+  for (std::size_t c = 0; c < nc.tris.size(); ++c) {
+    if (nc.depth[c] % 2 == 0) continue;
+    if (!tree) {
+      m = to_cgal(s);
+      tree = std::make_unique<FaceTree>(faces(m).first, faces(m).second, m);
+      side = std::make_unique<CGAL::Side_of_triangle_mesh<SM, K>>(m);
+    }
+    std::size_t best = nc.tris[c][0];
     double best_a = -1;
-    for (std::size_t t : tris[c]) {
+    for (std::size_t t : nc.tris[c]) {
       const auto& tr = s.triangles[t];
-      const Vec3 n = cross(s.vertices[static_cast<std::size_t>(tr[1])] - s.vertices[static_cast<std::size_t>(tr[0])],
-                           s.vertices[static_cast<std::size_t>(tr[2])] - s.vertices[static_cast<std::size_t>(tr[0])]);
-      if (norm(n) > best_a) best_a = norm(n), best = t;
+      const double a = norm(cross(s.vertices[static_cast<std::size_t>(tr[1])] - s.vertices[static_cast<std::size_t>(tr[0])],
+                                  s.vertices[static_cast<std::size_t>(tr[2])] - s.vertices[static_cast<std::size_t>(tr[0])]));
+      if (a > best_a) best_a = a, best = t;
     }
     const auto& tr = s.triangles[best];
     const Vec3 a = s.vertices[static_cast<std::size_t>(tr[0])], b = s.vertices[static_cast<std::size_t>(tr[1])],
-               cc = s.vertices[static_cast<std::size_t>(tr[2])];
-    const Vec3 n = normalized(cross(b - a, cc - a));
-    void_points->push_back((a + b + cc) / 3.0 + n * (0.01 * std::sqrt(best_a)));
+               d = s.vertices[static_cast<std::size_t>(tr[2])];
+    const Vec3 centre = (a + b + d) / 3.0, n = normalized(cross(b - a, d - a));  // into the void
+    const K::Ray_3 ray(Point(centre.x, centre.y, centre.z), K::Vector_3(n.x, n.y, n.z));
+    const auto hit = tree->first_intersection(ray, [best](FD f) { return f.idx() == best; });
+    const Point* q = hit ? boost::get<Point>(&hit->first) : nullptr;
+    if (!q) throw Error(ErrorKind::Internal, fmt::format("no point inside the void bounded by triangle {} was found", best));
+    const Vec3 seed = centre + (Vec3{q->x(), q->y(), q->z()} - centre) * 0.5;
+    if ((*side)(Point(seed.x, seed.y, seed.z)) != CGAL::ON_UNBOUNDED_SIDE)
+      throw Error(ErrorKind::Internal, fmt::format("the point chosen inside the void bounded by triangle {} is in the solid", best));
+    seeds.push_back(seed);
   }
+  return seeds;
 }
 
 void check_self_intersections(const Surface& s, const std::vector<std::int64_t>& ids) {
@@ -447,7 +482,6 @@ void edge_stats(const Surface& s, PrepareReport& r) {
   r.min_edge = n ? mn : 0, r.max_edge = mx, r.mean_edge = n ? sum / static_cast<double>(n) : 0;
 }
 
-using FaceTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<SM>>>;
 
 // Whether a face of m lies within sqrt(r2) of q (the distance from q to its triangle).
 bool face_within(const SM& m, FD f, const Point& q, double r2) {
@@ -940,8 +974,7 @@ Surface prepare_surface(const Surface& input, const PrepareOptions& opt, Prepare
     ids.resize(s.triangles.size(), -1);
   }
   if (opt.progress) opt.progress(0.03);
-  std::vector<Vec3> voids;
-  check_components(s, ids, opt.repair, r, &voids);
+  check_components(s, ids, opt.repair, r);
   check_self_intersections(s, ids);
   if (opt.progress) opt.progress(0.1);
   // Triangles whose winding differs from the input's (orientation repairs).
@@ -956,15 +989,16 @@ Surface prepare_surface(const Surface& input, const PrepareOptions& opt, Prepare
   r.input_area = surface_area(s);
   if (!(r.input_volume > 0)) throw Error(ErrorKind::BadInput, "the surface encloses no volume");
 
+  const double target_edge = opt.target_edge > 0 || !opt.target_edge_for ? opt.target_edge : opt.target_edge_for(s);
   Surface out = s;
-  if (opt.target_edge > 0) {
+  if (target_edge > 0) {
     SM original = to_cgal(s);
-    r.collapsed_edges = collapse_short_edges(original, kShortEdge * opt.target_edge, opt.feature_angle_deg);
+    r.collapsed_edges = collapse_short_edges(original, kShortEdge * target_edge, opt.feature_angle_deg);
     // Remeshing can fold thin parts onto themselves: then retry finer, else only split the
     // input's long edges (which cannot make it intersect itself).
     // Feature constraints are what folds scanned (noisy) surfaces: each size is tried with
     // them, then without (measured on femur.stl at 2H = 7.3: 2 intersecting pairs with, 0 without).
-    const double t0 = opt.target_edge;
+    const double t0 = target_edge;
     const std::pair<double, bool> attempts[] = {{t0, true}, {t0, false}, {0.7 * t0, true}, {0.7 * t0, false}};
     for (const auto& [target, features] : attempts) {
       SM m = remesh(original, target, features ? opt.feature_angle_deg : 180.0, opt.remesh_iterations,
@@ -987,7 +1021,7 @@ Surface prepare_surface(const Surface& input, const PrepareOptions& opt, Prepare
     }
     if (!r.remeshed) {
       SM m = original;
-      PMP::split_long_edges(edges(m), opt.target_edge, m);
+      PMP::split_long_edges(edges(m), target_edge, m);
       out = from_cgal(std::move(m));
       r.remesh_note += "the input's edges longer than the target were split instead";
     }
@@ -998,7 +1032,7 @@ Surface prepare_surface(const Surface& input, const PrepareOptions& opt, Prepare
   r.volume = surface_volume(out);
   r.area = surface_area(out);
   edge_stats(out, r);
-  if (void_points) *void_points = voids;
+  if (void_points) *void_points = void_seeds(out);
   if (report) *report = r;
   return out;
 }

@@ -25,8 +25,11 @@ struct PrepareOptions {
   // Edges where the normals of the two triangles differ by more than this (degrees) are sharp
   // feature edges: remeshing keeps them.
   double feature_angle_deg = 60;
-  // Target edge length of the remeshed surface (absolute units); 0 keeps the input triangles.
+  // Target edge length of the remeshed surface (absolute units); 0 keeps the input triangles,
+  // unless target_edge_for gives one: it is called with the checked (and repaired) surface, so
+  // that a length derived from the volume sees the volume after orientation repairs.
   double target_edge = 0;
+  std::function<double(const Surface&)> target_edge_for;
   int remesh_iterations = 5;
   // Where the remeshed surface is farther than this fraction of target_edge from the input
   // (either way: curved or thin parts, edges blunter than the feature angle), it is remeshed

@@ -5,10 +5,12 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <utility>
 
 #include "mesh/geometry.h"
+#include "mesher/mesh_size.h"
 #include "util/error.h"
 
 namespace hc {
@@ -111,12 +113,23 @@ Mesh tetrahedralize(const Surface& surface, std::span<const Vec3> interior_point
   }
   ElementBlock& blk = m.block(ElemType::Tet4);
   blk.conn.reserve(nt * 4);
+  double filled = 0;
   for (std::size_t t = 0; t < nt; ++t) {
     std::array<std::int32_t, 4> v{};
     for (std::size_t k = 0; k < 4; ++k) v[k] = id[static_cast<std::size_t>(out.tetrahedronlist[4 * t + k])];
-    if (tet_volume(m.nodes[v[0]], m.nodes[v[1]], m.nodes[v[2]], m.nodes[v[3]]) < 0) std::swap(v[2], v[3]);
+    const double vol = tet_volume(m.nodes[v[0]], m.nodes[v[1]], m.nodes[v[2]], m.nodes[v[3]]);
+    if (vol < 0) std::swap(v[2], v[3]);
+    filled += std::abs(vol);
     blk.add(v);
   }
+  // The tets must fill exactly what the surface encloses (voids subtracted): a hole point outside
+  // its void, or one TetGen did not honour, empties the solid or fills a void.
+  const double enclosed = enclosed_volume(surface, surface.vertices.front());
+  if (!(std::abs(filled - enclosed) <= 1e-8 * std::abs(enclosed)))
+    throw Error(ErrorKind::Internal,
+                fmt::format("TetGen's tets fill a volume of {:.6g} where the surface encloses {:.6g} ({} hole points): a "
+                            "void was filled or the solid emptied",
+                            filled, enclosed, holes.size()));
 
   if (report) {
     report->surface_points = nsurf;

@@ -66,6 +66,23 @@ Surface join(const Surface& a, const Surface& b) {
   return s;
 }
 
+// A sphere about the origin: the faces of an n x n x n box of unit squares projected onto it.
+Surface sphere(double radius, int n) {
+  return unit_square_box(n, [&](Vec3 p) {
+    const Vec3 c = p - Vec3{n / 2.0, n / 2.0, n / 2.0};
+    return c * (radius / norm(c));
+  });
+}
+
+// A spherical shell of radii 1 and 0.7, its inner sphere facing into the void (or outward, the
+// way some exporters write it).
+Surface spherical_shell(bool void_faces_inward = true) {
+  Surface inner = sphere(0.7, 12);
+  if (void_faces_inward)
+    for (auto& t : inner.triangles) std::swap(t[1], t[2]);
+  return join(sphere(1.0, 16), inner);
+}
+
 // Runs f, expects hc::Error of this kind whose message contains every needle.
 template <class F>
 void expect_error(F&& f, ErrorKind kind, std::initializer_list<const char*> needles) {
@@ -195,6 +212,34 @@ TEST(PrepareSurface, InnerVoidIsKeptAndMeshedAround) {
   ASSERT_EQ(voids.size(), 1u);
   const Mesh m = tetrahedralize(p, {}, voids);
   EXPECT_NEAR(mesh_volume(m), 1.0 - 0.125, 1e-12);
+}
+
+// The void's point for TetGen comes from the remeshed surface: the remeshed inner sphere's chords
+// lie inside the input's, so a point just off an input triangle was in the solid, and the shell
+// came out as its hollow (volume 1.44 for 2.75).
+TEST(PrepareSurface, CurvedVoidIsKeptEmptyAfterRemeshing) {
+  PrepareOptions o;
+  o.target_edge = 0.3;
+  PrepareReport r;
+  std::vector<Vec3> voids;
+  const Surface p = prepare_surface(spherical_shell(), o, &r, &voids);
+  ASSERT_TRUE(r.remeshed) << r.remesh_note;
+  EXPECT_EQ(r.voids, 1u);
+  ASSERT_EQ(voids.size(), 1u);
+  EXPECT_LT(norm(voids[0]), 0.6);  // well inside the hollow, not at its wall
+  const Mesh m = tetrahedralize(p, {}, voids);
+  EXPECT_NEAR(mesh_volume(m), enclosed_volume(p), 1e-9 * enclosed_volume(p));
+  EXPECT_NEAR(mesh_volume(m), 4 * M_PI / 3 * (1 - 0.343), 0.03 * 4 * M_PI / 3 * (1 - 0.343));
+}
+
+// Tets that do not fill what the surface encloses are refused, not passed on: here the hole
+// point sits in the solid between the two boxes, so TetGen empties the solid and keeps the void.
+TEST(Tetrahedralize, TetsThatDoNotFillTheSurfaceAreRefused) {
+  Surface inner = box({0.25, 0.25, 0.25}, {0.75, 0.75, 0.75});
+  for (auto& t : inner.triangles) std::swap(t[1], t[2]);
+  const Surface s = join(unit_cube(), inner);
+  const std::vector<Vec3> in_the_solid{{0.1, 0.5, 0.5}};
+  expect_error([&] { tetrahedralize(s, {}, in_the_solid); }, ErrorKind::Internal, {"fill a volume of 0.125", "encloses 0.875"});
 }
 
 TEST(PrepareSurface, RemeshingKeepsTheCubeAndItsEdges) {
@@ -771,6 +816,24 @@ TEST(MeshCommand, ABoundaryFartherThanAskedIsRefusedWithExitOneAndNothingWritten
                                      &rc);
   EXPECT_EQ(rc, 0) << ok;
   EXPECT_TRUE(fs::exists(out));
+}
+
+// A void written facing outward, repaired: the default size and the report's volume are those of
+// the repaired solid (the unrepaired surface counts the hollow twice: 3.4 times the volume).
+TEST(MeshCommand, ARepairedVoidIsSizedAndMeasuredAsTheSolidItBounds) {
+  const fs::path in = tmp("shell.stl"), out = tmp("shell.vtu"), rep = tmp("shell.json");
+  write_stl(in, spherical_shell(false));
+  int rc = -1;
+  const std::string log = run_capture(std::string(HC_EXE) + " mesh " + in.string() + " --repair -q --stop-after hexdom -o " +
+                                          out.string() + " --report " + rep.string(),
+                                      &rc);
+  ASSERT_EQ(rc, 0) << log;
+  std::ifstream f(rep);
+  const auto j = nlohmann::json::parse(f);
+  const double solid = enclosed_volume(spherical_shell(true));
+  EXPECT_NEAR(j["size"].get<double>(), default_mesh_size(spherical_shell(true)), 1e-6 * j["size"].get<double>());  // float STL
+  EXPECT_NEAR(j["volume"]["surface"].get<double>(), solid, 1e-6 * solid);
+  EXPECT_LT(std::abs(j["volume"]["relative_difference"].get<double>()), 0.01);
 }
 
 TEST(MeshCommand, AnElementWorseThanAskedIsRefusedWithExitOneAndNothingWritten) {
