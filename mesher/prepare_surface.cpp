@@ -761,6 +761,62 @@ std::vector<char> fin_vertices(const SM& m, const SM::Property_map<ED, bool>& fe
   return fin;
 }
 
+// Remeshing leaves a few caps, triangles with an angle near 180 degrees (its flips only even
+// out valences, and a vertex between two near-sharp edges cannot move off the long side): each
+// becomes a sliver tet, which every element the conversion cuts from it repeats (conrod_linkrod2:
+// a cap of 168.5 degrees, tet 0.031 in the output). Where the cap's long edge is no feature edge
+// and its two triangles turn less than kCapMaxTurnDeg, the edge is flipped when that lowers the
+// pair's largest angle. Returns the number of flips.
+constexpr double kCapAngleDeg = 150, kCapMaxTurnDeg = 20;
+
+std::size_t flip_caps(SM& m, const SM::Property_map<ED, bool>& feature) {
+  const auto vec = [&](VD a, VD b) { return m.point(b) - m.point(a); };
+  const auto normal = [&](VD a, VD b, VD c) {
+    const K::Vector_3 n = CGAL::cross_product(vec(a, b), vec(a, c));
+    const double l = std::sqrt(n.squared_length());
+    return l > 0 ? n / l : n;
+  };
+  // Largest angle of triangle (a, b, c), in degrees.
+  const auto max_angle = [&](VD a, VD b, VD c) {
+    double worst = 0;
+    const VD t[3] = {a, b, c};
+    for (int k = 0; k < 3; ++k) {
+      const K::Vector_3 u = vec(t[k], t[(k + 1) % 3]), v = vec(t[k], t[(k + 2) % 3]);
+      const double d = std::sqrt(u.squared_length() * v.squared_length());
+      if (d > 0) worst = std::max(worst, std::acos(std::clamp(u * v / d, -1.0, 1.0)) * 180 / std::numbers::pi);
+    }
+    return worst;
+  };
+  const double cos_turn = std::cos(kCapMaxTurnDeg * std::numbers::pi / 180);
+  std::size_t flips = 0;
+  for (int pass = 0; pass < 3; ++pass) {
+    std::size_t now = 0;
+    for (FD f : m.faces()) {
+      // h: the halfedge opposite the largest angle, from a to b; c the cap's apex.
+      HD h = m.halfedge(f);
+      double longest = -1;
+      for (HD g : CGAL::halfedges_around_face(m.halfedge(f), m))
+        if (const double l = vec(m.source(g), m.target(g)).squared_length(); l > longest) longest = l, h = g;
+      const VD a = m.source(h), b = m.target(h), c = m.target(m.next(h));
+      const double before = max_angle(a, b, c);
+      if (before < kCapAngleDeg || feature[m.edge(h)] || m.is_border(m.opposite(h))) continue;
+      const VD d = m.target(m.next(m.opposite(h)));
+      if (d == c || m.halfedge(c, d).is_valid() || m.halfedge(d, c).is_valid()) continue;
+      const K::Vector_3 n1 = normal(a, b, c), n2 = normal(b, a, d);
+      if (n1 * n2 < cos_turn) continue;
+      // After the flip: (a, d, c) and (d, b, c), both facing the old pair's way.
+      const K::Vector_3 up = n1 + n2, m1 = normal(a, d, c), m2 = normal(d, b, c);
+      if (!(m1 * up > 0 && m2 * up > 0 && m1 * m2 >= cos_turn)) continue;
+      if (std::max(max_angle(a, d, c), max_angle(d, b, c)) >= std::max(before, max_angle(b, a, d))) continue;
+      CGAL::Euler::flip_edge(h, m);
+      ++now;
+    }
+    flips += now;
+    if (now == 0) break;
+  }
+  return flips;
+}
+
 // Isotropic remeshing of a checked surface, sharp edges kept, every vertex projected back to
 // the original surface after each iteration. Then, where the result is farther than
 // chord_tolerance from the original (curved or thin parts, features below the angle), those
@@ -909,6 +965,7 @@ SM remesh(const SM& original, double target, double feature_angle, int iteration
     }
     r.projected_vertices = moves.size();
   }
+  r.flipped_caps = flip_caps(m, ecm);
   m.collect_garbage();
   return m;
 }
@@ -945,6 +1002,7 @@ nlohmann::json PrepareReport::to_json() const {
           {"collapsed_edges", collapsed_edges},
           {"refine_levels", refine_levels},
           {"projected_vertices", projected_vertices},
+          {"flipped_caps", flipped_caps},
           {"remesh_note", remesh_note}};
 }
 

@@ -62,6 +62,7 @@ struct PrepareReport {
   std::size_t refined_faces = 0;  // faces remeshed finer, summed over the levels
   int refine_levels = 0;          // halvings of the edge length used
   std::size_t projected_vertices = 0;  // vertices left off the input by the refinement, put onto it
+  std::size_t flipped_caps = 0;  // edges flipped to take out triangles with an angle over 150 degrees
   bool features_kept = false;  // sharp edges were constrained (dropped when they fold the surface)
   std::string remesh_note;  // why remeshing fell back, when it did
   nlohmann::json to_json() const;

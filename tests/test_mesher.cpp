@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -230,6 +231,49 @@ TEST(PrepareSurface, CurvedVoidIsKeptEmptyAfterRemeshing) {
   const Mesh m = tetrahedralize(p, {}, voids);
   EXPECT_NEAR(mesh_volume(m), enclosed_volume(p), 1e-9 * enclosed_volume(p));
   EXPECT_NEAR(mesh_volume(m), 4 * M_PI / 3 * (1 - 0.343), 0.03 * 4 * M_PI / 3 * (1 - 0.343));
+}
+
+// Triangles of the surface with an angle over 150 degrees whose long edge is no crease (its two
+// triangles turn less than 20 degrees): the caps the remeshing leaves, which flip_caps takes out.
+std::size_t flat_caps(const Surface& s) {
+  std::map<std::pair<std::int32_t, std::int32_t>, std::vector<std::size_t>> edge_tris;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t a = s.triangles[t][static_cast<std::size_t>(k)], b = s.triangles[t][static_cast<std::size_t>((k + 1) % 3)];
+      edge_tris[{std::min(a, b), std::max(a, b)}].push_back(t);
+    }
+  const auto at = [&](std::int32_t v) { return s.vertices[static_cast<std::size_t>(v)]; };
+  const auto unit_normal = [&](std::size_t t) {
+    const auto& tr = s.triangles[t];
+    return normalized(cross(at(tr[1]) - at(tr[0]), at(tr[2]) - at(tr[0])));
+  };
+  std::size_t caps = 0;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const auto& tr = s.triangles[t];
+      const Vec3 apex = at(tr[static_cast<std::size_t>(k)]), u = at(tr[static_cast<std::size_t>((k + 1) % 3)]) - apex,
+                 v = at(tr[static_cast<std::size_t>((k + 2) % 3)]) - apex;
+      if (dot(u, v) / (norm(u) * norm(v)) > std::cos(150 * M_PI / 180)) continue;
+      const std::int32_t a = tr[static_cast<std::size_t>((k + 1) % 3)], b = tr[static_cast<std::size_t>((k + 2) % 3)];
+      const auto& two = edge_tris[{std::min(a, b), std::max(a, b)}];
+      if (two.size() == 2 && dot(unit_normal(two[0]), unit_normal(two[1])) > std::cos(20 * M_PI / 180)) ++caps;
+    }
+  return caps;
+}
+
+// conrod_linkrod2 and coupling at their default sizes: the remeshing left caps of 168.5 and 169.9
+// degrees (each a sliver tet that the conversion's tet split repeats in the output).
+TEST(PrepareSurface, RemeshingLeavesNoFlatCaps) {
+  for (const char* sample : {"conrod_linkrod2.stl", "coupling.stl"}) {
+    const Surface in = read_stl(fs::path(HC_SAMPLES) / sample);
+    PrepareOptions o;
+    o.target_edge = 2 * default_mesh_size(in);
+    o.measure_distance = false;
+    PrepareReport r;
+    const Surface p = prepare_surface(in, o, &r);
+    EXPECT_GE(r.flipped_caps, 1u) << sample;
+    EXPECT_EQ(flat_caps(p), 0u) << sample;
+  }
 }
 
 // Tets that do not fill what the surface encloses are refused, not passed on: here the hole
