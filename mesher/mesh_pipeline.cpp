@@ -82,10 +82,11 @@ struct Settled {
   // the mesh does not change before it (a second check took 0.09 s of pillow_block_prt2's 1.3 s).
   std::optional<CheckReport> check;
   std::vector<ElementFace> boundary;
-  // The better of two attempts: fewer types below the target (the level is per type),
-  // then the better worst element.
+  // The better of two attempts: the better worst element (what a solver feels), then fewer
+  // types below the target. Fewer types first kept a mesh with a 0.031 tet over one whose worst
+  // was 0.172 (conrod_linkrod2's default size moved by 1e-14).
   bool better_than(const Settled& o) const {
-    return types_below != o.types_below ? types_below < o.types_below : worst > o.worst;
+    return worst != o.worst ? worst > o.worst : types_below < o.types_below;
   }
 };
 Settled settled_worst(const Mesh& m, double mesh_worst, std::optional<Mesh>& unlayered, std::optional<Mesh>& unfitted,
@@ -655,8 +656,8 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
   const std::size_t gridded = first_built.gridded_faces;
   // The face grid gives more hexes against the planar faces, but on some parts worse elements
   // where its grid meets their outline: when its mesh's worst element is short of the target,
-  // the plain lattice is tried too and the mesh with fewer element types short of it is kept (on
-  // a tie, the one whose worst element is better).
+  // the plain lattice is tried too and the mesh whose worst element is better is kept (on a tie,
+  // the one with fewer element types short of it).
   std::optional<CheckReport> prechecked;  // the kept mesh's check, when it was made here
   std::vector<ElementFace> prechecked_boundary;
   if (may_retry && gridded > 0) {
