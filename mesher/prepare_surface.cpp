@@ -445,7 +445,7 @@ std::vector<Vec3> void_seeds(const Surface& s) {
     const auto& tr = s.triangles[best];
     const Vec3 a = s.vertices[static_cast<std::size_t>(tr[0])], b = s.vertices[static_cast<std::size_t>(tr[1])],
                d = s.vertices[static_cast<std::size_t>(tr[2])];
-    const Vec3 centre = (a + b + d) / 3.0, n = normalized(cross(b - a, d - a));  // into the void
+    const Vec3 centre = (a + b + d) / 3.0, n = triangle_normal(s, best);  // into the void
     const K::Ray_3 ray(Point(centre.x, centre.y, centre.z), K::Vector_3(n.x, n.y, n.z));
     const auto hit = tree->first_intersection(ray, [best](FD f) { return f.idx() == best; });
     const Point* q = hit ? boost::get<Point>(&hit->first) : nullptr;

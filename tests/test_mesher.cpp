@@ -243,10 +243,6 @@ std::size_t flat_caps(const Surface& s) {
       edge_tris[{std::min(a, b), std::max(a, b)}].push_back(t);
     }
   const auto at = [&](std::int32_t v) { return s.vertices[static_cast<std::size_t>(v)]; };
-  const auto unit_normal = [&](std::size_t t) {
-    const auto& tr = s.triangles[t];
-    return normalized(cross(at(tr[1]) - at(tr[0]), at(tr[2]) - at(tr[0])));
-  };
   std::size_t caps = 0;
   for (std::size_t t = 0; t < s.triangles.size(); ++t)
     for (int k = 0; k < 3; ++k) {
@@ -256,7 +252,7 @@ std::size_t flat_caps(const Surface& s) {
       if (dot(u, v) / (norm(u) * norm(v)) > std::cos(150 * M_PI / 180)) continue;
       const std::int32_t a = tr[static_cast<std::size_t>((k + 1) % 3)], b = tr[static_cast<std::size_t>((k + 2) % 3)];
       const auto& two = edge_tris[{std::min(a, b), std::max(a, b)}];
-      if (two.size() == 2 && dot(unit_normal(two[0]), unit_normal(two[1])) > std::cos(20 * M_PI / 180)) ++caps;
+      if (two.size() == 2 && dot(triangle_normal(s, two[0]), triangle_normal(s, two[1])) > std::cos(20 * M_PI / 180)) ++caps;
     }
   return caps;
 }
