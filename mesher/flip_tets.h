@@ -40,8 +40,11 @@ struct FlipOptions {
   // flip_and_smooth_tets: node optimisation sweeps between its two rounds of flips.
   int improve_sweeps = 4;
   // flip_and_smooth_tets: after them, the nodes off the boundary around each element of any
-  // type below this are moved together (optimise_patches.h); 0 leaves it out.
-  double joint_target = 0.2;
+  // type below this are moved together (optimise_patches.h); 0 leaves it out. It aims above the
+  // 0.2 the pipeline needs: against 0.2, 0.22 took the sample runs that reach 0.2 for every type
+  // from 40 to 43 of 54 (18 runs at three hair-wide jitters of the size) and most of them from
+  // .200-.21 to .21-.23 for about the same time; 0.25 tripled some runs' time (README, "mesh").
+  double joint_target = 0.22;
   // flip_and_smooth_tets: after them, the boundary nodes where the boundary is smooth (no face
   // turned more than slide_max_turn_deg from the node's mean normal) are optimised on the input
   // surface (needs input_search).

@@ -60,18 +60,18 @@ struct PipelineOptions {
   // input surface.
   bool collapse_edges = true;
   double collapse_boundary_move = 0.1;
-  // In that stage, the nodes around each element still below 0.2 are moved together
-  // (optimise_patches.h).
+  // In that stage, the nodes around each element still below 0.22 are moved together
+  // (optimise_patches.h; FlipOptions::joint_target, a margin over the 0.2 aimed at).
   bool joint_moves = true;
   // Then the boundary nodes where the boundary is smooth slide on the input surface
   // (FlipOptions::slide_boundary).
   bool slide_boundary = true;
-  // After the contraction, edges of the tets below 0.2 are split (FlipOptions::split).
+  // After the contraction, edges of the tets below 0.22 are split (FlipOptions::split).
   bool split_edges = true;
   // Its flips also swap the diagonals of flat boundary quads (FlipOptions::boundary_max_turn_deg).
   bool boundary_edge_removal = true;
   // The stage's sequence runs up to this many times while it raises a type's worst that is
-  // still below 0.2 (FlipOptions::rounds).
+  // still below 0.22 (FlipOptions::rounds).
   int flip_rounds = FlipOptions{}.rounds;
   // While the worst element is below layer_retry_below, the boundary layer and the flips are
   // done again from the fitted mesh at these thicknesses, in turn, and the best mesh is kept
