@@ -332,6 +332,35 @@ TEST(FlipTets, AnotherRoundRunsOnlyWhileItRaisesAWorstBelowTheTarget) {
   EXPECT_EQ(flip_and_smooth_tets(regular, opt).rounds, 1);
 }
 
+// The joint moves, splits and rounds aim a little above the 0.2 the pipeline needs (the
+// default joint_target): fewer elements are left just above the bar, where the next change of
+// the mesh would take them below it, and the worst is no lower. (The count below 0.2 itself may
+// rise a little, 21 -> 25 here, as the moves share their freedom with more elements; the
+// pipeline asks for each type's worst.)
+TEST(FlipTets, TheDefaultAimLeavesHeadroomOverTheBar) {
+  const Mesh start = jittered_lattice_tets(6, 6, 6, 0.45, 11);
+  const auto below = [](const Mesh& x, double t) {
+    const auto q = element_min_scaled_jacobians(x);
+    return std::count_if(q.begin(), q.end(), [t](double v) { return v < t; });
+  };
+  Mesh at_bar = start, with_margin = start;
+  FlipOptions bar;
+  bar.joint_target = 0.2;
+  flip_and_smooth_tets(at_bar, bar);
+  const FlipOptions defaults;
+  ASSERT_GT(defaults.joint_target, 0.2);
+  const FlipReport r = flip_and_smooth_tets(with_margin, defaults);
+  std::printf("below 0.2 / 0.22 / 0.25: aim 0.2 %td / %td / %td, worst %.4f; aim %.2f %td / %td / %td, worst %.4f\n",
+              below(at_bar, 0.2), below(at_bar, 0.22), below(at_bar, 0.25), min_sj(at_bar), defaults.joint_target,
+              below(with_margin, 0.2), below(with_margin, 0.22), below(with_margin, 0.25), min_sj(with_margin));
+  EXPECT_LT(below(with_margin, 0.22), below(at_bar, 0.22));  // 48 -> 40
+  EXPECT_LT(below(with_margin, 0.25), below(at_bar, 0.25));  // 114 -> 85
+  EXPECT_GE(min_sj(with_margin), min_sj(at_bar));
+  EXPECT_NEAR(r.min_after, min_sj(with_margin), 1e-15);
+  const CheckReport cr = check_mesh(with_margin);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+}
+
 // With the input surface given, the boundary nodes on the box's flat faces slide on them: the
 // worst elements, which have nodes on the surface, get better than with the boundary held; the
 // nodes stay on their faces, those on the box's edges and corners stay put, and the volume stays.
