@@ -21,6 +21,7 @@
 #include "mesher/flat_hash.h"
 #include "mesher/improve_nodes.h"
 #include "mesher/optimise_patches.h"
+#include "mesher/peel_slivers.h"
 #include "mesher/split_edges.h"
 #include "mesher/triangle_search.h"
 #include "util/error.h"
@@ -33,7 +34,7 @@ nlohmann::json FlipReport::to_json() const {
           {"collapses", collapses},     {"boundary_collapses", boundary_collapses},
           {"prisms_hexes_changed", prisms_hexes_changed},
           {"joint_patches", joint_patches}, {"joint_improved", joint_improved}, {"boundary_slides", boundary_slides},
-          {"splits", splits}, {"boundary_splits", boundary_splits},
+          {"splits", splits}, {"boundary_splits", boundary_splits}, {"peeled", peeled},
           {"tets_before", tets_before}, {"tets_after", tets_after}, {"min_sj_before", min_before},
           {"min_sj_after", min_after}, {"rounds", rounds}};
 }
@@ -568,6 +569,18 @@ FlipReport flip_and_smooth_round(Mesh& m, const FlipOptions& opt) {
           : 0;
   if (opt.progress) opt.progress(0.9);
   flip_tets(m, phase(0.9, 1), &second);
+  PeelReport peel;
+  if (opt.peel_below > 0) {
+    peel_boundary_slivers(m, opt.peel_below, opt.peel_max_turn_deg, &peel);
+    if (peel.peeled) {
+      second.min_after = 1;
+      for (const ElementBlock& blk : m.blocks)
+        if (blk.type == ElemType::Tet4)
+          for (std::size_t i = 0; i < blk.size(); ++i)
+            second.min_after = std::min(second.min_after, min_scaled_jacobian(ElemType::Tet4, blk.element(i), m.nodes));
+      second.tets_after = m.num_elements(ElemType::Tet4);
+    }
+  }
   if (opt.progress) opt.progress(1);
   FlipReport r = first;
   r.flips23 += second.flips23;
@@ -579,6 +592,7 @@ FlipReport flip_and_smooth_round(Mesh& m, const FlipOptions& opt) {
   r.boundary_slides = slid;
   r.splits = sr.splits;
   r.boundary_splits = sr.boundary_splits;
+  r.peeled = peel.peeled;
   r.joint_patches = ps.patches;
   r.joint_improved = ps.improved;
   r.tets_after = second.tets_after;
@@ -615,6 +629,7 @@ FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt) {
       total.boundary_slides += r.boundary_slides;
       total.splits += r.splits;
       total.boundary_splits += r.boundary_splits;
+      total.peeled += r.peeled;
       total.tets_after = r.tets_after;
       total.min_after = r.min_after;
     }

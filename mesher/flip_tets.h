@@ -64,6 +64,12 @@ struct FlipOptions {
   // flip_and_smooth_tets: after the contraction, the edges of the tets below joint_target
   // (target, if 0) are split where that raises the worst tet around them (split_edges.h).
   bool split = true;
+  // flip_and_smooth_tets: at the end of each round, the tets below this with two faces on the
+  // boundary are removed where the boundary stays smooth, turning at most peel_max_turn_deg
+  // (peel_slivers.h): a sliver lying flat on the surface has its four nodes held there, and no
+  // flip or move mends it. The boundary keeps its nodes. 0 leaves it out.
+  double peel_below = 0.22;
+  double peel_max_turn_deg = 60;
   // flip_and_smooth_tets: at most this many rounds; another is run while some element type's
   // worst is below joint_target (target, if 0) and the last round raised such a worst by
   // min_gain. 2 rounds raised the worst hexes of conrod_linkrod2 and coupling by 0.01-0.02;
@@ -81,6 +87,7 @@ struct FlipReport {
   std::size_t joint_patches = 0, joint_improved = 0;  // flip_and_smooth_tets: optimise_patches
   std::size_t boundary_slides = 0;  // flip_and_smooth_tets: moves of boundary nodes on the input
   std::size_t splits = 0, boundary_splits = 0;  // flip_and_smooth_tets: edges split
+  std::size_t peeled = 0;  // flip_and_smooth_tets: boundary slivers removed (peel_below)
   std::size_t tets_before = 0, tets_after = 0;
   double min_before = 0, min_after = 0;  // worst tet scaled Jacobian (1 when there is no tet)
   int rounds = 0;  // flip_and_smooth_tets: rounds run
@@ -97,7 +104,8 @@ void flip_tets(Mesh& m, const FlipOptions& opt = {}, FlipReport* report = nullpt
 // than the worst was), then moved together around the elements still below joint_target
 // (optimise_patches), then the boundary nodes slid on the input (slide_boundary), then flip_tets
 // again, which the moved nodes may have opened; all of it again, up to opt.rounds times, while
-// that raises a type's worst that is still below joint_target. The report counts the
+// that raises a type's worst that is still below joint_target, each round ending with the
+// boundary slivers peeled (peel_below). The report counts the
 // operations of every round; min_before is the first round's, min_after the last's.
 FlipReport flip_and_smooth_tets(Mesh& m, const FlipOptions& opt = {});
 

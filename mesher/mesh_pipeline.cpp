@@ -335,6 +335,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
           {"joint_moves", o.joint_moves},
           {"slide_boundary", o.slide_boundary},
           {"split_edges", o.split_edges},
+          {"peel_slivers", o.peel_slivers},
           {"boundary_edge_removal", o.boundary_edge_removal},
           {"flip_rounds", o.flip_rounds},
           {"layer_thicknesses_to_retry", o.layer_thicknesses_to_retry},
@@ -590,6 +591,7 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                 if (!opt.joint_moves) fo.joint_target = 0;
                 fo.slide_boundary = opt.slide_boundary;
                 fo.split = opt.split_edges;
+                if (!opt.peel_slivers) fo.peel_below = 0;
                 if (!opt.boundary_edge_removal) fo.boundary_max_turn_deg = 0;
                 fo.rounds = opt.flip_rounds;
                 fo.max_boundary_move = opt.collapse_boundary_move * H;
@@ -599,10 +601,12 @@ PipelineResult run(const Surface& input, const std::vector<std::filesystem::path
                 const FlipReport fr = flip_and_smooth_tets(mesh, fo);
                 rec.stats = fr.to_json();
                 run.summarize(mesh);
-                return fmt::format("{} edge removals ({} on the boundary), {} face flips, {} edges contracted ({} on the boundary), {} split, worst tet {:.3g} -> {:.3g}",
+                return fmt::format("{} edge removals ({} on the boundary), {} face flips, {} edges contracted ({} on the boundary), {} split, {}worst tet {:.3g} -> {:.3g}",
                                    thousands(fr.edge_removals + fr.boundary_edge_removals), thousands(fr.boundary_edge_removals),
                                    thousands(fr.flips23), thousands(fr.collapses),
-                                   thousands(fr.boundary_collapses), thousands(fr.splits), fr.min_before, fr.min_after);
+                                   thousands(fr.boundary_collapses), thousands(fr.splits),
+                                   fr.peeled ? fmt::format("{} boundary slivers peeled, ", thousands(fr.peeled)) : std::string(),
+                                   fr.min_before, fr.min_after);
               });
             }
           };

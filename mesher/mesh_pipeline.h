@@ -68,6 +68,9 @@ struct PipelineOptions {
   bool slide_boundary = true;
   // After the contraction, edges of the tets below 0.22 are split (FlipOptions::split).
   bool split_edges = true;
+  // Each round of that stage ends by removing the tets below 0.22 that lie flat on the boundary
+  // with two faces (FlipOptions::peel_below).
+  bool peel_slivers = true;
   // Its flips also swap the diagonals of flat boundary quads (FlipOptions::boundary_max_turn_deg).
   bool boundary_edge_removal = true;
   // The stage's sequence runs up to this many times while it raises a type's worst that is

@@ -3,48 +3,84 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <numbers>
+#include <limits>
 #include <map>
+#include <numbers>
+#include <unordered_map>
 #include <vector>
 
+#include "mesh/element_tables.h"
 #include "mesh/geometry.h"
 #include "mesh/topology.h"
 
 namespace hc {
 
 namespace {
-using Face = std::array<std::int32_t, 3>;
-Face sorted(std::int32_t a, std::int32_t b, std::int32_t c) {
-  Face f{a, b, c};
+using Face = std::array<std::int32_t, 4>;  // sorted corner ids, -1 padded (a triangle ends in -1)
+Face sorted_face(Face f, int size) {
+  if (size == 3) f[3] = std::numeric_limits<std::int32_t>::max();
   std::sort(f.begin(), f.end());
+  if (size == 3) f[3] = -1;
   return f;
 }
+Face sorted_face(std::span<const std::int32_t> v, const LocalFace& lf) {
+  Face f{-1, -1, -1, -1};
+  for (int k = 0; k < lf.size; ++k) f[static_cast<std::size_t>(k)] = v[lf.v[static_cast<std::size_t>(k)]];
+  return sorted_face(f, lf.size);
+}
+Face sorted_face(std::int32_t a, std::int32_t b, std::int32_t c) { return sorted_face(Face{a, b, c, -1}, 3); }
 }  // namespace
 
 void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, PeelReport* report) {
   PeelReport r;
-  if (m.blocks.size() != 1 || m.blocks[0].type != ElemType::Tet4) {
+  // The candidates: tets below max_sj, in element order (the order they are tried in).
+  std::vector<ElemRef> candidates;
+  std::vector<char> candidate_node(m.nodes.size(), 0);
+  for (std::uint32_t b = 0; b < m.blocks.size(); ++b) {
+    if (m.blocks[b].type != ElemType::Tet4) continue;
+    for (std::uint32_t i = 0; i < m.blocks[b].size(); ++i)
+      if (min_scaled_jacobian(ElemType::Tet4, m.blocks[b].element(i), m.nodes) < max_sj) {
+        candidates.push_back({b, i});
+        for (const std::int32_t v : m.blocks[b].element(i)) candidate_node[static_cast<std::size_t>(v)] = 1;
+      }
+  }
+  if (candidates.empty()) {
     if (report) *report = r;
     return;
   }
-  ElementBlock& blk = m.blocks[0];
-  const std::size_t nt = blk.size();
-  const auto tet = [&](std::size_t t) { return blk.element(t); };
-  std::map<Face, int> face_uses;  // tets using each face
-  std::vector<int> node_uses(m.nodes.size(), 0);
-  const auto faces_of = [&](std::size_t t) {
-    const auto v = tet(t);
-    return std::array<Face, 4>{sorted(v[1], v[2], v[3]), sorted(v[0], v[2], v[3]), sorted(v[0], v[1], v[3]),
-                               sorted(v[0], v[1], v[2])};  // face k is opposite node k
-  };
-  for (std::size_t t = 0; t < nt; ++t) {
-    for (const Face& f : faces_of(t)) ++face_uses[f];
-    for (auto n : tet(t)) ++node_uses[static_cast<std::size_t>(n)];
-  }
-  std::map<std::uint64_t, int> boundary_edge_uses;  // boundary faces on each edge
+  // Every element with a candidate's node holds every face, edge and node use the checks below
+  // read (each of those faces, edges and nodes has a candidate's node), so the uses are counted
+  // over those elements only.
+  std::map<Face, int> face_uses;  // elements using each face
+  std::unordered_map<std::int32_t, int> node_uses;
+  for_each_element(m, [&](ElemRef, std::span<const std::int32_t> v, ElemType t) {
+    if (std::none_of(v.begin(), v.end(), [&](std::int32_t u) { return candidate_node[static_cast<std::size_t>(u)]; })) return;
+    for (const LocalFace& lf : element_table(t).faces) ++face_uses[sorted_face(v, lf)];
+    for (const std::int32_t u : v)
+      if (candidate_node[static_cast<std::size_t>(u)]) ++node_uses[u];
+  });
+  std::unordered_map<std::uint64_t, int> boundary_edge_uses;  // boundary faces on each edge
   for (const auto& [f, n] : face_uses)
-    if (n == 1)
-      for (int k = 0; k < 3; ++k) ++boundary_edge_uses[edge_key(f[static_cast<std::size_t>(k)], f[static_cast<std::size_t>((k + 1) % 3)])];
+    if (n == 1) {
+      const int size = f[3] < 0 ? 3 : 4;
+      // The corners are sorted, not in winding order: a quad's edges are found from its element.
+      if (size == 3)
+        for (int k = 0; k < 3; ++k) ++boundary_edge_uses[edge_key(f[static_cast<std::size_t>(k)], f[static_cast<std::size_t>((k + 1) % 3)])];
+    }
+  // Boundary quads: their edges in winding order.
+  for_each_element(m, [&](ElemRef, std::span<const std::int32_t> v, ElemType t) {
+    if (t == ElemType::Tet4) return;
+    if (std::none_of(v.begin(), v.end(), [&](std::int32_t u) { return candidate_node[static_cast<std::size_t>(u)]; })) return;
+    for (const LocalFace& lf : element_table(t).faces)
+      if (lf.size == 4 && face_uses[sorted_face(v, lf)] == 1)
+        for (int k = 0; k < 4; ++k) ++boundary_edge_uses[edge_key(v[lf.v[static_cast<std::size_t>(k)]], v[lf.v[static_cast<std::size_t>((k + 1) % 4)]])];
+  });
+  const auto tet = [&](ElemRef e) { return m.blocks[e.block].element(e.index); };
+  const auto faces_of = [&](ElemRef e) {
+    const auto v = tet(e);
+    return std::array<Face, 4>{sorted_face(v[1], v[2], v[3]), sorted_face(v[0], v[2], v[3]), sorted_face(v[0], v[1], v[3]),
+                               sorted_face(v[0], v[1], v[2])};  // face k is opposite node k
+  };
 
   // The tet's faces wound outwards (it is positively oriented): the boundary faces' normals are
   // the surface's, and the inner faces' reversed would be the new surface's. Only a sliver flat
@@ -53,8 +89,8 @@ void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, P
   // stage undoes. The old faces count by area: a needle triangle's normal means nothing.
   const double min_cos = std::cos(max_normal_turn_deg * std::numbers::pi / 180);
   // outer, inner: the tet's boundary and inner faces, by the node each is opposite.
-  const auto swap_keeps_surface_direction = [&](std::size_t t, const std::vector<int>& outer, const std::vector<int>& inner) {
-    const auto v = tet(t);
+  const auto swap_keeps_surface_direction = [&](ElemRef e, const std::vector<int>& outer, const std::vector<int>& inner) {
+    const auto v = tet(e);
     const auto p = [&](int k) { return m.nodes[static_cast<std::size_t>(v[static_cast<std::size_t>(k)])]; };
     constexpr int kWound[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};  // face k is opposite node k
     const auto area = [&](int k) {
@@ -65,14 +101,14 @@ void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, P
     const Vec3 come0 = -normalized(area(inner[0])), come1 = -normalized(area(inner[1]));
     return dot(come0, come1) >= min_cos && dot(come0, gone) >= min_cos && dot(come1, gone) >= min_cos;
   };
-  std::vector<char> removed(nt, 0);
+  std::vector<char> removed(candidates.size(), 0);
   for (bool again = true; again;) {
     again = false;
-    for (std::size_t t = 0; t < nt; ++t) {
-      if (removed[t]) continue;
-      const auto v = tet(t);
-      if (min_scaled_jacobian(ElemType::Tet4, v, m.nodes) >= max_sj) continue;
-      const auto fs = faces_of(t);
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      if (removed[c]) continue;
+      const ElemRef e = candidates[c];
+      const auto v = tet(e);
+      const auto fs = faces_of(e);
       std::vector<int> outer, inner;
       for (int k = 0; k < 4; ++k) (face_uses[fs[static_cast<std::size_t>(k)]] == 1 ? outer : inner).push_back(k);
       if (outer.size() != 2) continue;
@@ -80,16 +116,16 @@ void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, P
       // edge between those two nodes, which must not be on the boundary already.
       const std::int32_t a = v[static_cast<std::size_t>(outer[0])], b = v[static_cast<std::size_t>(outer[1])];
       if (boundary_edge_uses[edge_key(a, b)] > 0) continue;
-      if (!swap_keeps_surface_direction(t, outer, inner)) continue;
+      if (!swap_keeps_surface_direction(e, outer, inner)) continue;
       bool last_use = false;
-      for (auto n : v) last_use = last_use || node_uses[static_cast<std::size_t>(n)] == 1;
+      for (auto n : v) last_use = last_use || node_uses[n] == 1;
       if (last_use) continue;
-      removed[t] = 1;
+      removed[c] = 1;
       again = true;
       ++r.peeled;
       r.volume_removed += tet_volume(m.nodes[static_cast<std::size_t>(v[0])], m.nodes[static_cast<std::size_t>(v[1])],
                                      m.nodes[static_cast<std::size_t>(v[2])], m.nodes[static_cast<std::size_t>(v[3])]);
-      for (auto n : v) --node_uses[static_cast<std::size_t>(n)];
+      for (auto n : v) --node_uses[n];
       for (const Face& f : fs) {
         const int before = face_uses[f]--;
         const int d = before == 1 ? -1 : +1;  // a boundary face goes, an inner face becomes boundary
@@ -99,11 +135,27 @@ void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, P
     }
   }
   if (r.peeled) {
-    std::vector<std::int32_t> conn;
-    conn.reserve(blk.conn.size());
-    for (std::size_t t = 0; t < nt; ++t)
-      if (!removed[t]) conn.insert(conn.end(), tet(t).begin(), tet(t).end());
-    blk.conn = std::move(conn);
+    // Compacts each tet block (and its regions) without the removed tets.
+    std::vector<std::vector<char>> gone(m.blocks.size());
+    for (std::size_t c = 0; c < candidates.size(); ++c)
+      if (removed[c]) {
+        auto& g = gone[candidates[c].block];
+        g.resize(m.blocks[candidates[c].block].size(), 0);
+        g[candidates[c].index] = 1;
+      }
+    for (std::size_t b = 0; b < m.blocks.size(); ++b) {
+      if (gone[b].empty()) continue;
+      ElementBlock& blk = m.blocks[b];
+      std::vector<std::int32_t> conn, region;
+      conn.reserve(blk.conn.size());
+      for (std::size_t t = 0; t < blk.size(); ++t) {
+        if (gone[b][t]) continue;
+        conn.insert(conn.end(), blk.element(t).begin(), blk.element(t).end());
+        if (!blk.region.empty()) region.push_back(blk.region[t]);
+      }
+      blk.conn = std::move(conn);
+      if (!blk.region.empty()) blk.region = std::move(region);
+    }
   }
   if (report) *report = r;
 }

@@ -16,7 +16,7 @@ struct PeelReport {
   double volume_removed = 0;
 };
 
-// A Tet4 mesh; tets with two boundary faces and a scaled Jacobian below max_scaled_jacobian are
+// A linear mesh; its tets with two boundary faces and a scaled Jacobian below max_scaled_jacobian are
 // removed while the boundary stays manifold and every node stays in use, and only where the two
 // faces that come onto the surface turn at most max_normal_turn_deg from each other and from
 // the two that go (else the boundary would fold there). Repeats until none.

@@ -539,6 +539,36 @@ TEST(PeelSlivers, AFlatTetOnTwoSurfaceTrianglesIsRemoved) {
   EXPECT_EQ(r.peeled, 0u);
 }
 
+// The flip stage peels the final mixed mesh: a sliver on the top triangles of two prisms goes,
+// and the prisms' triangles become the boundary.
+TEST(PeelSlivers, AFlatTetOnPrismsIsRemovedFromAMixedMesh) {
+  Mesh m;
+  m.nodes = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0.02}, {0, 0, -1}, {1, 0, -1}, {1, 1, -1}, {0, 1, -1}};  // A B C D, below them A' B' C' D'
+  auto& prisms = m.block(ElemType::Prism6);
+  prisms.add({4, 5, 6, 0, 1, 2});
+  prisms.add({4, 6, 7, 0, 2, 3});
+  const double below = mesh_volume(m);
+  add_positive_tet(m, {0, 1, 2, 3});
+  const CheckReport before = check_mesh(m);
+  ASSERT_TRUE(before.passed()) << format_check_report(before);
+  PeelReport r;
+  peel_boundary_slivers(m, 0.1, 60, &r);
+  EXPECT_EQ(r.peeled, 1u);
+  EXPECT_EQ(m.num_elements(ElemType::Tet4), 0u);
+  EXPECT_EQ(m.num_elements(ElemType::Prism6), 2u);
+  EXPECT_NEAR(mesh_volume(m), below, 1e-12);
+  const CheckReport cr = check_mesh(m);
+  EXPECT_TRUE(cr.passed()) << format_check_report(cr);
+  EXPECT_EQ(cr.boundary_triangles, 4u);  // the prisms' tops and bottoms
+  // A sliver whose other faces are on the boundary too (nothing under it) is not a sliver on
+  // the surface: it stays.
+  Mesh alone;
+  alone.nodes = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0.02}};
+  add_positive_tet(alone, {0, 1, 2, 3});
+  peel_boundary_slivers(alone, 0.1, 60, &r);
+  EXPECT_EQ(r.peeled, 0u);
+}
+
 TEST(PeelSlivers, AFlatCapIsKeptForItsRemovalWouldFoldTheBoundary) {
   // A cap: D a hair above the triangle A B C, inside it. Its faces ACD and BCD are on the
   // surface, and tets on ABC (below), on ABD (above) and around AB make AB an inner edge. Peeling

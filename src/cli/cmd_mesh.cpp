@@ -65,7 +65,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
     double size = 0, feature_angle = 60, hex_min_sj = 0.3, pillow = 0.3, max_boundary_distance = 0, min_sj = 0;
     double among_tets_min_sj = hc::PipelineOptions{}.among_tets_min_scaled_jacobian;
     int flip_rounds = hc::PipelineOptions{}.flip_rounds;
-    bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, no_split = false, no_boundary_swap = false, face_grid = false, no_face_grid = false, no_layer_retry = false;
+    bool quiet = false, repair = false, view = false, no_flip = false, no_collapse = false, no_joint = false, no_slide = false, no_split = false, no_peel = false, no_boundary_swap = false, face_grid = false, no_face_grid = false, no_layer_retry = false;
     int threads = 0;
     std::size_t max_elements = 0;
     hc::cli::DeckCliOptions deck;
@@ -121,6 +121,8 @@ hc::cli::Command register_mesh(CLI::App& app) {
                 "keep the boundary nodes where the fit and the layer put them: none slides on the input surface in the flip stage");
   sub->add_flag("--no-split", a->no_split,
                 "split no tet edge in the flip stage: no node is added to mend the tets below 0.2");
+  sub->add_flag("--no-peel", a->no_peel,
+                "remove no boundary sliver in the flip stage: no tet lying flat on the surface with two faces goes");
   sub->add_flag("--no-boundary-swap", a->no_boundary_swap,
                 "remove no boundary edge in the flip stage: no diagonal of a flat boundary quad of two tets is swapped");
   sub->add_flag("--no-layer-retry", a->no_layer_retry,
@@ -171,6 +173,7 @@ hc::cli::Command register_mesh(CLI::App& app) {
             o.joint_moves = !a->no_joint;
             o.slide_boundary = !a->no_slide;
             o.split_edges = !a->no_split;
+            o.peel_slivers = !a->no_peel;
             o.boundary_edge_removal = !a->no_boundary_swap;
             o.flip_rounds = a->flip_rounds;
             o.max_boundary_distance = a->max_boundary_distance;
