@@ -573,11 +573,7 @@ FlipReport flip_and_smooth_round(Mesh& m, const FlipOptions& opt) {
   if (opt.peel_below > 0) {
     peel_boundary_slivers(m, opt.peel_below, opt.peel_max_turn_deg, &peel);
     if (peel.peeled) {
-      second.min_after = 1;
-      for (const ElementBlock& blk : m.blocks)
-        if (blk.type == ElemType::Tet4)
-          for (std::size_t i = 0; i < blk.size(); ++i)
-            second.min_after = std::min(second.min_after, min_scaled_jacobian(ElemType::Tet4, blk.element(i), m.nodes));
+      second.min_after = type_minima(m)[static_cast<std::size_t>(ElemType::Tet4)];
       second.tets_after = m.num_elements(ElemType::Tet4);
     }
   }

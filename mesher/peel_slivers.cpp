@@ -60,20 +60,12 @@ void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, P
       if (candidate_node[static_cast<std::size_t>(u)]) ++node_uses[u];
   });
   std::unordered_map<std::uint64_t, int> boundary_edge_uses;  // boundary faces on each edge
-  for (const auto& [f, n] : face_uses)
-    if (n == 1) {
-      const int size = f[3] < 0 ? 3 : 4;
-      // The corners are sorted, not in winding order: a quad's edges are found from its element.
-      if (size == 3)
-        for (int k = 0; k < 3; ++k) ++boundary_edge_uses[edge_key(f[static_cast<std::size_t>(k)], f[static_cast<std::size_t>((k + 1) % 3)])];
-    }
-  // Boundary quads: their edges in winding order.
   for_each_element(m, [&](ElemRef, std::span<const std::int32_t> v, ElemType t) {
-    if (t == ElemType::Tet4) return;
     if (std::none_of(v.begin(), v.end(), [&](std::int32_t u) { return candidate_node[static_cast<std::size_t>(u)]; })) return;
     for (const LocalFace& lf : element_table(t).faces)
-      if (lf.size == 4 && face_uses[sorted_face(v, lf)] == 1)
-        for (int k = 0; k < 4; ++k) ++boundary_edge_uses[edge_key(v[lf.v[static_cast<std::size_t>(k)]], v[lf.v[static_cast<std::size_t>((k + 1) % 4)]])];
+      if (face_uses[sorted_face(v, lf)] == 1)
+        for (int k = 0; k < lf.size; ++k)
+          ++boundary_edge_uses[edge_key(v[lf.v[static_cast<std::size_t>(k)]], v[lf.v[static_cast<std::size_t>((k + 1) % lf.size)]])];
   });
   const auto tet = [&](ElemRef e) { return m.blocks[e.block].element(e.index); };
   const auto faces_of = [&](ElemRef e) {

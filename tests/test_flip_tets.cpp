@@ -58,6 +58,12 @@ std::set<FaceKey> boundary_keys(const Mesh& m) {
   return s;
 }
 
+// Elements of any type below scaled Jacobian t.
+std::ptrdiff_t below(const Mesh& m, double t) {
+  const auto q = element_min_scaled_jacobians(m);
+  return std::count_if(q.begin(), q.end(), [t](double v) { return v < t; });
+}
+
 double min_sj(const Mesh& m) {
   const auto q = element_min_scaled_jacobians(m);
   return q.empty() ? 1.0 : *std::min_element(q.begin(), q.end());
@@ -267,10 +273,6 @@ TEST(FlipTets, AJitteredLatticeGetsFewerBadTetsAndNoWorseOne) {
   Mesh m = jittered_lattice_tets(6, 6, 6, 0.45, 11);
   const auto before = boundary_geometry(m);  // interior nodes may go: ids change
   const double vol = measure_quality(m).total_volume, q0 = min_sj(m);
-  const auto below = [](const Mesh& x, double t) {
-    const auto q = element_min_scaled_jacobians(x);
-    return std::count_if(q.begin(), q.end(), [t](double v) { return v < t; });
-  };
   const auto bad0 = below(m, 0.2);
   ASSERT_GT(bad0, 10);
   FlipOptions opt;
@@ -303,10 +305,6 @@ TEST(FlipTets, AJitteredLatticeGetsFewerBadTetsAndNoWorseOne) {
 TEST(FlipTets, AnotherRoundRunsOnlyWhileItRaisesAWorstBelowTheTarget) {
   const Mesh start = jittered_lattice_tets(6, 6, 6, 0.45, 11);
   const double vol = measure_quality(start).total_volume;
-  const auto below = [](const Mesh& x, double t) {
-    const auto q = element_min_scaled_jacobians(x);
-    return std::count_if(q.begin(), q.end(), [t](double v) { return v < t; });
-  };
   Mesh one = start, more = start;
   FlipOptions opt;
   opt.rounds = 1;
@@ -339,10 +337,6 @@ TEST(FlipTets, AnotherRoundRunsOnlyWhileItRaisesAWorstBelowTheTarget) {
 // pipeline asks for each type's worst.)
 TEST(FlipTets, TheDefaultAimLeavesHeadroomOverTheBar) {
   const Mesh start = jittered_lattice_tets(6, 6, 6, 0.45, 11);
-  const auto below = [](const Mesh& x, double t) {
-    const auto q = element_min_scaled_jacobians(x);
-    return std::count_if(q.begin(), q.end(), [t](double v) { return v < t; });
-  };
   Mesh at_bar = start, with_margin = start;
   FlipOptions bar;
   bar.joint_target = 0.2;
