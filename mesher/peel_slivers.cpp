@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <map>
 #include <numbers>
 #include <unordered_map>
@@ -16,19 +15,12 @@
 namespace hc {
 
 namespace {
-using Face = std::array<std::int32_t, 4>;  // sorted corner ids, -1 padded (a triangle ends in -1)
-Face sorted_face(Face f, int size) {
-  if (size == 3) f[3] = std::numeric_limits<std::int32_t>::max();
-  std::sort(f.begin(), f.end());
-  if (size == 3) f[3] = -1;
-  return f;
+FaceKey triangle_key(std::int32_t a, std::int32_t b, std::int32_t c) {
+  ElementFace f;
+  f.size = 3;
+  f.nodes = {a, b, c, -1};
+  return face_key(f);
 }
-Face sorted_face(std::span<const std::int32_t> v, const LocalFace& lf) {
-  Face f{-1, -1, -1, -1};
-  for (int k = 0; k < lf.size; ++k) f[static_cast<std::size_t>(k)] = v[lf.v[static_cast<std::size_t>(k)]];
-  return sorted_face(f, lf.size);
-}
-Face sorted_face(std::int32_t a, std::int32_t b, std::int32_t c) { return sorted_face(Face{a, b, c, -1}, 3); }
 }  // namespace
 
 void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, PeelReport* report) {
@@ -51,27 +43,32 @@ void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, P
   // Every element with a candidate's node holds every face, edge and node use the checks below
   // read (each of those faces, edges and nodes has a candidate's node), so the uses are counted
   // over those elements only.
-  std::map<Face, int> face_uses;  // elements using each face
+  std::vector<ElemRef> near;
+  for_each_element(m, [&](ElemRef e, std::span<const std::int32_t> v, ElemType) {
+    if (std::any_of(v.begin(), v.end(), [&](std::int32_t u) { return candidate_node[static_cast<std::size_t>(u)]; })) near.push_back(e);
+  });
+  const auto faces_of_element = [&](ElemRef e, auto&& f) {
+    const auto n = static_cast<std::uint8_t>(element_table(m.type(e)).faces.size());
+    for (std::uint8_t l = 0; l < n; ++l) f(element_face(m, e, l));
+  };
+  std::map<FaceKey, int> face_uses;  // elements using each face
   std::unordered_map<std::int32_t, int> node_uses;
-  for_each_element(m, [&](ElemRef, std::span<const std::int32_t> v, ElemType t) {
-    if (std::none_of(v.begin(), v.end(), [&](std::int32_t u) { return candidate_node[static_cast<std::size_t>(u)]; })) return;
-    for (const LocalFace& lf : element_table(t).faces) ++face_uses[sorted_face(v, lf)];
-    for (const std::int32_t u : v)
+  for (const ElemRef e : near) {
+    faces_of_element(e, [&](const ElementFace& f) { ++face_uses[face_key(f)]; });
+    for (const std::int32_t u : m.element(e))
       if (candidate_node[static_cast<std::size_t>(u)]) ++node_uses[u];
-  });
+  }
   std::unordered_map<std::uint64_t, int> boundary_edge_uses;  // boundary faces on each edge
-  for_each_element(m, [&](ElemRef, std::span<const std::int32_t> v, ElemType t) {
-    if (std::none_of(v.begin(), v.end(), [&](std::int32_t u) { return candidate_node[static_cast<std::size_t>(u)]; })) return;
-    for (const LocalFace& lf : element_table(t).faces)
-      if (face_uses[sorted_face(v, lf)] == 1)
-        for (int k = 0; k < lf.size; ++k)
-          ++boundary_edge_uses[edge_key(v[lf.v[static_cast<std::size_t>(k)]], v[lf.v[static_cast<std::size_t>((k + 1) % lf.size)]])];
-  });
+  for (const ElemRef e : near)
+    faces_of_element(e, [&](const ElementFace& f) {
+      if (face_uses[face_key(f)] == 1)
+        for (int k = 0; k < f.size; ++k) ++boundary_edge_uses[edge_key(f.nodes[static_cast<std::size_t>(k)], f.nodes[static_cast<std::size_t>((k + 1) % f.size)])];
+    });
   const auto tet = [&](ElemRef e) { return m.blocks[e.block].element(e.index); };
   const auto faces_of = [&](ElemRef e) {
     const auto v = tet(e);
-    return std::array<Face, 4>{sorted_face(v[1], v[2], v[3]), sorted_face(v[0], v[2], v[3]), sorted_face(v[0], v[1], v[3]),
-                               sorted_face(v[0], v[1], v[2])};  // face k is opposite node k
+    return std::array<FaceKey, 4>{triangle_key(v[1], v[2], v[3]), triangle_key(v[0], v[2], v[3]), triangle_key(v[0], v[1], v[3]),
+                                  triangle_key(v[0], v[1], v[2])};  // face k is opposite node k
   };
 
   // The tet's faces wound outwards (it is positively oriented): the boundary faces' normals are
@@ -118,7 +115,7 @@ void peel_boundary_slivers(Mesh& m, double max_sj, double max_normal_turn_deg, P
       r.volume_removed += tet_volume(m.nodes[static_cast<std::size_t>(v[0])], m.nodes[static_cast<std::size_t>(v[1])],
                                      m.nodes[static_cast<std::size_t>(v[2])], m.nodes[static_cast<std::size_t>(v[3])]);
       for (auto n : v) --node_uses[n];
-      for (const Face& f : fs) {
+      for (const FaceKey& f : fs) {
         const int before = face_uses[f]--;
         const int d = before == 1 ? -1 : +1;  // a boundary face goes, an inner face becomes boundary
         for (int k = 0; k < 3; ++k)
